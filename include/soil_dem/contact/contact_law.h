@@ -1,0 +1,227 @@
+// A contact law composed at compile time from roles (normal, tangential, rolling), each with an
+// empty default, in the spirit of LAMMPS GRANULAR's roles and MercuryDPM's species but with no
+// virtual call and no shared blackboard: every role is a struct of static inline functions and
+// declares how many history doubles it keeps per contact. A scene picks one composition once per
+// run (see kernel_dispatch.h), so the inner loop is monomorphic and a scene without friction or
+// rolling resistance carries neither their arithmetic nor their history.
+//
+// Checklist to add a role model (e.g. a cohesion law):
+//   1. write a struct with `static constexpr int kHistory`, and the static functions its role
+//      needs (see the existing ones), each naming the paper and equation it implements;
+//   2. add its parameters to PairParams and its YAML keys to the scene loader and docs;
+//   3. add the composition to kernel_dispatch.h (only the combinations scenes really use);
+//   4. add a test in test/engine/ against a closed-form solution.
+#pragma once
+
+#include <cmath>
+
+#include "soil_dem/contact/pair_params.h"
+#include "soil_dem/core/types.h"
+
+namespace soil_dem::contact {
+
+// Geometry and kinematics of one contact, seen from body i; body j is a particle or a wall.
+struct ContactInput {
+  Vec3 n;             // unit normal from i toward j
+  double overlap;     // m, > 0
+  double r_eff;       // R* = r_i r_j / (r_i + r_j), or r_i against a wall
+  double r_scale;     // radius of the size-scaled linear law, m
+  double m_eff;       // m*, kg
+  double inertia_eff; // I* of the relative rotation, kg m^2 (rolling damping)
+  Vec3 v_rel;         // velocity of i relative to j at the contact point, m/s
+  Vec3 w_rel;         // w_i - w_j, rad/s
+  double dt;          // s; 0 evaluates the force without advancing the history
+};
+
+struct ContactOutput {
+  Vec3 force_i = Vec3::Zero();      // N, force on i (j gets the opposite)
+  Vec3 tangential = Vec3::Zero();   // N, tangential part of force_i (its torque uses lever arms)
+  Vec3 rolling_torque_i = Vec3::Zero();  // N m on i (j gets the opposite)
+  double normal_force = 0;          // N, scalar, positive in compression
+  // Energy terms, filled only when the kernel is asked to observe.
+  double elastic_energy = 0;        // J stored in the springs after the update
+  double damping_work = 0;          // J dissipated by dashpots during this step
+  double friction_work = 0;         // J dissipated by sliding (Coulomb and rolling limits)
+  bool sliding = false;
+};
+
+struct NormalResponse {
+  double f_elastic;  // N
+  double stiffness;  // N/m, tangent stiffness dF/d(delta), sets the dashpot
+  double kt;         // N/m, tangential spring stiffness of the same law
+  double energy;     // J stored in the normal spring
+};
+
+// Linear spring-dashpot, plain (k constant; Cundall & Strack 1979, seeds 001-003) or size-scaled
+// (k_n = pi/2 E r, seed 000 eq. 1); one formula k = k0 + k1 r covers both.
+struct LinearNormal {
+  static inline NormalResponse respond(const PairParams& p, const ContactInput& c) {
+    const double kn = p.kn_const + p.kn_per_radius * c.r_scale;
+    const double kt = p.kt_const + p.kt_per_radius * c.r_scale;
+    return {kn * c.overlap, kn, kt, 0.5 * kn * c.overlap * c.overlap};
+  }
+};
+
+// Hertz normal force with Mindlin's no-slip tangential stiffness (Johnson 1985; seed 004):
+// f = 4/3 E* sqrt(R*) delta^1.5, S_n = 2 E* a, k_t = 8 G* a, a = sqrt(R* delta).
+struct HertzNormal {
+  static inline NormalResponse respond(const PairParams& p, const ContactInput& c) {
+    const double a = std::sqrt(c.r_eff * c.overlap);
+    const double f = (4.0 / 3.0) * p.e_star * a * c.overlap;
+    return {f, 2.0 * p.e_star * a, 8.0 * p.g_star * a, 0.4 * f * c.overlap};
+  }
+};
+
+// Per-pair choice, for scenes that mix laws across material pairs.
+struct MixedNormal {
+  static inline NormalResponse respond(const PairParams& p, const ContactInput& c) {
+    return p.law == scene::NormalLaw::hertz ? HertzNormal::respond(p, c)
+                                            : LinearNormal::respond(p, c);
+  }
+};
+
+struct NoTangential {
+  static constexpr int kHistory = 0;
+};
+
+// Tangential spring with history and a Coulomb cap |f_t| <= mu f_n (Cundall & Strack 1979;
+// seed 000 eq. 2). The stored spring is carried into the current tangent plane with its length
+// kept, so a rotating contact neither loses nor gains elastic energy from the projection.
+struct CoulombTangential {
+  static constexpr int kHistory = 3;
+  template <bool kObserve>
+  static inline void apply(const PairParams& p, const ContactInput& c, double kt, double fn,
+                           double* h, ContactOutput& out) {
+    Vec3 xi(h[0], h[1], h[2]);
+    const double xi_len2_old = xi.squaredNorm();
+    if (xi_len2_old > 0) {
+      xi -= xi.dot(c.n) * c.n;
+      const double len2 = xi.squaredNorm();
+      if (len2 > 0) xi *= std::sqrt(xi_len2_old / len2);
+    }
+    const Vec3 vt = c.v_rel - c.v_rel.dot(c.n) * c.n;
+    xi += vt * c.dt;
+    const double ct = 2.0 * p.damping_ratio * std::sqrt(c.m_eff * kt);
+    Vec3 ft = -kt * xi - ct * vt;
+    const double limit = p.friction * (fn > 0 ? fn : 0.0);
+    const double ft2 = ft.squaredNorm();
+    if (ft2 > limit * limit) {
+      ft *= limit / std::sqrt(ft2);
+      // Keep the spring consistent with the capped force (the dashpot part is not stored).
+      xi = kt > 0 ? Vec3(-(ft + ct * vt) / kt) : Vec3::Zero();
+      out.sliding = true;
+    }
+    if constexpr (kObserve) {
+      const double e_new = 0.5 * kt * xi.squaredNorm();
+      const double e_old = 0.5 * kt * xi_len2_old;
+      // Work taken from the bodies minus what the spring stored: dashpot or slip dissipation.
+      const double lost = -ft.dot(vt) * c.dt - (e_new - e_old);
+      (out.sliding ? out.friction_work : out.damping_work) += lost;
+      out.elastic_energy += e_new;
+    }
+    h[0] = xi.x();
+    h[1] = xi.y();
+    h[2] = xi.z();
+    out.tangential = ft;
+    out.force_i += ft;
+  }
+};
+
+struct NoRolling {
+  static constexpr int kHistory = 0;
+};
+
+// Rolling resistance as an elastic-perfectly-plastic spring on the accumulated rolling
+// displacement (seed 000 eq. 3; Luding 2008): v_r = -R* (w_i - w_j) x n, f_r = -k_r xi_r - c_r v_r
+// capped at mu_r f_n, torque on i = -R* n x f_r. The spring is k_r = k_t as in seed 000; the
+// dashpot is a fraction of critical damping of the rolling mode (I*/R*^2 against k_r).
+struct SpringRolling {
+  static constexpr int kHistory = 3;
+  template <bool kObserve>
+  static inline void apply(const PairParams& p, const ContactInput& c, double kt, double fn,
+                           double* h, ContactOutput& out) {
+    Vec3 xi(h[0], h[1], h[2]);
+    const double xi_len2_old = xi.squaredNorm();
+    if (xi_len2_old > 0) {
+      xi -= xi.dot(c.n) * c.n;
+      const double len2 = xi.squaredNorm();
+      if (len2 > 0) xi *= std::sqrt(xi_len2_old / len2);
+    }
+    const Vec3 vr = -c.r_eff * c.w_rel.cross(c.n);
+    xi += vr * c.dt;
+    const double kr = kt;
+    const double m_roll = c.inertia_eff / (c.r_eff * c.r_eff);
+    const double cr = 2.0 * p.rolling_damping * std::sqrt(m_roll * kr);
+    Vec3 fr = -kr * xi - cr * vr;
+    const double limit = p.rolling_friction * (fn > 0 ? fn : 0.0);
+    const double fr2 = fr.squaredNorm();
+    bool slipping = false;
+    if (fr2 > limit * limit) {
+      fr *= limit / std::sqrt(fr2);
+      xi = kr > 0 ? Vec3(-(fr + cr * vr) / kr) : Vec3::Zero();
+      slipping = true;
+    }
+    if constexpr (kObserve) {
+      const double e_new = 0.5 * kr * xi.squaredNorm();
+      const double lost = -fr.dot(vr) * c.dt - (e_new - 0.5 * kr * xi_len2_old);
+      (slipping ? out.friction_work : out.damping_work) += lost;
+      out.elastic_energy += e_new;
+    }
+    h[0] = xi.x();
+    h[1] = xi.y();
+    h[2] = xi.z();
+    out.rolling_torque_i = -c.r_eff * c.n.cross(fr);
+  }
+};
+
+template <class Normal, class Tangential, class Rolling>
+struct ContactLaw {
+  static constexpr int kTangentialOffset = 0;
+  static constexpr int kRollingOffset = Tangential::kHistory;
+  static constexpr int kHistory = Tangential::kHistory + Rolling::kHistory;
+  static constexpr bool kHasTangential = Tangential::kHistory > 0;
+  static constexpr bool kHasRolling = Rolling::kHistory > 0;
+  static_assert(!kHasRolling || kHasTangential,
+                "rolling resistance needs the tangential spring: its stiffness is k_t");
+
+  // Normal force with a viscous dashpot c_n = 2 zeta sqrt(m* S_n) (Cundall & Strack for the
+  // linear law; for Hertz the same form with zeta from hertz_damping_ratio, which is the Tsuji
+  // et al. 1992 delta^1/4 damping with an exact restitution map).
+  template <bool kObserve>
+  static inline ContactOutput evaluate(const PairParams& p, const ContactInput& c, double* h) {
+    ContactOutput out;
+    const NormalResponse nr = Normal::respond(p, c);
+    const double approach = c.v_rel.dot(c.n);  // d(delta)/dt
+    const double cn = 2.0 * p.damping_ratio * std::sqrt(c.m_eff * nr.stiffness);
+    const double fn = nr.f_elastic + cn * approach;
+    out.normal_force = fn;
+    out.force_i = -fn * c.n;
+    if constexpr (kObserve) {
+      out.elastic_energy = nr.energy;
+      out.damping_work = cn * approach * approach * c.dt;
+    }
+    if constexpr (kHasTangential) {
+      Tangential::template apply<kObserve>(p, c, nr.kt, fn, h + kTangentialOffset, out);
+    }
+    if constexpr (kHasRolling) {
+      Rolling::template apply<kObserve>(p, c, nr.kt, fn, h + kRollingOffset, out);
+    }
+    return out;
+  }
+
+  // Energy stored in a contact, from its geometry and history alone (no update).
+  static inline double stored_energy(const PairParams& p, const ContactInput& c, const double* h) {
+    const NormalResponse nr = Normal::respond(p, c);
+    double e = nr.energy;
+    if constexpr (kHasTangential) {
+      e += 0.5 * nr.kt * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+    }
+    if constexpr (kHasRolling) {
+      const double* r = h + kRollingOffset;
+      e += 0.5 * nr.kt * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+    }
+    return e;
+  }
+};
+
+}  // namespace soil_dem::contact

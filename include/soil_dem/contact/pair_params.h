@@ -1,0 +1,57 @@
+// Contact parameters resolved per material pair at setup, so the inner loop only reads numbers.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "soil_dem/core/types.h"
+#include "soil_dem/scene/scene_config.h"
+
+namespace soil_dem {
+
+struct PairParams {
+  scene::NormalLaw law = scene::NormalLaw::hertz;
+  // Linear family: k = k_const + k_per_radius * r_c (one of the two is zero), so the plain and the
+  // size-scaled law (seed 000, eq. 1: k_n = pi/2 E r) share one kernel.
+  double kn_const = 0, kn_per_radius = 0;
+  double kt_const = 0, kt_per_radius = 0;
+  // Hertz-Mindlin: effective moduli of the pair (Johnson, Contact Mechanics, ch. 4 and 7).
+  double e_star = 0;  // Pa, 1/E* = (1-nu1^2)/E1 + (1-nu2^2)/E2
+  double g_star = 0;  // Pa, 1/G* = (2-nu1)/G1 + (2-nu2)/G2
+  // Damping ratio zeta: c = 2 zeta sqrt(m* S) with S the tangent stiffness of the spring.
+  double damping_ratio = 0;
+  double restitution = 1;
+  double friction = 0;          // mu
+  double rolling_friction = 0;  // mu_r
+  double rolling_damping = 0;   // fraction of critical rolling damping
+};
+
+// Symmetric table over material ids; walls use material ids like particles do.
+class PairTable {
+ public:
+  PairTable() = default;
+  PairTable(std::size_t materials) : n_(materials), params_(materials * materials) {}
+  const PairParams& operator()(MaterialId a, MaterialId b) const { return params_[a * n_ + b]; }
+  PairParams& at(MaterialId a, MaterialId b) { return params_[a * n_ + b]; }
+  std::size_t materials() const { return n_; }
+  const std::vector<PairParams>& all() const { return params_; }
+
+ private:
+  std::size_t n_ = 0;
+  std::vector<PairParams> params_;
+};
+
+// Damping ratio that makes a linear spring-dashpot rebound with restitution e (exact closed form).
+double linear_damping_ratio(double restitution);
+
+// Damping ratio for the Hertz law with c = 2 zeta sqrt(m* S_n), S_n = 2 E* sqrt(R* delta).
+// This damping gives a restitution that depends on zeta only (not on impact speed), but the linear
+// formula maps e to the wrong zeta (see shared/reference/impact-benchmarks.md). The map is found by
+// integrating the dimensionless impact x'' = -x^1.5 - 2 sqrt(1.5) zeta x^0.25 x' and inverting.
+double hertz_damping_ratio(double restitution);
+// Restitution of that dimensionless impact for a given zeta (exposed for tests).
+double hertz_restitution(double damping_ratio);
+
+PairTable build_pair_table(const scene::SceneConfig& scene);
+
+}  // namespace soil_dem

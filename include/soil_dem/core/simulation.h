@@ -1,0 +1,148 @@
+// The engine's entry point: a scene built once into an immutable model (materials, pair table,
+// time step) and a mutable, preallocated state (particles, walls, neighbour list with history).
+// One step is, in this order and only here:
+//   first half kick + drift -> wall motion -> neighbour list (only when the skin is used up)
+//   -> contact forces (particle-particle, particle-wall) -> second half kick -> checks.
+#pragma once
+
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "soil_dem/contact/pair_params.h"
+#include "soil_dem/core/types.h"
+#include "soil_dem/geometry/wall.h"
+#include "soil_dem/neighbor/neighbor_list.h"
+#include "soil_dem/scene/scene_config.h"
+#include "soil_dem/state/particle_state.h"
+
+namespace soil_dem {
+
+// A run stopped by a guard (NaN, energy blow-up, runaway overlap). The message names the step,
+// the particle and the contact; the state is left as it was when the guard fired.
+class SimulationError : public Error {
+ public:
+  using Error::Error;
+};
+
+struct TimeStepReport {
+  double rayleigh = std::numeric_limits<double>::infinity();   // s, pi R sqrt(rho/G)/(0.1631 nu + 0.8766)
+  std::string rayleigh_source;                                  // "material 'x', radius r"
+  double stability = std::numeric_limits<double>::infinity();  // s, 2/omega_max of the stiffest contact
+  std::string stability_source;
+  double contact_time = std::numeric_limits<double>::infinity();  // s, shortest contact duration
+  double velocity_scale = 0;  // m/s, used for the Hertz estimates
+  double critical = 0;        // s, min(rayleigh, stability)
+  std::string critical_source;
+  double dt = 0;              // s, chosen
+  bool unstable = false;      // dt > critical (only with allow_unstable)
+};
+
+struct EnergyReport {
+  double kinetic_translational = 0;  // J
+  double kinetic_rotational = 0;     // J
+  double gravitational = 0;          // J, above the domain's lowest corner along gravity
+  double elastic = 0;                // J stored in contact springs
+  double damping_dissipation = 0;    // J, cumulative (dashpots and global damping)
+  double friction_dissipation = 0;   // J, cumulative (Coulomb and rolling slip)
+  double wall_work = 0;              // J, cumulative work of moving walls on the particles
+  double kinetic() const { return kinetic_translational + kinetic_rotational; }
+  double total() const { return kinetic() + gravitational + elastic; }
+  // Constant in time when the bookkeeping closes.
+  double balance() const { return total() + damping_dissipation + friction_dissipation - wall_work; }
+};
+
+struct ContactStats {
+  long contacts = 0;        // particle-particle pairs in contact
+  long wall_contacts = 0;
+  double coordination = 0;  // 2 contacts / moving particles
+  double max_overlap_ratio = 0;  // max delta / R*
+};
+
+struct ContactRecord {
+  std::int64_t id_i = 0;
+  std::int64_t id_j = 0;   // particle id, or -1 - wall index for a wall contact
+  Vec3 point = Vec3::Zero();  // m
+  Vec3 force_i = Vec3::Zero();  // N on i
+  double overlap = 0;      // m
+};
+
+struct RunOptions {
+  bool track_dissipation = true;  // per-contact energy terms each step (small cost)
+  int threads = 0;                // 0 = scene value, then OpenMP default
+};
+
+class Simulation {
+ public:
+  explicit Simulation(const scene::SceneConfig& scene, RunOptions options = {});
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  void step();
+  // Steps until time() reaches t (within half a step).
+  void run_until(double t);
+  // Gravity deposition: runs until the mean kinetic energy per moving particle falls below the
+  // threshold or max_time passes; then resets time, step count and dissipation counters.
+  // Returns the settling time, s.
+  double deposit(const scene::DepositionConfig& cfg);
+
+  double time() const { return time_; }
+  long step_count() const { return steps_; }
+  double dt() const { return dt_; }
+  const TimeStepReport& time_step() const { return dt_report_; }
+  const scene::SceneConfig& scene() const { return scene_; }
+  const PairTable& pairs() const { return pairs_; }
+  int threads() const { return threads_; }
+
+  const ParticleState& particles() const { return state_; }
+  ParticleState& mutable_particles() { return state_; }  // tests and lab-test drivers
+  const std::vector<Wall>& walls() const { return walls_; }
+  void set_wall_controller(std::size_t wall, WallController controller);
+  const NeighborList& neighbors() const { return neighbors_; }
+  long removed_particles() const { return removed_; }
+
+  EnergyReport energies() const;
+  ContactStats contact_stats() const;
+  std::vector<ContactRecord> contacts() const;
+  std::size_t memory_bytes() const;
+
+  // Forces the next step to rebuild the neighbour list (after external edits of the state).
+  void invalidate_neighbors() { force_rebuild_ = true; }
+
+  struct Impl;
+
+ private:
+  void compute_forces(double history_dt);
+  void check_guards();
+
+  scene::SceneConfig scene_;
+  RunOptions options_;
+  PairTable pairs_;
+  ParticleState state_;
+  std::vector<Wall> walls_;
+  std::vector<WallController> controllers_;
+  NeighborList neighbors_;
+  TimeStepReport dt_report_;
+  Vec3 gravity_ = Vec3::Zero();
+  Vec3 energy_reference_ = Vec3::Zero();
+  double dt_ = 0;
+  double time_ = 0;
+  long steps_ = 0;
+  long removed_ = 0;
+  int threads_ = 1;
+  bool force_rebuild_ = true;
+  double damping_dissipation_ = 0;
+  double friction_dissipation_ = 0;
+  double wall_work_ = 0;
+  double guard_energy_ = -1;
+  double guard_wall_work_ = 0;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Critical time step of a built scene (used by the constructor and by `soil_dem check`).
+TimeStepReport compute_time_step(const scene::SceneConfig& scene, const ParticleState& state,
+                                 const PairTable& pairs, const std::vector<Wall>& walls);
+
+}  // namespace soil_dem

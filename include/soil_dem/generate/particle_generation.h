@@ -1,0 +1,26 @@
+// Builds the initial particles of a scene: explicit lists, lattices and random insertion with a
+// grading. Deterministic for a given seed.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "soil_dem/core/rng.h"
+#include "soil_dem/scene/scene_config.h"
+#include "soil_dem/state/particle_state.h"
+
+namespace soil_dem {
+
+// Appends every particle source of the scene to `state`, in file order; ids continue from the
+// current size. Throws Error (naming the source) when a random insertion cannot place its spheres.
+void generate_particles(const scene::SceneConfig& scene, ParticleState& state);
+
+// Diameters sampled from a grading (m). A sieve curve is by mass: size classes are drawn with
+// probability proportional to mass fraction / mean particle volume of the class, then a diameter
+// uniformly within the class.
+double sample_diameter(const scene::Grading& grading, Rng& rng);
+
+// Mass-weighted percent passing of a set of diameters at diameter d (for tests and reports).
+double percent_passing(const std::vector<double>& diameters, double d);
+
+}  // namespace soil_dem

@@ -1,0 +1,60 @@
+// Analytic walls: infinite planes and the inner surface of infinite cylinders. Boxes are expanded
+// into one plane per face at setup, so each face has its own force record and motion.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "soil_dem/core/types.h"
+#include "soil_dem/scene/scene_config.h"
+
+namespace soil_dem {
+
+enum class WallKind { plane, cylinder };
+
+struct Wall {
+  std::string name;
+  WallKind kind = WallKind::plane;
+  MaterialId material = 0;
+  Vec3 point = Vec3::Zero();   // m: a point of the plane, or of the cylinder axis
+  Vec3 normal = Vec3::UnitZ(); // plane: unit normal into the particle side; cylinder: unit axis
+  double radius = 0;           // m, cylinder only
+  Vec3 velocity = Vec3::Zero();  // m/s, current translation velocity
+  scene::WallMotion motion;      // the law that sets `velocity` each step
+
+  // Records of the last step (reaction of the particles on the wall).
+  Vec3 force = Vec3::Zero();     // N, world frame
+  double work = 0;               // J, cumulative work done by the wall on the particles
+  Vec3 displacement = Vec3::Zero();  // m, since the neighbour list was built
+
+  // Signed gap between a sphere surface and the wall, and the unit normal from the sphere toward
+  // the wall. Negative gap is overlap.
+  inline double gap(const Vec3& x, double r, Vec3& n_to_wall) const {
+    if (kind == WallKind::plane) {
+      const double d = (x - point).dot(normal);
+      n_to_wall = -normal;
+      return d - r;
+    }
+    const Vec3 rel = x - point;
+    Vec3 radial = rel - rel.dot(normal) * normal;
+    const double rho = radial.norm();
+    n_to_wall = rho > 0 ? Vec3(radial / rho) : Vec3::UnitX();
+    return radius - rho - r;
+  }
+
+  // Compressive normal load of the particles on a plane wall (N, >= 0 when pushed).
+  double normal_load() const { return kind == WallKind::plane ? -force.dot(normal) : 0.0; }
+};
+
+// Lab tests install a controller to drive a wall from its measured state (e.g. a servo that holds
+// a stress). It returns the wall velocity for the next step, m/s.
+using WallController = std::function<Vec3(const Wall& wall, double time)>;
+
+// Expands scene walls (boxes into faces) into runtime walls. `material_of` maps names to ids.
+std::vector<Wall> build_walls(const scene::SceneConfig& scene);
+
+// The velocity a wall's configured motion law asks for, given its last recorded force.
+Vec3 motion_velocity(const Wall& wall, double time);
+
+}  // namespace soil_dem

@@ -1,0 +1,63 @@
+// The writers a scene's `outputs:` section asks for, driven on a common schedule.
+//
+// Schedule: an output with interval I writes when time >= k I - dt/2 for its next k (k = 0, 1,
+// ...; no drift accumulation), so call on_step once before the first step (the time-0 write)
+// and after every step; finish() writes the end state of every output that was not written at
+// the current step, and closes the files. Every file is flushed after every write, so a run
+// stopped by an exception from Simulation::step leaves valid files behind.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "soil_dem/scene/scene_config.h"
+
+namespace soil_dem {
+class Simulation;
+}
+
+namespace soil_dem::io {
+
+class TimeSeriesWriter;
+class TraceWriter;
+class Hdf5FrameWriter;
+
+class OutputSet {
+ public:
+  // Creates out_dir (and parents) and opens every configured output; relative file names are
+  // taken relative to out_dir. Throws soil_dem::Error on an invalid interval, two outputs with
+  // the same file, an unknown traced id or a file that cannot be created.
+  OutputSet(const scene::OutputConfig& cfg, const std::string& out_dir, const Simulation& sim);
+  ~OutputSet();
+  OutputSet(const OutputSet&) = delete;
+  OutputSet& operator=(const OutputSet&) = delete;
+
+  // Writes every output that is due at sim.time(). No-op after finish().
+  void on_step(const Simulation& sim);
+  // Final write of each output at the current (end) time unless it was written at this step;
+  // then closes the files. Idempotent.
+  void finish(const Simulation& sim);
+
+  // Paths of the files this set writes (timeseries, traces, frames, in that order, if present).
+  std::vector<std::string> files() const;
+  bool finished() const { return finished_; }
+
+ private:
+  struct Slot {
+    double interval = 0;   // s
+    long next_k = 0;       // next due time is next_k * interval
+    long last_step = -1;   // step of the last write
+  };
+  template <class Writer>
+  void write_if_due(Writer& w, Slot& slot, const Simulation& sim);
+
+  std::unique_ptr<TimeSeriesWriter> timeseries_;
+  std::unique_ptr<TraceWriter> traces_;
+  std::unique_ptr<Hdf5FrameWriter> frames_;
+  Slot timeseries_slot_, traces_slot_, frames_slot_;
+  std::vector<std::string> files_;
+  bool finished_ = false;
+};
+
+}  // namespace soil_dem::io

@@ -1,0 +1,227 @@
+// Typed form of a scene file. The YAML is parsed once into these structs (scene_loader.h) and
+// validated there; the engine only ever sees validated values. Every field names its SI unit.
+// docs/scene-format.md documents each key, its unit, default and allowed range.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "soil_dem/core/types.h"
+
+namespace soil_dem::scene {
+
+struct MaterialConfig {
+  std::string name;
+  double density = 2600.0;         // kg/m^3, > 0
+  double youngs_modulus = 1e7;     // Pa, > 0 (Hertz-Mindlin and size-scaled linear laws)
+  double poisson_ratio = 0.3;      // -, [0, 0.5)
+};
+
+enum class NormalLaw {
+  linear,         // f_n = k_n delta (seeds 001-003)
+  scaled_linear,  // f_n = (pi/2) E r delta, r = harmonic-mean radius (seed 000)
+  hertz           // f_n = 4/3 E* sqrt(R* delta) delta (seed 004)
+};
+
+// One entry of the material-pair table. Symmetric: (a, b) also serves (b, a).
+struct InteractionConfig {
+  std::string material_a;
+  std::string material_b;
+  NormalLaw normal = NormalLaw::hertz;
+  double normal_stiffness = 0.0;      // N/m, > 0, linear law only
+  double tangential_stiffness = 0.0;  // N/m, >= 0, linear law; default 2/7 k_n
+  // size-scaled linear: k_t = ratio * k_n; default 2/7 (equal normal/tangential periods)
+  double tangential_stiffness_ratio = 2.0 / 7.0;  // -, [0, 10]
+  double restitution = 0.5;           // -, (0, 1]
+  double friction = 0.5;              // mu, -, [0, 10]
+  double rolling_friction = 0.0;      // mu_r, -, [0, 10]; 0 disables rolling resistance
+  double rolling_damping = 0.0;       // -, [0, 1]: fraction of critical rolling damping
+};
+
+struct Vec3Config {
+  double x = 0, y = 0, z = 0;
+};
+
+struct BoxRegion {
+  Vec3Config min, max;  // m
+};
+struct CylinderRegion {
+  Vec3Config base_center;  // m, centre of the bottom disc
+  double radius = 0;       // m
+  double height = 0;       // m, along +z
+};
+using Region = std::variant<BoxRegion, CylinderRegion>;
+
+struct UniformGrading {
+  double min_diameter = 0;  // m
+  double max_diameter = 0;  // m
+};
+struct SievePoint {
+  double diameter = 0;         // m
+  double percent_passing = 0;  // %, by mass, [0, 100]
+};
+struct SieveGrading {
+  std::vector<SievePoint> points;  // strictly increasing diameter and percent passing
+};
+using Grading = std::variant<UniformGrading, SieveGrading>;
+
+struct ExplicitSphere {
+  Vec3Config position;  // m
+  double radius = 0;    // m
+  Vec3Config velocity;  // m/s
+  Vec3Config angular_velocity;  // rad/s
+  bool fixed = false;
+};
+
+struct ExplicitParticles {
+  std::string material;
+  std::vector<ExplicitSphere> spheres;
+};
+
+// Simple cubic lattice filling a box region; jitter is a uniform offset per coordinate.
+struct LatticeParticles {
+  std::string material;
+  BoxRegion region;
+  double radius = 0;   // m
+  double spacing = 0;  // m, >= 2 radius
+  double jitter = 0;   // m, [0, (spacing - 2 radius) / 2]
+  std::optional<std::array<int, 3>> counts;  // cells per axis; default: as many as fit
+};
+
+// Random sequential insertion without overlap.
+struct RandomParticles {
+  std::string material;
+  Region region;
+  Grading grading;
+  std::optional<long> count;             // number of spheres
+  std::optional<double> solid_fraction;  // target volume fraction in the region, (0, 0.6]
+  long max_attempts_per_particle = 1000;
+};
+
+using ParticleSource = std::variant<ExplicitParticles, LatticeParticles, RandomParticles>;
+
+// Prescribed motion of a wall or its servo law (the lab tests' stress-controlled walls).
+struct FixedMotion {};
+struct VelocityMotion {
+  Vec3Config velocity;  // m/s
+};
+struct ServoMotion {
+  double target_force = 0;  // N, along the wall's inward normal (compression positive)
+  double gain = 0;          // m/s per N, > 0
+  double max_speed = 0;     // m/s, > 0
+};
+using WallMotion = std::variant<FixedMotion, VelocityMotion, ServoMotion>;
+
+struct PlaneWall {
+  Vec3Config point;   // m
+  Vec3Config normal;  // unit after normalisation; points into the particle side
+};
+enum class BoxFace { xmin, xmax, ymin, ymax, zmin, zmax };
+struct BoxWall {
+  Vec3Config min, max;              // m; particles are inside
+  std::vector<BoxFace> faces;       // default all six
+};
+struct CylinderWall {
+  Vec3Config axis_point;      // m
+  Vec3Config axis_direction;  // normalised
+  double radius = 0;          // m; particles are inside
+};
+using WallGeometry = std::variant<PlaneWall, BoxWall, CylinderWall>;
+
+struct WallConfig {
+  std::string name;
+  std::string material;
+  WallGeometry geometry;
+  WallMotion motion;
+};
+
+struct DepositionConfig {
+  bool enabled = false;
+  double kinetic_energy_per_particle = 1e-9;  // J, > 0: settle until mean KE falls below
+  double max_time = 10.0;                      // s, > 0
+  double check_interval = 0.01;                // s, > 0
+};
+
+struct TimeStepConfig {
+  std::optional<double> dt;                    // s, absolute
+  std::optional<double> fraction_of_critical;  // -, (0, 1]; default 0.2 if neither is given
+  bool allow_unstable = false;
+};
+
+struct SimulationConfig {
+  Vec3Config gravity{0, 0, -9.81};  // m/s^2
+  TimeStepConfig time_step;
+  double duration = 0;       // s, > 0
+  unsigned long seed = 1;    // random generation and jitter
+  double skin = 0;           // m, >= 0; 0 means 0.2 * smallest radius
+  double global_damping = 0; // Cundall lambda, -, [0, 1)
+  int threads = 0;           // 0 = OpenMP default
+  double blowup_factor = 10; // stop if total energy grows by this factor in 100 steps, > 1
+};
+
+struct DomainConfig {
+  Vec3Config min, max;  // m; particles leaving it are removed and counted
+};
+
+enum class SeriesQuantity {
+  time,
+  step,
+  kinetic_energy,               // J, translational + rotational
+  translational_kinetic_energy, // J
+  rotational_kinetic_energy,    // J
+  gravitational_energy,         // J, relative to z = 0 along gravity
+  elastic_energy,               // J, stored in contact springs
+  damping_dissipation,          // J, cumulative
+  friction_dissipation,         // J, cumulative
+  total_energy,                 // J, kinetic + gravitational + elastic
+  energy_balance,               // J, total + dissipated - external work
+  contact_count,                // particle-particle contacts
+  wall_contact_count,
+  coordination_number,          // 2 * contacts / particles
+  wall_forces,                  // N, three columns (x, y, z) per wall
+  max_overlap_ratio,            // -, max delta / R*
+  particle_count
+};
+
+struct TimeSeriesOutput {
+  std::string file = "timeseries.csv";
+  double interval = 0;  // s, > 0
+  std::vector<SeriesQuantity> quantities;
+};
+
+struct TraceOutput {
+  std::string file = "traces.csv";
+  double interval = 0;  // s, > 0
+  std::vector<long> ids;
+};
+
+struct FrameOutput {
+  std::string file = "frames.h5";
+  double interval = 0;    // s, > 0
+  bool contacts = false;  // also store the contact list with forces
+  int compression = 4;    // gzip level, [0, 9]
+};
+
+struct OutputConfig {
+  std::optional<TimeSeriesOutput> timeseries;
+  std::optional<TraceOutput> traces;
+  std::optional<FrameOutput> frames;
+};
+
+struct SceneConfig {
+  std::string source;  // file path the scene came from (for messages)
+  std::string name;
+  std::vector<MaterialConfig> materials;
+  std::vector<InteractionConfig> interactions;
+  std::vector<ParticleSource> particles;
+  std::vector<WallConfig> walls;
+  DomainConfig domain;
+  SimulationConfig simulation;
+  DepositionConfig deposition;
+  OutputConfig outputs;
+};
+
+}  // namespace soil_dem::scene

@@ -1,0 +1,111 @@
+#include "soil_dem/contact/pair_params.h"
+
+#include <cmath>
+#include <map>
+
+namespace soil_dem {
+
+double linear_damping_ratio(double e) {
+  if (e >= 1.0) return 0.0;
+  const double l = std::log(e);
+  return -l / std::sqrt(M_PI * M_PI + l * l);
+}
+
+double hertz_restitution(double zeta) {
+  // x'' = f(x, v) with x the overlap scaled so that the approach speed is 1. RK4 with a step that
+  // is small against the dimensionless contact time (~3.2); the crossing is interpolated.
+  const double c = 2.0 * std::sqrt(1.5) * zeta;
+  auto accel = [c](double x, double v) {
+    const double xp = x > 0 ? x : 0.0;
+    return -xp * std::sqrt(xp) - c * std::sqrt(std::sqrt(xp)) * v;
+  };
+  double x = 0, v = 1;
+  const double h = 2e-4;
+  for (int i = 0; i < 10'000'000; ++i) {
+    const double k1x = v, k1v = accel(x, v);
+    const double k2x = v + 0.5 * h * k1v, k2v = accel(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+    const double k3x = v + 0.5 * h * k2v, k3v = accel(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+    const double k4x = v + h * k3v, k4v = accel(x + h * k3x, v + h * k3v);
+    const double xn = x + h / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    const double vn = v + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    if (i > 0 && xn <= 0.0) {
+      const double s = x / (x - xn);  // linear interpolation to x = 0
+      return -(v + s * (vn - v));
+    }
+    x = xn;
+    v = vn;
+  }
+  return 0.0;
+}
+
+double hertz_damping_ratio(double e) {
+  if (e >= 1.0) return 0.0;
+  // e(zeta) decreases monotonically; bracket then bisect.
+  double lo = 0.0, hi = 0.5;
+  while (hertz_restitution(hi) > e && hi < 1e3) hi *= 2.0;
+  for (int it = 0; it < 60 && hi - lo > 1e-10 * hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (hertz_restitution(mid) > e ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+namespace {
+
+double cached_hertz_ratio(double e) {
+  static std::map<double, double> cache;
+  auto it = cache.find(e);
+  if (it != cache.end()) return it->second;
+  const double z = hertz_damping_ratio(e);
+  cache.emplace(e, z);
+  return z;
+}
+
+}  // namespace
+
+PairTable build_pair_table(const scene::SceneConfig& scene) {
+  const std::size_t n = scene.materials.size();
+  PairTable table(n);
+  std::map<std::string, MaterialId> ids;
+  for (std::size_t i = 0; i < n; ++i) ids[scene.materials[i].name] = static_cast<MaterialId>(i);
+  for (const auto& ic : scene.interactions) {
+    const MaterialId a = ids.at(ic.material_a), b = ids.at(ic.material_b);
+    const auto& ma = scene.materials[a];
+    const auto& mb = scene.materials[b];
+    PairParams p;
+    p.law = ic.normal;
+    p.restitution = ic.restitution;
+    p.friction = ic.friction;
+    p.rolling_friction = ic.rolling_friction;
+    p.rolling_damping = ic.rolling_damping;
+    const double ga = ma.youngs_modulus / (2.0 * (1.0 + ma.poisson_ratio));
+    const double gb = mb.youngs_modulus / (2.0 * (1.0 + mb.poisson_ratio));
+    p.e_star = 1.0 / ((1 - ma.poisson_ratio * ma.poisson_ratio) / ma.youngs_modulus +
+                      (1 - mb.poisson_ratio * mb.poisson_ratio) / mb.youngs_modulus);
+    p.g_star = 1.0 / ((2 - ma.poisson_ratio) / ga + (2 - mb.poisson_ratio) / gb);
+    switch (ic.normal) {
+      case scene::NormalLaw::linear:
+        p.kn_const = ic.normal_stiffness;
+        p.kt_const = ic.tangential_stiffness;
+        p.damping_ratio = linear_damping_ratio(ic.restitution);
+        break;
+      case scene::NormalLaw::scaled_linear: {
+        // Seed 000 uses one modulus E for the bulk; for a pair of materials the harmonic mean
+        // of the two moduli keeps the law symmetric and reduces to E for one material.
+        const double e_pair = 2.0 / (1.0 / ma.youngs_modulus + 1.0 / mb.youngs_modulus);
+        p.kn_per_radius = 0.5 * M_PI * e_pair;
+        p.kt_per_radius = ic.tangential_stiffness_ratio * p.kn_per_radius;
+        p.damping_ratio = linear_damping_ratio(ic.restitution);
+        break;
+      }
+      case scene::NormalLaw::hertz:
+        p.damping_ratio = cached_hertz_ratio(ic.restitution);
+        break;
+    }
+    table.at(a, b) = p;
+    table.at(b, a) = p;
+  }
+  return table;
+}
+
+}  // namespace soil_dem

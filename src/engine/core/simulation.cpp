@@ -1,0 +1,448 @@
+#include "soil_dem/core/simulation.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <variant>
+
+#include "soil_dem/generate/particle_generation.h"
+#include "step_kernels.h"
+
+namespace soil_dem {
+
+namespace {
+
+using namespace contact;
+
+// The compositions scenes use. Rolling resistance needs the tangential spring (its stiffness),
+// so there are three tangential/rolling variants per normal law and nine kernels in all.
+using LawVariant = std::variant<
+    ContactLaw<LinearNormal, NoTangential, NoRolling>,
+    ContactLaw<LinearNormal, CoulombTangential, NoRolling>,
+    ContactLaw<LinearNormal, CoulombTangential, SpringRolling>,
+    ContactLaw<HertzNormal, NoTangential, NoRolling>,
+    ContactLaw<HertzNormal, CoulombTangential, NoRolling>,
+    ContactLaw<HertzNormal, CoulombTangential, SpringRolling>,
+    ContactLaw<MixedNormal, NoTangential, NoRolling>,
+    ContactLaw<MixedNormal, CoulombTangential, NoRolling>,
+    ContactLaw<MixedNormal, CoulombTangential, SpringRolling>>;
+
+template <class N>
+LawVariant pick_tangential(bool friction, bool rolling) {
+  if (rolling) return ContactLaw<N, CoulombTangential, SpringRolling>{};
+  if (friction) return ContactLaw<N, CoulombTangential, NoRolling>{};
+  return ContactLaw<N, NoTangential, NoRolling>{};
+}
+
+LawVariant select_law(const scene::SceneConfig& scene) {
+  bool hertz = false, linear = false, friction = false, rolling = false;
+  for (const auto& ic : scene.interactions) {
+    (ic.normal == scene::NormalLaw::hertz ? hertz : linear) = true;
+    friction |= ic.friction > 0;
+    rolling |= ic.rolling_friction > 0;
+  }
+  if (hertz && linear) return pick_tangential<MixedNormal>(friction, rolling);
+  if (linear) return pick_tangential<LinearNormal>(friction, rolling);
+  return pick_tangential<HertzNormal>(friction, rolling);
+}
+
+int history_size(const LawVariant& law) {
+  return std::visit([](const auto& l) { return std::decay_t<decltype(l)>::kHistory; }, law);
+}
+
+Vec3 to_vec(const scene::Vec3Config& v) { return Vec3(v.x, v.y, v.z); }
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+std::string fmt(const Vec3& v) { return "(" + fmt(v.x()) + ", " + fmt(v.y()) + ", " + fmt(v.z()) + ")"; }
+
+}  // namespace
+
+struct Simulation::Impl {
+  LawVariant law;
+  std::vector<std::vector<Vec3>> force_buffers;
+  std::vector<std::vector<Vec3>> torque_buffers;
+  std::vector<detail::ThreadAccumulator> accumulators;
+  std::vector<std::vector<Vec3>> wall_forces;
+  Vec3 domain_min, domain_max;
+};
+
+Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
+    : scene_(scene), options_(options), impl_(std::make_unique<Impl>()) {
+  threads_ = options.threads > 0 ? options.threads
+             : scene.simulation.threads > 0 ? scene.simulation.threads
+                                            : omp_get_max_threads();
+  omp_set_num_threads(threads_);
+  pairs_ = build_pair_table(scene_);
+  generate_particles(scene_, state_);
+  walls_ = build_walls(scene_);
+  controllers_.resize(walls_.size());
+  gravity_ = to_vec(scene_.simulation.gravity);
+  impl_->domain_min = to_vec(scene_.domain.min);
+  impl_->domain_max = to_vec(scene_.domain.max);
+  for (std::size_t i = 0; i < state_.size(); ++i) {
+    const Vec3& x = state_.position[i];
+    if ((x.array() < impl_->domain_min.array()).any() || (x.array() > impl_->domain_max.array()).any())
+      throw Error(scene_.source + ": particle " + std::to_string(state_.id[i]) + " at " + fmt(x) +
+                  " m is outside the domain " + fmt(impl_->domain_min) + " - " +
+                  fmt(impl_->domain_max));
+  }
+  if (state_.size() == 0) throw Error(scene_.source + ": scene has no particles");
+  // Gravitational energy is measured from the domain corner lowest along gravity, so it is >= 0
+  // for every particle inside the domain.
+  for (int a = 0; a < 3; ++a)
+    energy_reference_[a] = gravity_[a] > 0 ? impl_->domain_max[a] : impl_->domain_min[a];
+
+  dt_report_ = compute_time_step(scene_, state_, pairs_, walls_);
+  dt_ = dt_report_.dt;
+
+  impl_->law = select_law(scene_);
+  neighbors_.history_stride = history_size(impl_->law);
+  double r_min = std::numeric_limits<double>::infinity();
+  for (double r : state_.radius) r_min = std::min(r_min, r);
+  neighbors_.skin = scene_.simulation.skin > 0 ? scene_.simulation.skin : 0.2 * r_min;
+
+  impl_->force_buffers.assign(threads_, {});
+  impl_->torque_buffers.assign(threads_, {});
+  for (int t = 1; t < threads_; ++t) {
+    impl_->force_buffers[t].assign(state_.size(), Vec3::Zero());
+    impl_->torque_buffers[t].assign(state_.size(), Vec3::Zero());
+  }
+  impl_->accumulators.assign(threads_, {});
+  impl_->wall_forces.assign(threads_, std::vector<Vec3>(walls_.size(), Vec3::Zero()));
+
+  neighbors_.build(state_, walls_);
+  force_rebuild_ = false;
+  compute_forces(0.0);  // forces of the initial state, without advancing any history
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::set_wall_controller(std::size_t wall, WallController controller) {
+  controllers_.at(wall) = std::move(controller);
+}
+
+void Simulation::compute_forces(double history_dt) {
+  detail::StepContext c;
+  c.state = &state_;
+  c.neighbors = &neighbors_;
+  c.walls = &walls_;
+  c.pairs = &pairs_;
+  c.force_buffers = &impl_->force_buffers;
+  c.torque_buffers = &impl_->torque_buffers;
+  c.accumulators = &impl_->accumulators;
+  c.wall_forces = &impl_->wall_forces;
+  c.gravity = gravity_;
+  c.global_damping = scene_.simulation.global_damping;
+  c.dt = dt_;
+  c.history_dt = history_dt;
+  c.kick = history_dt > 0;
+  for (auto& a : impl_->accumulators) a = {};
+  for (auto& wf : impl_->wall_forces) std::fill(wf.begin(), wf.end(), Vec3::Zero());
+  const bool observe = options_.track_dissipation;
+  std::visit(
+      [&](const auto& law) {
+        using Law = std::decay_t<decltype(law)>;
+        if (observe) {
+          detail::pair_pass<Law, true>(c);
+          detail::particle_pass<Law, true>(c);
+        } else {
+          detail::pair_pass<Law, false>(c);
+          detail::particle_pass<Law, false>(c);
+        }
+      },
+      impl_->law);
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    Vec3 f = Vec3::Zero();
+    for (int t = 0; t < threads_; ++t) f += impl_->wall_forces[t][w];
+    walls_[w].force = f;
+  }
+  long bad = -1;
+  for (const auto& a : impl_->accumulators) {
+    damping_dissipation_ += a.damping;
+    friction_dissipation_ += a.friction;
+    wall_work_ += a.wall_work;
+    if (a.bad_particle >= 0 && (bad < 0 || a.bad_particle < bad)) bad = a.bad_particle;
+  }
+  if (bad >= 0) {
+    std::ostringstream msg;
+    msg << "step " << steps_ << " (t = " << fmt(time_) << " s): particle " << state_.id[bad]
+        << " has a non-finite state: x = " << fmt(state_.position[bad])
+        << " m, v = " << fmt(state_.velocity[bad]) << " m/s, F = " << fmt(state_.force[bad]) << " N";
+    // Name the contact that most likely produced it: the deepest (or non-finite) overlap.
+    double worst = -1;
+    std::string contact = "no contact";
+    for (std::size_t i = 0; i < state_.size(); ++i) {
+      for (std::uint32_t k = neighbors_.start[i]; k < neighbors_.start[i + 1]; ++k) {
+        const std::size_t j = neighbors_.j[k];
+        if (static_cast<long>(i) != bad && static_cast<long>(j) != bad) continue;
+        const double dist = (state_.position[j] - state_.position[i]).norm();
+        const double ratio = (state_.radius[i] + state_.radius[j] - dist) /
+                             std::min(state_.radius[i], state_.radius[j]);
+        if (!std::isfinite(ratio) || ratio > worst) {
+          worst = std::isfinite(ratio) ? ratio : 1e300;
+          contact = "contact " + std::to_string(state_.id[i]) + "-" + std::to_string(state_.id[j]) +
+                    " with overlap/radius " + fmt(ratio);
+        }
+      }
+    }
+    msg << "; " << contact << ". Check the time step (dt = " << fmt(dt_) << " s, critical "
+        << fmt(dt_report_.critical) << " s) and the stiffness.";
+    throw SimulationError(msg.str());
+  }
+}
+
+void Simulation::step() {
+  const long n = static_cast<long>(state_.size());
+  const double half_dt = 0.5 * dt_;
+  const Vec3 lo = impl_->domain_min, hi = impl_->domain_max;
+  double max_disp2 = 0;
+  long left = 0;
+  // First half kick and drift (velocity Verlet); a fixed particle keeps its prescribed velocity.
+#pragma omp parallel for schedule(static, detail::kChunk) reduction(max : max_disp2) reduction(+ : left)
+  for (long i = 0; i < n; ++i) {
+    if (!state_.active(i)) continue;
+    state_.velocity[i] += half_dt * state_.inv_mass[i] * state_.force[i];
+    state_.angular_velocity[i] += half_dt * state_.inv_inertia[i] * state_.torque[i];
+    state_.position[i] += dt_ * state_.velocity[i];
+    state_.force[i].setZero();
+    state_.torque[i].setZero();
+    max_disp2 = std::max(max_disp2, (state_.position[i] - neighbors_.position_at_build[i]).squaredNorm());
+    const Vec3& x = state_.position[i];
+    if ((x.array() < lo.array()).any() || (x.array() > hi.array()).any()) {
+      state_.flags[i] |= kRemoved;
+      state_.refresh_inverse(i);
+      ++left;
+    }
+  }
+  double max_wall_disp = 0;
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    Wall& wall = walls_[w];
+    wall.velocity = controllers_[w] ? controllers_[w](wall, time_) : motion_velocity(wall, time_);
+    wall.point += dt_ * wall.velocity;
+    wall.displacement += dt_ * wall.velocity;
+    max_wall_disp = std::max(max_wall_disp, wall.displacement.norm());
+  }
+  removed_ += left;
+  if (left > 0 || force_rebuild_ || neighbors_.needs_rebuild(std::sqrt(max_disp2), max_wall_disp)) {
+    neighbors_.build(state_, walls_);
+    for (auto& wall : walls_) wall.displacement.setZero();
+    force_rebuild_ = false;
+  }
+  compute_forces(dt_);
+  time_ += dt_;
+  ++steps_;
+  for (std::size_t w = 0; w < walls_.size(); ++w) walls_[w].work = wall_work_;
+  if (steps_ % 100 == 0) check_guards();
+}
+
+void Simulation::check_guards() {
+  // Energy blow-up: the mechanical energy cannot grow, beyond the work the walls put in, unless
+  // the integration is unstable.
+  const EnergyReport e = energies();
+  const double energy = e.total();
+  if (guard_energy_ >= 0) {
+    const double input = wall_work_ - guard_wall_work_;
+    if (energy - input > scene_.simulation.blowup_factor * guard_energy_ + 1e-300) {
+      const ContactStats cs = contact_stats();
+      throw SimulationError(
+          "step " + std::to_string(steps_) + " (t = " + fmt(time_) + " s): total energy grew from " +
+          fmt(guard_energy_) + " J to " + fmt(energy) + " J in 100 steps with " + fmt(input) +
+          " J of wall work (limit: factor " + fmt(scene_.simulation.blowup_factor) +
+          "); largest overlap/R* " + fmt(cs.max_overlap_ratio) + ". The time step (" + fmt(dt_) +
+          " s, critical " + fmt(dt_report_.critical) + " s) is too large for this scene.");
+    }
+  }
+  guard_energy_ = energy;
+  guard_wall_work_ = wall_work_;
+}
+
+void Simulation::run_until(double t) {
+  while (time_ < t - 0.5 * dt_) step();
+}
+
+double Simulation::deposit(const scene::DepositionConfig& cfg) {
+  long moving = 0;
+  for (std::size_t i = 0; i < state_.size(); ++i) moving += state_.moving(i) ? 1 : 0;
+  const double t0 = time_;
+  while (time_ - t0 < cfg.max_time) {
+    run_until(time_ + cfg.check_interval);
+    long now_moving = 0;
+    for (std::size_t i = 0; i < state_.size(); ++i) now_moving += state_.moving(i) ? 1 : 0;
+    moving = std::max(now_moving, 1L);
+    if (energies().kinetic() / moving < cfg.kinetic_energy_per_particle) break;
+  }
+  const double settled = time_ - t0;
+  time_ = 0;
+  steps_ = 0;
+  damping_dissipation_ = friction_dissipation_ = wall_work_ = 0;
+  guard_energy_ = -1;
+  return settled;
+}
+
+EnergyReport Simulation::energies() const {
+  EnergyReport e;
+  const long n = static_cast<long>(state_.size());
+  double kt = 0, kr = 0, pg = 0;
+#pragma omp parallel for schedule(static, detail::kChunk) reduction(+ : kt, kr, pg)
+  for (long i = 0; i < n; ++i) {
+    if (!state_.moving(i)) continue;
+    const double m = state_.mass[i];
+    kt += 0.5 * m * state_.velocity[i].squaredNorm();
+    if (state_.inv_inertia[i] > 0)
+      kr += 0.5 * state_.angular_velocity[i].squaredNorm() / state_.inv_inertia[i];
+    pg -= m * gravity_.dot(state_.position[i] - energy_reference_);
+  }
+  e.kinetic_translational = kt;
+  e.kinetic_rotational = kr;
+  e.gravitational = pg;
+  // Stored elastic energy from the contact geometry and history (no update).
+  double el = 0;
+  std::visit(
+      [&](const auto& law) {
+        using Law = std::decay_t<decltype(law)>;
+        const int stride = Law::kHistory;
+        const auto& s = state_;
+        const auto& nl = neighbors_;
+#pragma omp parallel for schedule(static, detail::kChunk) reduction(+ : el)
+        for (long i = 0; i < n; ++i) {
+          for (std::uint32_t k = nl.start[i]; k < nl.start[i + 1]; ++k) {
+            const std::size_t j = nl.j[k];
+            const double rsum = s.radius[i] + s.radius[j];
+            const double dist = (s.position[j] - s.position[i]).norm();
+            if (dist >= rsum) continue;
+            ContactInput in{};
+            in.overlap = rsum - dist;
+            in.r_eff = s.radius[i] * s.radius[j] / rsum;
+            in.r_scale = 2 * in.r_eff;
+            el += Law::stored_energy(pairs_(s.material[i], s.material[j]), in,
+                                     nl.history.data() + std::size_t(k) * stride);
+          }
+          if (!s.moving(i)) continue;
+          for (std::uint32_t e2 = nl.wall_start[i]; e2 < nl.wall_start[i + 1]; ++e2) {
+            const Wall& wall = walls_[nl.wall[e2]];
+            ContactInput in{};
+            const double gap = wall.gap(s.position[i], s.radius[i], in.n);
+            if (gap >= 0) continue;
+            in.overlap = -gap;
+            in.r_eff = in.r_scale = s.radius[i];
+            el += Law::stored_energy(pairs_(s.material[i], wall.material), in,
+                                     nl.wall_history.data() + std::size_t(e2) * stride);
+          }
+        }
+      },
+      impl_->law);
+  e.elastic = el;
+  e.damping_dissipation = damping_dissipation_;
+  e.friction_dissipation = friction_dissipation_;
+  e.wall_work = wall_work_;
+  return e;
+}
+
+ContactStats Simulation::contact_stats() const {
+  ContactStats cs;
+  const auto& s = state_;
+  const auto& nl = neighbors_;
+  long moving = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    moving += s.moving(i) ? 1 : 0;
+    for (std::uint32_t k = nl.start[i]; k < nl.start[i + 1]; ++k) {
+      const std::size_t j = nl.j[k];
+      const double rsum = s.radius[i] + s.radius[j];
+      const double dist = (s.position[j] - s.position[i]).norm();
+      if (dist >= rsum) continue;
+      ++cs.contacts;
+      cs.max_overlap_ratio =
+          std::max(cs.max_overlap_ratio, (rsum - dist) / (s.radius[i] * s.radius[j] / rsum));
+    }
+    if (!s.moving(i)) continue;
+    for (std::uint32_t e = nl.wall_start[i]; e < nl.wall_start[i + 1]; ++e) {
+      Vec3 n;
+      const double gap = walls_[nl.wall[e]].gap(s.position[i], s.radius[i], n);
+      if (gap >= 0) continue;
+      ++cs.wall_contacts;
+      cs.max_overlap_ratio = std::max(cs.max_overlap_ratio, -gap / s.radius[i]);
+    }
+  }
+  cs.coordination = moving > 0 ? 2.0 * cs.contacts / moving : 0.0;
+  return cs;
+}
+
+std::vector<ContactRecord> Simulation::contacts() const {
+  std::vector<ContactRecord> out;
+  std::visit(
+      [&](const auto& law) {
+        using Law = std::decay_t<decltype(law)>;
+        const int stride = Law::kHistory;
+        const auto& s = state_;
+        const auto& nl = neighbors_;
+        std::vector<double> h(std::max(stride, 1));
+        for (std::size_t i = 0; i < s.size(); ++i) {
+          for (std::uint32_t k = nl.start[i]; k < nl.start[i + 1]; ++k) {
+            const std::size_t j = nl.j[k];
+            const Vec3 d = s.position[j] - s.position[i];
+            const double rsum = s.radius[i] + s.radius[j];
+            const double dist = d.norm();
+            if (dist >= rsum) continue;
+            ContactInput in;
+            in.n = d / dist;
+            in.overlap = rsum - dist;
+            in.r_eff = s.radius[i] * s.radius[j] / rsum;
+            in.r_scale = 2 * in.r_eff;
+            in.m_eff = 1.0 / (s.inv_mass[i] + s.inv_mass[j]);
+            const double ai = s.radius[i] - 0.5 * in.overlap, aj = s.radius[j] - 0.5 * in.overlap;
+            in.v_rel = s.velocity[i] - s.velocity[j] +
+                       (ai * s.angular_velocity[i] + aj * s.angular_velocity[j]).cross(in.n);
+            in.w_rel = s.angular_velocity[i] - s.angular_velocity[j];
+            const double isum = s.inv_inertia[i] + s.inv_inertia[j];
+            in.inertia_eff = isum > 0 ? 1.0 / isum : 0.0;
+            in.dt = 0;  // evaluate with the stored history; nothing advances
+            std::copy_n(nl.history.data() + k * stride, stride, h.data());
+            const auto res = Law::template evaluate<false>(pairs_(s.material[i], s.material[j]), in, h.data());
+            out.push_back({s.id[i], s.id[j], s.position[i] + ai * in.n, res.force_i, in.overlap});
+          }
+          if (!s.moving(i)) continue;
+          for (std::uint32_t e = nl.wall_start[i]; e < nl.wall_start[i + 1]; ++e) {
+            const Wall& wall = walls_[nl.wall[e]];
+            ContactInput in;
+            const double gap = wall.gap(s.position[i], s.radius[i], in.n);
+            if (gap >= 0) continue;
+            in.overlap = -gap;
+            in.r_eff = in.r_scale = s.radius[i];
+            in.m_eff = s.mass[i];
+            const double arm = s.radius[i] - 0.5 * in.overlap;
+            in.v_rel = s.velocity[i] - wall.velocity + arm * s.angular_velocity[i].cross(in.n);
+            in.w_rel = s.angular_velocity[i];
+            in.inertia_eff = s.inv_inertia[i] > 0 ? 1.0 / s.inv_inertia[i] : 0.0;
+            in.dt = 0;
+            std::copy_n(nl.wall_history.data() + e * stride, stride, h.data());
+            const auto res = Law::template evaluate<false>(pairs_(s.material[i], wall.material), in, h.data());
+            out.push_back({s.id[i], -1 - static_cast<std::int64_t>(nl.wall[e]),
+                           s.position[i] + arm * in.n, res.force_i, in.overlap});
+          }
+        }
+      },
+      impl_->law);
+  return out;
+}
+
+std::size_t Simulation::memory_bytes() const {
+  const auto& s = state_;
+  std::size_t b = s.size() * (5 * sizeof(Vec3) + 4 * sizeof(double) + sizeof(MaterialId) + 1 + 8);
+  b += neighbors_.start.capacity() * 4 + neighbors_.j.capacity() * 4 +
+       neighbors_.history.capacity() * 8 + neighbors_.wall_start.capacity() * 4 +
+       neighbors_.wall.capacity() * 2 + neighbors_.wall_history.capacity() * 8 +
+       neighbors_.position_at_build.capacity() * sizeof(Vec3);
+  for (const auto& v : impl_->force_buffers) b += v.capacity() * sizeof(Vec3);
+  for (const auto& v : impl_->torque_buffers) b += v.capacity() * sizeof(Vec3);
+  return b;
+}
+
+}  // namespace soil_dem

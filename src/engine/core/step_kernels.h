@@ -1,0 +1,227 @@
+// The two force passes of a step, templated on the contact law and on whether energy terms are
+// observed. Internal to the engine: included by simulation.cpp only.
+//
+// Parallel scheme: the half list is split over threads by a fixed static schedule; each thread
+// adds pair forces into its own force/torque buffer (thread 0 into the state's arrays), and the
+// particle pass sums the buffers in thread order. Results are therefore bit-identical for the same
+// thread count; a different thread count changes the summation order (last-bit differences).
+#pragma once
+
+#include <omp.h>
+
+#include <cmath>
+#include <vector>
+
+#include "soil_dem/contact/contact_law.h"
+#include "soil_dem/geometry/wall.h"
+#include "soil_dem/neighbor/neighbor_list.h"
+#include "soil_dem/state/particle_state.h"
+
+namespace soil_dem::detail {
+
+struct alignas(64) ThreadAccumulator {
+  double damping = 0;   // J
+  double friction = 0;  // J
+  double wall_work = 0; // J
+  long bad_particle = -1;
+};
+
+struct StepContext {
+  ParticleState* state;
+  NeighborList* neighbors;
+  std::vector<Wall>* walls;
+  const PairTable* pairs;
+  std::vector<std::vector<Vec3>>* force_buffers;   // [thread][particle], thread >= 1
+  std::vector<std::vector<Vec3>>* torque_buffers;
+  std::vector<ThreadAccumulator>* accumulators;
+  std::vector<std::vector<Vec3>>* wall_forces;     // [thread][wall]
+  Vec3 gravity;
+  double global_damping;
+  double dt;          // s, integration step
+  double history_dt;  // s, history advance (0 for a force evaluation without time passing)
+  bool kick;          // apply the second half kick
+};
+
+constexpr int kChunk = 256;
+
+template <class Law, bool kObserve>
+void pair_pass(StepContext& c) {
+  ParticleState& s = *c.state;
+  NeighborList& nl = *c.neighbors;
+  const PairTable& table = *c.pairs;
+  const long n = static_cast<long>(s.size());
+  const int stride = Law::kHistory;
+  const Vec3* __restrict x = s.position.data();
+  const Vec3* __restrict v = s.velocity.data();
+  const Vec3* __restrict w = s.angular_velocity.data();
+  const double* __restrict r = s.radius.data();
+  const double* __restrict inv_m = s.inv_mass.data();
+  const double* __restrict inv_i = s.inv_inertia.data();
+  const MaterialId* __restrict mat = s.material.data();
+  const std::uint32_t* __restrict start = nl.start.data();
+  const ParticleIndex* __restrict jl = nl.j.data();
+  double* __restrict hist = nl.history.data();
+
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num();
+    Vec3* __restrict f = t == 0 ? s.force.data() : (*c.force_buffers)[t].data();
+    Vec3* __restrict tq = t == 0 ? s.torque.data() : (*c.torque_buffers)[t].data();
+    ThreadAccumulator& acc = (*c.accumulators)[t];
+#pragma omp for schedule(static, kChunk)
+    for (long i = 0; i < n; ++i) {
+      const std::uint32_t kb = start[i], ke = start[i + 1];
+      if (kb == ke) continue;
+      const Vec3 xi = x[i];
+      const double ri = r[i];
+      Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+      for (std::uint32_t k = kb; k < ke; ++k) {
+        const ParticleIndex j = jl[k];
+        const Vec3 d = x[j] - xi;
+        const double rsum = ri + r[j];
+        const double dist2 = d.squaredNorm();
+        double* h = hist + static_cast<std::size_t>(k) * stride;
+        if (dist2 >= rsum * rsum) {
+          if constexpr (Law::kHistory > 0) {
+            for (int q = 0; q < stride; ++q) h[q] = 0.0;
+          }
+          continue;
+        }
+        const double dist = std::sqrt(dist2);
+        contact::ContactInput in;
+        in.n = d / dist;
+        in.overlap = rsum - dist;
+        in.r_eff = ri * r[j] / rsum;
+        in.r_scale = 2.0 * in.r_eff;
+        in.m_eff = 1.0 / (inv_m[i] + inv_m[j]);
+        const double arm_i = ri - 0.5 * in.overlap, arm_j = r[j] - 0.5 * in.overlap;
+        in.v_rel = v[i] - v[j];
+        if constexpr (Law::kHasTangential) in.v_rel += (arm_i * w[i] + arm_j * w[j]).cross(in.n);
+        if constexpr (Law::kHasRolling) {
+          in.w_rel = w[i] - w[j];
+          const double isum = inv_i[i] + inv_i[j];
+          in.inertia_eff = isum > 0 ? 1.0 / isum : 0.0;
+        }
+        in.dt = c.history_dt;
+        const PairParams& p = table(mat[i], mat[j]);
+        const contact::ContactOutput out = Law::template evaluate<kObserve>(p, in, h);
+        fi += out.force_i;
+        f[j] -= out.force_i;
+        if constexpr (Law::kHasTangential) {
+          const Vec3 m = in.n.cross(out.tangential);
+          ti += arm_i * m;
+          tq[j] += arm_j * m;
+        }
+        if constexpr (Law::kHasRolling) {
+          ti += out.rolling_torque_i;
+          tq[j] -= out.rolling_torque_i;
+        }
+        if constexpr (kObserve) {
+          acc.damping += out.damping_work;
+          acc.friction += out.friction_work;
+        }
+      }
+      f[i] += fi;
+      tq[i] += ti;
+    }
+  }
+}
+
+// Sums the thread buffers, adds wall contacts, gravity and global damping, and applies the
+// second half kick. One pass over the particles.
+template <class Law, bool kObserve>
+void particle_pass(StepContext& c) {
+  ParticleState& s = *c.state;
+  NeighborList& nl = *c.neighbors;
+  const std::vector<Wall>& walls = *c.walls;
+  const PairTable& table = *c.pairs;
+  const long n = static_cast<long>(s.size());
+  const int stride = Law::kHistory;
+  const int threads = static_cast<int>(c.force_buffers->size());
+  const double half_dt = 0.5 * c.dt;
+
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num();
+    ThreadAccumulator& acc = (*c.accumulators)[t];
+    std::vector<Vec3>& wall_force = (*c.wall_forces)[t];
+#pragma omp for schedule(static, kChunk)
+    for (long i = 0; i < n; ++i) {
+      if (!s.active(i)) continue;
+      Vec3 f = s.force[i], tq = s.torque[i];
+      for (int b = 1; b < threads; ++b) {
+        f += (*c.force_buffers)[b][i];
+        tq += (*c.torque_buffers)[b][i];
+        (*c.force_buffers)[b][i].setZero();
+        (*c.torque_buffers)[b][i].setZero();
+      }
+      if (s.inv_mass[i] == 0.0) {  // fixed: record the reaction, do not move
+        s.force[i] = f;
+        s.torque[i] = tq;
+        continue;
+      }
+      const Vec3 xi = s.position[i];
+      const double ri = s.radius[i];
+      for (std::uint32_t e = nl.wall_start[i]; e < nl.wall_start[i + 1]; ++e) {
+        const Wall& wall = walls[nl.wall[e]];
+        double* h = nl.wall_history.data() + static_cast<std::size_t>(e) * stride;
+        contact::ContactInput in;
+        const double gap = wall.gap(xi, ri, in.n);
+        if (gap >= 0) {
+          if constexpr (Law::kHistory > 0) {
+            for (int q = 0; q < stride; ++q) h[q] = 0.0;
+          }
+          continue;
+        }
+        in.overlap = -gap;
+        in.r_eff = ri;
+        in.r_scale = ri;
+        in.m_eff = s.mass[i];
+        const double arm = ri - 0.5 * in.overlap;
+        in.v_rel = s.velocity[i] - wall.velocity;
+        if constexpr (Law::kHasTangential) in.v_rel += arm * s.angular_velocity[i].cross(in.n);
+        if constexpr (Law::kHasRolling) {
+          in.w_rel = s.angular_velocity[i];
+          in.inertia_eff = s.inv_inertia[i] > 0 ? 1.0 / s.inv_inertia[i] : 0.0;
+        }
+        in.dt = c.history_dt;
+        const contact::ContactOutput out =
+            Law::template evaluate<kObserve>(table(s.material[i], wall.material), in, h);
+        f += out.force_i;
+        if constexpr (Law::kHasTangential) tq += arm * in.n.cross(out.tangential);
+        if constexpr (Law::kHasRolling) tq += out.rolling_torque_i;
+        wall_force[nl.wall[e]] -= out.force_i;
+        acc.wall_work += out.force_i.dot(wall.velocity) * c.history_dt;
+        if constexpr (kObserve) {
+          acc.damping += out.damping_work;
+          acc.friction += out.friction_work;
+        }
+      }
+      f += s.mass[i] * c.gravity;
+      if (c.global_damping > 0) {
+        // Cundall's non-viscous damping (seed 003, eq. 5): each component of the force is reduced
+        // by lambda |F| against the sign of the velocity estimated at the end of the step.
+        const Vec3 v_est = s.velocity[i] + half_dt * s.inv_mass[i] * f;
+        const Vec3 w_est = s.angular_velocity[i] + half_dt * s.inv_inertia[i] * tq;
+        Vec3 fd, td;
+        for (int a = 0; a < 3; ++a) {
+          fd[a] = -c.global_damping * std::abs(f[a]) * (v_est[a] > 0 ? 1.0 : (v_est[a] < 0 ? -1.0 : 0.0));
+          td[a] = -c.global_damping * std::abs(tq[a]) * (w_est[a] > 0 ? 1.0 : (w_est[a] < 0 ? -1.0 : 0.0));
+        }
+        f += fd;
+        tq += td;
+        acc.damping -= (fd.dot(v_est) + td.dot(w_est)) * c.history_dt;
+      }
+      s.force[i] = f;
+      s.torque[i] = tq;
+      if (c.kick) {
+        s.velocity[i] += half_dt * s.inv_mass[i] * f;
+        s.angular_velocity[i] += half_dt * s.inv_inertia[i] * tq;
+      }
+      const double check = s.velocity[i].sum() + s.angular_velocity[i].sum() + f.sum() + tq.sum();
+      if (!std::isfinite(check) && acc.bad_particle < 0) acc.bad_particle = i;
+    }
+  }
+}
+
+}  // namespace soil_dem::detail

@@ -1,0 +1,192 @@
+#include "soil_dem/generate/particle_generation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <unordered_map>
+
+namespace soil_dem {
+
+namespace {
+
+Vec3 to_vec(const scene::Vec3Config& v) { return Vec3(v.x, v.y, v.z); }
+
+double sphere_volume(double d) { return M_PI / 6.0 * d * d * d; }
+
+// Sparse hash grid for overlap checks during insertion.
+class InsertionGrid {
+ public:
+  explicit InsertionGrid(double cell) : cell_(cell) {}
+  void add(const Vec3& x, double r) {
+    centres_.push_back(x);
+    radii_.push_back(r);
+    cells_[key(cell_of(x))].push_back(centres_.size() - 1);
+  }
+  bool overlaps(const Vec3& x, double r) const {
+    const auto c = cell_of(x);
+    for (long dz = -1; dz <= 1; ++dz)
+      for (long dy = -1; dy <= 1; ++dy)
+        for (long dx = -1; dx <= 1; ++dx) {
+          auto it = cells_.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
+          if (it == cells_.end()) continue;
+          for (std::size_t k : it->second) {
+            const double s = r + radii_[k];
+            if ((centres_[k] - x).squaredNorm() < s * s) return true;
+          }
+        }
+    return false;
+  }
+
+ private:
+  std::array<long, 3> cell_of(const Vec3& x) const {
+    return {static_cast<long>(std::floor(x.x() / cell_)), static_cast<long>(std::floor(x.y() / cell_)),
+            static_cast<long>(std::floor(x.z() / cell_))};
+  }
+  static std::uint64_t key(const std::array<long, 3>& c) {
+    return (static_cast<std::uint64_t>(c[0] & 0x1fffff) << 42) |
+           (static_cast<std::uint64_t>(c[1] & 0x1fffff) << 21) |
+           static_cast<std::uint64_t>(c[2] & 0x1fffff);
+  }
+  double cell_;
+  std::vector<Vec3> centres_;
+  std::vector<double> radii_;
+  std::unordered_map<std::uint64_t, std::vector<std::size_t>> cells_;
+};
+
+double region_volume(const scene::Region& region) {
+  if (const auto* b = std::get_if<scene::BoxRegion>(&region))
+    return (b->max.x - b->min.x) * (b->max.y - b->min.y) * (b->max.z - b->min.z);
+  const auto& c = std::get<scene::CylinderRegion>(region);
+  return M_PI * c.radius * c.radius * c.height;
+}
+
+// A centre that keeps a sphere of radius r inside the region; false if it cannot fit.
+bool sample_centre(const scene::Region& region, double r, Rng& rng, Vec3& x) {
+  if (const auto* b = std::get_if<scene::BoxRegion>(&region)) {
+    const Vec3 lo = to_vec(b->min) + Vec3::Constant(r), hi = to_vec(b->max) - Vec3::Constant(r);
+    if ((hi - lo).minCoeff() < 0) return false;
+    x = Vec3(rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()), rng.uniform(lo.z(), hi.z()));
+    return true;
+  }
+  const auto& c = std::get<scene::CylinderRegion>(region);
+  const double rho_max = c.radius - r;
+  if (rho_max < 0 || c.height < 2 * r) return false;
+  // Uniform over the disc: radius from the square root of a uniform number.
+  const double rho = rho_max * std::sqrt(rng.uniform());
+  const double phi = 2.0 * M_PI * rng.uniform();
+  x = to_vec(c.base_center) +
+      Vec3(rho * std::cos(phi), rho * std::sin(phi), rng.uniform(r, c.height - r));
+  return true;
+}
+
+}  // namespace
+
+double sample_diameter(const scene::Grading& grading, Rng& rng) {
+  if (const auto* u = std::get_if<scene::UniformGrading>(&grading))
+    return rng.uniform(u->min_diameter, u->max_diameter);
+  const auto& pts = std::get<scene::SieveGrading>(grading).points;
+  // Number weight of class k: its mass fraction divided by the mean volume of a sphere whose
+  // diameter is uniform in the class (mean of d^3 = (b^4 - a^4) / (4 (b - a))).
+  std::vector<double> weight(pts.size() - 1, 0.0);
+  double total = 0;
+  for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
+    const double a = pts[k].diameter, b = pts[k + 1].diameter;
+    const double mass_fraction = pts[k + 1].percent_passing - pts[k].percent_passing;
+    const double mean_d3 = (b * b * b * b - a * a * a * a) / (4.0 * (b - a));
+    weight[k] = mass_fraction / mean_d3;
+    total += weight[k];
+  }
+  double u = rng.uniform() * total;
+  std::size_t k = 0;
+  while (k + 1 < weight.size() && u >= weight[k]) u -= weight[k++];
+  return rng.uniform(pts[k].diameter, pts[k + 1].diameter);
+}
+
+double percent_passing(const std::vector<double>& diameters, double d) {
+  double below = 0, total = 0;
+  for (double x : diameters) {
+    const double m = x * x * x;
+    total += m;
+    if (x <= d) below += m;
+  }
+  return total > 0 ? 100.0 * below / total : 0.0;
+}
+
+void generate_particles(const scene::SceneConfig& scene, ParticleState& state) {
+  std::map<std::string, std::pair<MaterialId, double>> materials;
+  for (std::size_t i = 0; i < scene.materials.size(); ++i)
+    materials[scene.materials[i].name] = {static_cast<MaterialId>(i), scene.materials[i].density};
+  Rng rng(scene.simulation.seed);
+
+  for (std::size_t src = 0; src < scene.particles.size(); ++src) {
+    const auto& source = scene.particles[src];
+    const std::string where = scene.source + ": particles." + std::to_string(src);
+    if (const auto* ex = std::get_if<scene::ExplicitParticles>(&source)) {
+      const auto [mat, rho] = materials.at(ex->material);
+      for (const auto& s : ex->spheres) {
+        state.add(to_vec(s.position), s.radius, rho, mat, static_cast<std::int64_t>(state.size()),
+                  to_vec(s.velocity), to_vec(s.angular_velocity), s.fixed ? kFixed : 0);
+      }
+    } else if (const auto* lat = std::get_if<scene::LatticeParticles>(&source)) {
+      const auto [mat, rho] = materials.at(lat->material);
+      const Vec3 lo = to_vec(lat->region.min), hi = to_vec(lat->region.max);
+      std::array<int, 3> n{};
+      for (int a = 0; a < 3; ++a) {
+        n[a] = lat->counts ? (*lat->counts)[a]
+                           : std::max(0, static_cast<int>(std::floor((hi[a] - lo[a]) / lat->spacing)));
+      }
+      state.reserve(state.size() + static_cast<std::size_t>(n[0]) * n[1] * n[2]);
+      // Same order as the peer scenes' generator: x fastest, then y, then z.
+      for (int k = 0; k < n[2]; ++k)
+        for (int j = 0; j < n[1]; ++j)
+          for (int i = 0; i < n[0]; ++i) {
+            Vec3 x = lo + lat->spacing * Vec3(i + 0.5, j + 0.5, k + 0.5);
+            for (int a = 0; a < 3; ++a) x[a] += rng.uniform(-lat->jitter, lat->jitter);
+            state.add(x, lat->radius, rho, mat, static_cast<std::int64_t>(state.size()));
+          }
+    } else {
+      const auto& rnd = std::get<scene::RandomParticles>(source);
+      const auto [mat, rho] = materials.at(rnd.material);
+      std::vector<double> diameters;
+      if (rnd.count) {
+        for (long c = 0; c < *rnd.count; ++c) diameters.push_back(sample_diameter(rnd.grading, rng));
+      } else {
+        const double target = *rnd.solid_fraction * region_volume(rnd.region);
+        double volume = 0;
+        while (volume < target) {
+          diameters.push_back(sample_diameter(rnd.grading, rng));
+          volume += sphere_volume(diameters.back());
+        }
+      }
+      // Large spheres first: they are the hard ones to fit.
+      std::sort(diameters.begin(), diameters.end(), std::greater<double>());
+      double d_max = diameters.empty() ? 0.0 : diameters.front();
+      for (std::size_t i = 0; i < state.size(); ++i) d_max = std::max(d_max, 2 * state.radius[i]);
+      InsertionGrid grid(std::max(d_max, 1e-9));
+      for (std::size_t i = 0; i < state.size(); ++i)
+        if (state.active(i)) grid.add(state.position[i], state.radius[i]);
+      state.reserve(state.size() + diameters.size());
+      for (std::size_t k = 0; k < diameters.size(); ++k) {
+        const double r = 0.5 * diameters[k];
+        bool placed = false;
+        Vec3 x;
+        for (long attempt = 0; attempt < rnd.max_attempts_per_particle && !placed; ++attempt) {
+          if (!sample_centre(rnd.region, r, rng, x)) break;
+          placed = !grid.overlaps(x, r);
+        }
+        if (!placed) {
+          throw Error(where + ".random: placed " + std::to_string(k) + " of " +
+                      std::to_string(diameters.size()) + " spheres; sphere of diameter " +
+                      std::to_string(diameters[k]) + " m found no free place in " +
+                      std::to_string(rnd.max_attempts_per_particle) +
+                      " attempts (lower count/solid_fraction, enlarge the region, or raise "
+                      "max_attempts_per_particle; random insertion jams near 0.3-0.4)");
+        }
+        grid.add(x, r);
+        state.add(x, r, rho, mat, static_cast<std::int64_t>(state.size()));
+      }
+    }
+  }
+}
+
+}  // namespace soil_dem

@@ -1,0 +1,177 @@
+#include "soil_dem/io/timeseries_writer.h"
+
+#include <cerrno>
+#include <cstring>
+
+#include "soil_dem/core/simulation.h"
+
+namespace soil_dem::io {
+
+using scene::SeriesQuantity;
+
+namespace {
+
+bool is_energy(SeriesQuantity q) {
+  switch (q) {
+    case SeriesQuantity::kinetic_energy:
+    case SeriesQuantity::translational_kinetic_energy:
+    case SeriesQuantity::rotational_kinetic_energy:
+    case SeriesQuantity::gravitational_energy:
+    case SeriesQuantity::elastic_energy:
+    case SeriesQuantity::damping_dissipation:
+    case SeriesQuantity::friction_dissipation:
+    case SeriesQuantity::total_energy:
+    case SeriesQuantity::energy_balance:
+      return true;
+    default:
+      return false;
+  }
+}
+
+bool is_contact(SeriesQuantity q) {
+  return q == SeriesQuantity::contact_count || q == SeriesQuantity::wall_contact_count ||
+         q == SeriesQuantity::coordination_number || q == SeriesQuantity::max_overlap_ratio;
+}
+
+void append_double(std::string& line, double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  line += buf;
+}
+
+void append_long(std::string& line, long v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%ld", v);
+  line += buf;
+}
+
+}  // namespace
+
+std::vector<std::string> TimeSeriesWriter::column_names(const std::vector<SeriesQuantity>& quantities,
+                                                        const Simulation& sim) {
+  std::vector<std::string> names;
+  for (const SeriesQuantity q : quantities) {
+    switch (q) {
+      case SeriesQuantity::time: names.push_back("time_s"); break;
+      case SeriesQuantity::step: names.push_back("step"); break;
+      case SeriesQuantity::kinetic_energy: names.push_back("kinetic_energy_J"); break;
+      case SeriesQuantity::translational_kinetic_energy:
+        names.push_back("translational_kinetic_energy_J");
+        break;
+      case SeriesQuantity::rotational_kinetic_energy: names.push_back("rotational_kinetic_energy_J"); break;
+      case SeriesQuantity::gravitational_energy: names.push_back("gravitational_energy_J"); break;
+      case SeriesQuantity::elastic_energy: names.push_back("elastic_energy_J"); break;
+      case SeriesQuantity::damping_dissipation: names.push_back("damping_dissipation_J"); break;
+      case SeriesQuantity::friction_dissipation: names.push_back("friction_dissipation_J"); break;
+      case SeriesQuantity::total_energy: names.push_back("total_energy_J"); break;
+      case SeriesQuantity::energy_balance: names.push_back("energy_balance_J"); break;
+      case SeriesQuantity::contact_count: names.push_back("contact_count"); break;
+      case SeriesQuantity::wall_contact_count: names.push_back("wall_contact_count"); break;
+      case SeriesQuantity::coordination_number: names.push_back("coordination_number"); break;
+      case SeriesQuantity::wall_forces:
+        for (const Wall& w : sim.walls()) {
+          names.push_back("wall." + w.name + ".fx_N");
+          names.push_back("wall." + w.name + ".fy_N");
+          names.push_back("wall." + w.name + ".fz_N");
+        }
+        break;
+      case SeriesQuantity::max_overlap_ratio: names.push_back("max_overlap_ratio"); break;
+      case SeriesQuantity::particle_count: names.push_back("particle_count"); break;
+    }
+  }
+  return names;
+}
+
+TimeSeriesWriter::TimeSeriesWriter(const scene::TimeSeriesOutput& cfg, const std::string& path,
+                                   const Simulation& sim)
+    : quantities_(cfg.quantities), path_(path), wall_count_(sim.walls().size()) {
+  if (quantities_.empty()) throw Error(path_ + ": timeseries output has no quantities");
+  for (const SeriesQuantity q : quantities_) {
+    needs_energies_ = needs_energies_ || is_energy(q);
+    needs_contacts_ = needs_contacts_ || is_contact(q);
+  }
+  columns_ = column_names(quantities_, sim);
+  file_ = std::fopen(path_.c_str(), "w");
+  if (!file_) throw Error(path_ + ": cannot create timeseries file: " + std::strerror(errno));
+  std::string header;
+  for (std::size_t c = 0; c < columns_.size(); ++c) {
+    if (c) header += ',';
+    header += columns_[c];
+  }
+  header += '\n';
+  if (std::fputs(header.c_str(), file_) == EOF || std::fflush(file_) != 0) {
+    const std::string why = std::strerror(errno);
+    close();
+    throw Error(path_ + ": cannot write timeseries header: " + why);
+  }
+}
+
+TimeSeriesWriter::~TimeSeriesWriter() { close(); }
+
+void TimeSeriesWriter::close() {
+  if (file_) {
+    std::fclose(file_);
+    file_ = nullptr;
+  }
+}
+
+void TimeSeriesWriter::write(const Simulation& sim) {
+  if (!file_) throw Error(path_ + ": timeseries file is closed");
+  if (sim.walls().size() != wall_count_) {
+    throw Error(path_ + ": the number of walls changed during the run (columns are fixed)");
+  }
+  EnergyReport e;
+  ContactStats c;
+  if (needs_energies_) e = sim.energies();
+  if (needs_contacts_) c = sim.contact_stats();
+
+  std::string& line = line_;
+  line.clear();
+  bool first = true;
+  auto sep = [&] {
+    if (!first) line += ',';
+    first = false;
+  };
+  for (const SeriesQuantity q : quantities_) {
+    switch (q) {
+      case SeriesQuantity::time: sep(); append_double(line, sim.time()); break;
+      case SeriesQuantity::step: sep(); append_long(line, sim.step_count()); break;
+      case SeriesQuantity::kinetic_energy: sep(); append_double(line, e.kinetic()); break;
+      case SeriesQuantity::translational_kinetic_energy: sep(); append_double(line, e.kinetic_translational); break;
+      case SeriesQuantity::rotational_kinetic_energy: sep(); append_double(line, e.kinetic_rotational); break;
+      case SeriesQuantity::gravitational_energy: sep(); append_double(line, e.gravitational); break;
+      case SeriesQuantity::elastic_energy: sep(); append_double(line, e.elastic); break;
+      case SeriesQuantity::damping_dissipation: sep(); append_double(line, e.damping_dissipation); break;
+      case SeriesQuantity::friction_dissipation: sep(); append_double(line, e.friction_dissipation); break;
+      case SeriesQuantity::total_energy: sep(); append_double(line, e.total()); break;
+      case SeriesQuantity::energy_balance: sep(); append_double(line, e.balance()); break;
+      case SeriesQuantity::contact_count: sep(); append_long(line, c.contacts); break;
+      case SeriesQuantity::wall_contact_count: sep(); append_long(line, c.wall_contacts); break;
+      case SeriesQuantity::coordination_number: sep(); append_double(line, c.coordination); break;
+      case SeriesQuantity::wall_forces:
+        for (const Wall& w : sim.walls()) {
+          for (int k = 0; k < 3; ++k) {
+            sep();
+            append_double(line, w.force[k]);
+          }
+        }
+        break;
+      case SeriesQuantity::max_overlap_ratio: sep(); append_double(line, c.max_overlap_ratio); break;
+      case SeriesQuantity::particle_count: {
+        const ParticleState& s = sim.particles();
+        long n = 0;
+        for (std::size_t i = 0; i < s.size(); ++i) n += s.active(i) ? 1 : 0;
+        sep();
+        append_long(line, n);
+        break;
+      }
+    }
+  }
+  line += '\n';
+  if (std::fputs(line.c_str(), file_) == EOF || std::fflush(file_) != 0) {
+    throw Error(path_ + ": cannot write timeseries row: " + std::strerror(errno));
+  }
+  ++rows_;
+}
+
+}  // namespace soil_dem::io

@@ -1,0 +1,1178 @@
+// Scene loader: YAML -> SceneConfig with strict validation.
+//
+// Layout of this file:
+//   1. Messages: number/range formatting and the error helper.
+//   2. Value / MapReader: a YAML node plus its key path; MapReader records which keys were asked
+//      for, so finish() can report every other key as unknown (with the allowed list).
+//   3. Overrides (--set key.path=value) applied to the YAML tree.
+//   4. One read_* function per config struct (range checks local to one struct live there).
+//   5. Whole-scene checks (material pairs, explicit spheres in the domain and not overlapping).
+#include "soil_dem/scene/scene_loader.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <unordered_map>
+#include <utility>
+
+#include "soil_dem/core/types.h"
+
+namespace soil_dem::scene {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// ---------------------------------------------------------------------------------------------
+// 1. Messages
+// ---------------------------------------------------------------------------------------------
+
+// Shortest "%g" form that reads back to the same double (1e-05, 0.5, 2600, 0.1), at most 12
+// significant digits so derived limits print as 0.0005 rather than 0.0004999999999999996.
+std::string format_number(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  std::size_t length = 0;
+  for (int precision = 6; precision <= 12; ++precision) {  // locale-independent %.*g
+    length = static_cast<std::size_t>(
+        std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, precision).ptr - buf);
+    double back = 0;
+    std::from_chars(buf, buf + length, back);
+    if (back == v) break;
+  }
+  return std::string(buf, length);
+}
+
+std::string format_vec3(const Vec3Config& v) {
+  return "(" + format_number(v.x) + ", " + format_number(v.y) + ", " + format_number(v.z) + ")";
+}
+
+// An interval of allowed values; infinite ends are always shown open.
+struct Range {
+  double lo = -kInf, hi = kInf;
+  bool lo_open = true, hi_open = true;
+
+  static Range any() { return {}; }
+  static Range greater(double lo) { return {lo, kInf, true, true}; }
+  static Range at_least(double lo) { return {lo, kInf, false, true}; }
+  static Range closed(double lo, double hi) { return {lo, hi, false, false}; }
+  static Range closed_open(double lo, double hi) { return {lo, hi, false, true}; }
+  static Range open_closed(double lo, double hi) { return {lo, hi, true, false}; }
+
+  bool contains(double v) const {
+    const bool above = lo_open ? v > lo : v >= lo;
+    const bool below = hi_open ? v < hi : v <= hi;
+    return above && below;
+  }
+  std::string str() const {
+    const bool lo_o = lo_open || std::isinf(lo);
+    const bool hi_o = hi_open || std::isinf(hi);
+    return std::string(lo_o ? "(" : "[") + format_number(lo) + ", " + format_number(hi) +
+           (hi_o ? ")" : "]");
+  }
+};
+
+std::string join_path(const std::string& base, const std::string& key) {
+  return base.empty() ? key : base + "." + key;
+}
+
+[[noreturn]] void throw_error(const std::string& source, const std::string& path,
+                              const std::string& message) {
+  std::string text = source;
+  if (!path.empty()) text += ": " + path;
+  throw Error(text + ": " + message);
+}
+
+std::string describe(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Scalar: return "'" + node.Scalar() + "'";
+    case YAML::NodeType::Sequence: return "a list";
+    case YAML::NodeType::Map: return "a map";
+    case YAML::NodeType::Null: return "null";
+    case YAML::NodeType::Undefined: break;
+  }
+  return "nothing";
+}
+
+std::string join_quoted(const std::vector<std::string>& names) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (i > 0) out += ", ";
+    out += "'" + names[i] + "'";
+  }
+  return out;
+}
+
+std::string join_plain(const std::vector<std::string>& names) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) out += (i > 0 ? ", " : "") + names[i];
+  return out;
+}
+
+// Levenshtein distance, for "is 'spacng' a misspelling?" hints on missing required keys.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// Text -> number without locale dependence. Accepts YAML's .inf / .nan spellings so that they
+// can be rejected with a clear message.
+std::optional<double> parse_double(std::string text) {
+  if (text.empty()) return std::nullopt;
+  std::string lower = text;
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (lower == ".inf" || lower == "+.inf") return kInf;
+  if (lower == "-.inf") return -kInf;
+  if (lower == ".nan") return std::numeric_limits<double>::quiet_NaN();
+  if (text[0] == '+') text.erase(0, 1);
+  double value = 0;
+  const char* end = text.data() + text.size();
+  const auto result = std::from_chars(text.data(), end, value);
+  if (result.ec != std::errc() || result.ptr != end) return std::nullopt;
+  return value;
+}
+
+std::optional<long long> parse_integer(std::string text) {
+  if (!text.empty() && text[0] == '+') text.erase(0, 1);
+  long long value = 0;
+  const char* end = text.data() + text.size();
+  const auto result = std::from_chars(text.data(), end, value);
+  if (result.ec == std::errc() && result.ptr == end) return value;
+  // Also accept integral floating forms such as 1e3.
+  const auto d = parse_double(text);
+  if (d && std::isfinite(*d) && std::floor(*d) == *d && std::fabs(*d) < 9.0e18) {
+    return static_cast<long long>(*d);
+  }
+  return std::nullopt;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 2. Value and MapReader
+// ---------------------------------------------------------------------------------------------
+
+// A YAML node together with where it is (source name + key path), for messages.
+class Value {
+ public:
+  Value(YAML::Node node, std::string path, const std::string* source)
+      : node_(std::move(node)), path_(std::move(path)), source_(source) {}
+
+  const YAML::Node& node() const { return node_; }
+  const std::string& path() const { return path_; }
+  const std::string& source() const { return *source_; }
+  Value child(const YAML::Node& node, const std::string& key) const {
+    return Value(node, join_path(path_, key), source_);
+  }
+
+  [[noreturn]] void fail(const std::string& message) const {
+    throw_error(*source_, path_, message);
+  }
+  [[noreturn]] void expected(const std::string& what) const {
+    fail("expected " + what + ", got " + describe(node_));
+  }
+  void check_range(double v, const Range& range, const std::string& note = "") const {
+    if (range.contains(v)) return;
+    fail("value " + format_number(v) + " is out of range " + range.str() +
+         (note.empty() ? "" : " (" + note + ")"));
+  }
+
+  double number(const Range& range = Range::any()) const {
+    if (!node_.IsScalar()) expected("a number");
+    const auto v = parse_double(node_.Scalar());
+    if (!v) expected("a number");
+    if (!std::isfinite(*v)) expected("a finite number");
+    check_range(*v, range);
+    return *v;
+  }
+
+  long long integer(const Range& range = Range::any()) const {
+    if (!node_.IsScalar()) expected("an integer");
+    const auto v = parse_integer(node_.Scalar());
+    if (!v) expected("an integer");
+    check_range(static_cast<double>(*v), range);
+    return *v;
+  }
+
+  bool boolean() const {
+    if (node_.IsScalar()) {
+      const std::string& s = node_.Scalar();
+      if (s == "true" || s == "True" || s == "TRUE") return true;
+      if (s == "false" || s == "False" || s == "FALSE") return false;
+    }
+    expected("true or false");
+  }
+
+  std::string string() const {
+    if (!node_.IsScalar()) expected("a string");
+    return node_.Scalar();
+  }
+
+  std::string name() const {
+    std::string s = string();
+    if (s.empty()) fail("name must not be empty");
+    return s;
+  }
+
+  // One of a fixed set of words, e.g. normal: hertz.
+  template <class E>
+  E choice(const std::vector<std::pair<std::string, E>>& choices) const {
+    const std::string s = string();
+    std::vector<std::string> names;
+    for (const auto& [word, value] : choices) {
+      if (word == s) return value;
+      names.push_back(word);
+    }
+    fail("unknown value '" + s + "' (allowed: " + join_plain(names) + ")");
+  }
+
+  std::vector<Value> list() const {
+    if (!node_.IsSequence()) expected("a list");
+    std::vector<Value> items;
+    items.reserve(node_.size());
+    for (std::size_t i = 0; i < node_.size(); ++i) {
+      items.push_back(child(node_[i], std::to_string(i)));
+    }
+    return items;
+  }
+  std::vector<Value> non_empty_list() const {
+    auto items = list();
+    if (items.empty()) fail("list must not be empty");
+    return items;
+  }
+  std::vector<Value> list_of_size(std::size_t n, const std::string& what) const {
+    if (!node_.IsSequence()) expected(what);
+    if (node_.size() != n) fail("expected " + what + ", got " + std::to_string(node_.size()) +
+                                (node_.size() == 1 ? " item" : " items"));
+    return list();
+  }
+
+  Vec3Config vec3() const {
+    const auto items = list_of_size(3, "a list of 3 numbers");
+    return {items[0].number(), items[1].number(), items[2].number()};
+  }
+
+ private:
+  YAML::Node node_;
+  std::string path_;
+  const std::string* source_;
+};
+
+// A map node. Every key a read function asks for (present or not) becomes "known"; finish()
+// rejects keys that were never asked for and lists the known ones in the order they were asked.
+class MapReader {
+ public:
+  explicit MapReader(const Value& value) : value_(value) {
+    const YAML::Node& node = value.node();
+    if (!node.IsMap()) value.expected("a map");
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      if (!it->first.IsScalar()) value.fail("map keys must be plain words, got " + describe(it->first));
+      const std::string key = it->first.Scalar();
+      for (const auto& entry : entries_) {
+        if (entry.first == key) value.child(it->second, key).fail("duplicate key");
+      }
+      entries_.emplace_back(key, it->second);
+    }
+  }
+
+  const Value& value() const { return value_; }
+  std::string path_of(const std::string& key) const { return join_path(value_.path(), key); }
+
+  std::optional<Value> find(const std::string& key) {
+    note_known(key);
+    for (const auto& entry : entries_) {
+      if (entry.first == key) return value_.child(entry.second, key);
+    }
+    return std::nullopt;
+  }
+  bool has(const std::string& key) { return find(key).has_value(); }
+
+  Value get(const std::string& key) {
+    if (auto v = find(key)) return *v;
+    std::string hint;
+    for (const auto& entry : entries_) {
+      if (!is_known(entry.first) && edit_distance(entry.first, key) <= 2) {
+        hint = " (is '" + entry.first + "' a misspelling?)";
+        break;
+      }
+    }
+    throw_error(value_.source(), path_of(key), "missing required key" + hint);
+  }
+
+  // Conveniences: required (no default) and optional (with default) scalars.
+  double number(const std::string& key, const Range& range) { return get(key).number(range); }
+  double number_or(const std::string& key, double fallback, const Range& range) {
+    const auto v = find(key);
+    return v ? v->number(range) : fallback;
+  }
+  long long integer_or(const std::string& key, long long fallback, const Range& range) {
+    const auto v = find(key);
+    return v ? v->integer(range) : fallback;
+  }
+  bool boolean_or(const std::string& key, bool fallback) {
+    const auto v = find(key);
+    return v ? v->boolean() : fallback;
+  }
+  std::string string_or(const std::string& key, const std::string& fallback) {
+    const auto v = find(key);
+    return v ? v->string() : fallback;
+  }
+  Vec3Config vec3_or(const std::string& key, const Vec3Config& fallback) {
+    const auto v = find(key);
+    return v ? v->vec3() : fallback;
+  }
+
+  // Names which of the alternative keys is present. required: exactly one; otherwise at most one
+  // (returns "" when none is present).
+  std::string one_of(const std::vector<std::string>& keys, bool required = true) {
+    std::vector<std::string> present;
+    for (const auto& key : keys) {
+      if (has(key)) present.push_back(key);
+    }
+    if (present.size() == 1) return present[0];
+    if (present.empty() && !required) return "";
+    if (required) value_.fail("exactly one of " + join_quoted(keys) + " is required");
+    value_.fail("at most one of " + join_quoted(keys) + " may be given, got " + join_quoted(present));
+  }
+
+  void finish() const {
+    for (const auto& entry : entries_) {
+      if (!is_known(entry.first)) {
+        throw_error(value_.source(), path_of(entry.first),
+                    "unknown key (allowed: " + join_plain(known_) + ")");
+      }
+    }
+  }
+
+ private:
+  bool is_known(const std::string& key) const {
+    return std::find(known_.begin(), known_.end(), key) != known_.end();
+  }
+  void note_known(const std::string& key) {
+    if (!is_known(key)) known_.push_back(key);
+  }
+
+  Value value_;
+  std::vector<std::pair<std::string, YAML::Node>> entries_;
+  std::vector<std::string> known_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// 3. Overrides
+// ---------------------------------------------------------------------------------------------
+
+struct Override {
+  std::string text;  // as given, for messages
+  std::vector<std::string> path;
+  YAML::Node value;
+};
+
+Override parse_override(const std::string& text, const std::string& source) {
+  const std::string where = "override '" + text + "'";
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw_error(source, "", where + ": expected key.path=value");
+  }
+  Override o;
+  o.text = text;
+  std::stringstream keys(text.substr(0, eq));
+  std::string part;
+  while (std::getline(keys, part, '.')) {
+    if (part.empty()) throw_error(source, "", where + ": empty component in key path");
+    o.path.push_back(part);
+  }
+  if (text[eq - 1] == '.') throw_error(source, "", where + ": empty component in key path");
+  try {
+    o.value = YAML::Load(text.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    throw_error(source, "", where + ": malformed YAML value: " + e.msg);
+  }
+  if (!o.value.IsDefined() || o.value.IsNull()) o.value = YAML::Node(YAML::NodeType::Null);
+  return o;
+}
+
+std::string prefix_path(const std::vector<std::string>& parts, std::size_t n) {
+  std::string p;
+  for (std::size_t i = 0; i < n; ++i) p = join_path(p, parts[i]);
+  return p;
+}
+
+// Recursive on purpose: re-binding a yaml-cpp Node variable while walking (node = node[key])
+// would overwrite the tree.
+void set_override(YAML::Node node, const Override& o, std::size_t depth, const std::string& source) {
+  const std::string& key = o.path[depth];
+  const std::string here = prefix_path(o.path, depth + 1);
+  const std::string where = "override '" + o.text + "'";
+  const bool last = depth + 1 == o.path.size();
+
+  if (node.IsSequence()) {
+    const bool digits = std::all_of(key.begin(), key.end(), [](unsigned char c) { return std::isdigit(c); });
+    if (!digits || key.size() > 9) {
+      throw_error(source, "", where + ": " + here + ": '" + key + "' is not a list index");
+    }
+    const std::size_t index = std::stoul(key);
+    if (index >= node.size()) {
+      throw_error(source, "", where + ": " + here + ": index " + key + " is out of range (list has " +
+                                  std::to_string(node.size()) + " entries)");
+    }
+    if (last) {
+      node[index] = o.value;
+    } else {
+      set_override(node[index], o, depth + 1, source);
+    }
+    return;
+  }
+  if (node.IsMap() || node.IsNull()) {
+    if (last) {
+      node[key] = o.value;
+      return;
+    }
+    bool exists = false;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      if (it->first.IsScalar() && it->first.Scalar() == key && !it->second.IsNull()) exists = true;
+    }
+    if (!exists) node[key] = YAML::Node(YAML::NodeType::Map);
+    set_override(node[key], o, depth + 1, source);
+    return;
+  }
+  throw_error(source, "", where + ": " + prefix_path(o.path, depth) + " is a single value, it has no key '" +
+                              key + "'");
+}
+
+void apply_override(YAML::Node& root, const std::string& text, const std::string& source) {
+  const Override o = parse_override(text, source);
+  set_override(root, o, 0, source);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 4. One reader per struct
+// ---------------------------------------------------------------------------------------------
+
+// Facts gathered while reading that the whole-scene checks need.
+struct SphereRef {
+  std::string path;
+  Vec3Config position;
+  double radius;
+};
+struct ParseState {
+  std::vector<std::string> materials;            // defined names, in order
+  std::vector<std::string> particle_materials;   // first-use order, unique
+  std::vector<std::string> wall_materials;       // first-use order, unique
+  std::vector<SphereRef> explicit_spheres;
+};
+
+void add_unique(std::vector<std::string>& list, const std::string& s) {
+  if (std::find(list.begin(), list.end(), s) == list.end()) list.push_back(s);
+}
+
+std::string read_material_ref(const Value& v, const ParseState& state) {
+  const std::string name = v.string();
+  if (std::find(state.materials.begin(), state.materials.end(), name) == state.materials.end()) {
+    v.fail("unknown material '" + name + "' (defined: " + join_plain(state.materials) + ")");
+  }
+  return name;
+}
+
+MaterialConfig read_material(const Value& v) {
+  MapReader m(v);
+  MaterialConfig c;
+  c.name = m.get("name").name();
+  c.density = m.number_or("density", c.density, Range::greater(0));
+  c.youngs_modulus = m.number_or("youngs_modulus", c.youngs_modulus, Range::greater(0));
+  c.poisson_ratio = m.number_or("poisson_ratio", c.poisson_ratio, Range::closed_open(0, 0.5));
+  m.finish();
+  return c;
+}
+
+std::vector<MaterialConfig> read_materials(const Value& v, ParseState& state) {
+  std::vector<MaterialConfig> out;
+  std::vector<std::string> paths;
+  for (const Value& item : v.non_empty_list()) {
+    MaterialConfig c = read_material(item);
+    const auto dup = std::find(state.materials.begin(), state.materials.end(), c.name);
+    if (dup != state.materials.end()) {
+      throw_error(item.source(), join_path(item.path(), "name"),
+                  "duplicate material name '" + c.name + "' (already used by " +
+                      paths[static_cast<std::size_t>(dup - state.materials.begin())] + ")");
+    }
+    state.materials.push_back(c.name);
+    paths.push_back(item.path());
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+const std::vector<std::pair<std::string, NormalLaw>> kNormalLaws = {
+    {"linear", NormalLaw::linear}, {"scaled_linear", NormalLaw::scaled_linear}, {"hertz", NormalLaw::hertz}};
+
+std::pair<std::string, std::string> sorted_pair(const std::string& a, const std::string& b) {
+  return a < b ? std::make_pair(a, b) : std::make_pair(b, a);
+}
+
+InteractionConfig read_interaction(const Value& v, const ParseState& state) {
+  MapReader m(v);
+  InteractionConfig c;
+  const auto names = m.get("materials").list_of_size(2, "a list of 2 material names");
+  c.material_a = read_material_ref(names[0], state);
+  c.material_b = read_material_ref(names[1], state);
+  if (const auto law = m.find("normal")) c.normal = law->choice(kNormalLaws);
+
+  const auto only_for = [&](const std::string& key, NormalLaw law, const std::string& law_name) {
+    const auto given = m.find(key);
+    if (given && c.normal != law) given->fail("only allowed with normal: " + law_name);
+    return given;
+  };
+  const auto kn = only_for("normal_stiffness", NormalLaw::linear, "linear");
+  const auto kt = only_for("tangential_stiffness", NormalLaw::linear, "linear");
+  const auto ratio = only_for("tangential_stiffness_ratio", NormalLaw::scaled_linear, "scaled_linear");
+  if (c.normal == NormalLaw::linear) {
+    c.normal_stiffness = (kn ? *kn : m.get("normal_stiffness")).number(Range::greater(0));
+    c.tangential_stiffness = kt ? kt->number(Range::at_least(0)) : 2.0 / 7.0 * c.normal_stiffness;
+  }
+  if (ratio) c.tangential_stiffness_ratio = ratio->number(Range::closed(0, 10));
+
+  c.restitution = m.number_or("restitution", c.restitution, Range::open_closed(0, 1));
+  c.friction = m.number_or("friction", c.friction, Range::closed(0, 10));
+  c.rolling_friction = m.number_or("rolling_friction", c.rolling_friction, Range::closed(0, 10));
+  c.rolling_damping = m.number_or("rolling_damping", c.rolling_damping, Range::closed(0, 1));
+  m.finish();
+  return c;
+}
+
+std::vector<InteractionConfig> read_interactions(const Value& v, const ParseState& state) {
+  std::vector<InteractionConfig> out;
+  std::map<std::pair<std::string, std::string>, std::string> seen;  // pair -> path
+  for (const Value& item : v.list()) {
+    InteractionConfig c = read_interaction(item, state);
+    const auto key = sorted_pair(c.material_a, c.material_b);
+    const auto [it, inserted] = seen.emplace(key, item.path());
+    if (!inserted) {
+      throw_error(item.source(), join_path(item.path(), "materials"),
+                  "duplicate pair (" + c.material_a + ", " + c.material_b + "), already defined by " +
+                      it->second);
+    }
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+// min/max pair with min < max on every axis (domain, box regions, box walls).
+void read_min_max(MapReader& m, Vec3Config& min, Vec3Config& max) {
+  min = m.get("min").vec3();
+  const Value max_value = m.get("max");
+  max = max_value.vec3();
+  const double lo[3] = {min.x, min.y, min.z};
+  const double hi[3] = {max.x, max.y, max.z};
+  const auto items = max_value.list();
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    items[axis].check_range(hi[axis], Range::greater(lo[axis]), "max must exceed min on every axis");
+  }
+}
+
+BoxRegion read_box_region(const Value& v) {
+  MapReader m(v);
+  BoxRegion r;
+  read_min_max(m, r.min, r.max);
+  m.finish();
+  return r;
+}
+
+CylinderRegion read_cylinder_region(const Value& v) {
+  MapReader m(v);
+  CylinderRegion r;
+  r.base_center = m.get("base_center").vec3();
+  r.radius = m.number("radius", Range::greater(0));
+  r.height = m.number("height", Range::greater(0));
+  m.finish();
+  return r;
+}
+
+Region read_region(const Value& v) {
+  MapReader m(v);
+  const std::string kind = m.one_of({"box", "cylinder"});
+  Region r;
+  if (kind == "box") {
+    r = read_box_region(*m.find("box"));
+  } else {
+    r = read_cylinder_region(*m.find("cylinder"));
+  }
+  m.finish();
+  return r;
+}
+
+UniformGrading read_uniform_grading(const Value& v) {
+  MapReader m(v);
+  UniformGrading g;
+  g.min_diameter = m.number("min_diameter", Range::greater(0));
+  const Value max_diameter = m.get("max_diameter");
+  g.max_diameter = max_diameter.number();
+  max_diameter.check_range(g.max_diameter, Range::at_least(g.min_diameter), "max_diameter >= min_diameter");
+  m.finish();
+  return g;
+}
+
+SieveGrading read_sieve_grading(const Value& v) {
+  SieveGrading g;
+  const auto points = v.list();
+  if (points.size() < 2) {
+    v.fail("expected at least 2 points [diameter, percent_passing], got " + std::to_string(points.size()));
+  }
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto pair = points[i].list_of_size(2, "a point [diameter, percent_passing]");
+    SievePoint p;
+    if (i == 0) {
+      p.diameter = pair[0].number(Range::greater(0));
+      p.percent_passing = pair[1].number(Range::closed(0, 100));
+    } else {
+      const SievePoint& prev = g.points.back();
+      p.diameter = pair[0].number();
+      pair[0].check_range(p.diameter, Range::greater(prev.diameter), "diameters must increase strictly");
+      p.percent_passing = pair[1].number();
+      pair[1].check_range(p.percent_passing, Range::closed(prev.percent_passing, 100),
+                          "percent passing must not decrease");
+    }
+    g.points.push_back(p);
+  }
+  const SievePoint& last = g.points.back();
+  if (last.percent_passing != 100) {
+    points.back().list()[1].check_range(last.percent_passing, Range::closed(100, 100),
+                                        "the last point must have 100 percent passing");
+  }
+  return g;
+}
+
+Grading read_grading(const Value& v) {
+  MapReader m(v);
+  const std::string kind = m.one_of({"uniform", "sieve"});
+  Grading g;
+  if (kind == "uniform") {
+    g = read_uniform_grading(*m.find("uniform"));
+  } else {
+    g = read_sieve_grading(*m.find("sieve"));
+  }
+  m.finish();
+  return g;
+}
+
+ExplicitSphere read_sphere(const Value& v) {
+  MapReader m(v);
+  ExplicitSphere s;
+  s.position = m.get("position").vec3();
+  s.radius = m.number("radius", Range::greater(0));
+  s.velocity = m.vec3_or("velocity", s.velocity);
+  s.angular_velocity = m.vec3_or("angular_velocity", s.angular_velocity);
+  s.fixed = m.boolean_or("fixed", s.fixed);
+  m.finish();
+  return s;
+}
+
+ExplicitParticles read_explicit(const Value& v, ParseState& state) {
+  MapReader m(v);
+  ExplicitParticles p;
+  p.material = read_material_ref(m.get("material"), state);
+  for (const Value& item : m.get("spheres").non_empty_list()) {
+    p.spheres.push_back(read_sphere(item));
+    state.explicit_spheres.push_back({item.path(), p.spheres.back().position, p.spheres.back().radius});
+  }
+  m.finish();
+  return p;
+}
+
+LatticeParticles read_lattice(const Value& v, const ParseState& state) {
+  MapReader m(v);
+  LatticeParticles p;
+  p.material = read_material_ref(m.get("material"), state);
+  p.region = read_box_region(m.get("region"));
+  p.radius = m.number("radius", Range::greater(0));
+  // Derived limits allow a rounding-level excess, so spacing 0.011 / radius 0.005 admits jitter
+  // 0.0005 although (0.011 - 0.01) / 2 evaluates to 0.0004999999999999996.
+  const double slack = 1e-9 * p.radius;
+  const Value spacing = m.get("spacing");
+  p.spacing = spacing.number();
+  if (p.spacing < 2 * p.radius - slack) {
+    spacing.check_range(p.spacing, Range::at_least(2 * p.radius), "spacing >= 2 radius");
+  }
+  p.spacing = std::max(p.spacing, 2 * p.radius);
+  if (const auto jitter = m.find("jitter")) {
+    const double limit = (p.spacing - 2 * p.radius) / 2;
+    p.jitter = jitter->number();
+    if (p.jitter > limit + slack || p.jitter < 0) {
+      jitter->check_range(p.jitter, Range::closed(0, limit), "jitter <= (spacing - 2 radius) / 2");
+    }
+    p.jitter = std::min(p.jitter, limit);
+  }
+  if (const auto counts = m.find("counts")) {
+    const auto items = counts->list_of_size(3, "a list of 3 integers");
+    std::array<int, 3> n{};
+    for (int axis = 0; axis < 3; ++axis) {
+      n[static_cast<std::size_t>(axis)] = static_cast<int>(items[static_cast<std::size_t>(axis)].integer(Range::closed(1, 1e9)));
+    }
+    p.counts = n;
+  }
+  m.finish();
+  return p;
+}
+
+RandomParticles read_random(const Value& v, const ParseState& state) {
+  MapReader m(v);
+  RandomParticles p;
+  p.material = read_material_ref(m.get("material"), state);
+  p.region = read_region(m.get("region"));
+  p.grading = read_grading(m.get("grading"));
+  const std::string amount = m.one_of({"count", "solid_fraction"});
+  if (amount == "count") {
+    p.count = static_cast<long>(m.find("count")->integer(Range::at_least(1)));
+  } else {
+    p.solid_fraction = m.find("solid_fraction")->number(Range::open_closed(0, 0.6));
+  }
+  p.max_attempts_per_particle =
+      static_cast<long>(m.integer_or("max_attempts_per_particle", p.max_attempts_per_particle, Range::at_least(1)));
+  m.finish();
+  return p;
+}
+
+ParticleSource read_particle_source(const Value& v, ParseState& state) {
+  MapReader m(v);
+  const std::string kind = m.one_of({"explicit", "lattice", "random"});
+  const Value body = *m.find(kind);
+  m.finish();
+  ParticleSource source;
+  std::string material;
+  if (kind == "explicit") {
+    auto p = read_explicit(body, state);
+    material = p.material;
+    source = std::move(p);
+  } else if (kind == "lattice") {
+    auto p = read_lattice(body, state);
+    material = p.material;
+    source = std::move(p);
+  } else {
+    auto p = read_random(body, state);
+    material = p.material;
+    source = std::move(p);
+  }
+  add_unique(state.particle_materials, material);
+  return source;
+}
+
+Vec3Config read_direction(const Value& v) {
+  Vec3Config d = v.vec3();
+  const double norm = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+  if (!(norm > 0) || !std::isfinite(norm)) v.fail("vector " + format_vec3(d) + " must be non-zero");
+  return {d.x / norm, d.y / norm, d.z / norm};
+}
+
+const std::vector<std::pair<std::string, BoxFace>> kBoxFaces = {
+    {"xmin", BoxFace::xmin}, {"xmax", BoxFace::xmax}, {"ymin", BoxFace::ymin},
+    {"ymax", BoxFace::ymax}, {"zmin", BoxFace::zmin}, {"zmax", BoxFace::zmax}};
+
+PlaneWall read_plane_wall(const Value& v) {
+  MapReader m(v);
+  PlaneWall w;
+  w.point = m.get("point").vec3();
+  w.normal = read_direction(m.get("normal"));
+  m.finish();
+  return w;
+}
+
+BoxWall read_box_wall(const Value& v) {
+  MapReader m(v);
+  BoxWall w;
+  read_min_max(m, w.min, w.max);
+  if (const auto faces = m.find("faces")) {
+    for (const Value& item : faces->non_empty_list()) {
+      const BoxFace f = item.choice(kBoxFaces);
+      if (std::find(w.faces.begin(), w.faces.end(), f) != w.faces.end()) {
+        item.fail("face '" + item.string() + "' is listed twice");
+      }
+      w.faces.push_back(f);
+    }
+  } else {
+    for (const auto& [name, face] : kBoxFaces) w.faces.push_back(face);
+  }
+  m.finish();
+  return w;
+}
+
+CylinderWall read_cylinder_wall(const Value& v) {
+  MapReader m(v);
+  CylinderWall w;
+  w.axis_point = m.get("axis_point").vec3();
+  w.axis_direction = read_direction(m.get("axis_direction"));
+  w.radius = m.number("radius", Range::greater(0));
+  m.finish();
+  return w;
+}
+
+ServoMotion read_servo(const Value& v) {
+  MapReader m(v);
+  ServoMotion s;
+  s.target_force = m.number("target_force", Range::any());
+  s.gain = m.number("gain", Range::greater(0));
+  s.max_speed = m.number("max_speed", Range::greater(0));
+  m.finish();
+  return s;
+}
+
+WallMotion read_motion(const Value& v) {
+  MapReader m(v);
+  const std::string kind = m.one_of({"velocity", "servo"});
+  WallMotion motion;
+  if (kind == "velocity") {
+    motion = VelocityMotion{m.find("velocity")->vec3()};
+  } else {
+    motion = read_servo(*m.find("servo"));
+  }
+  m.finish();
+  return motion;
+}
+
+WallConfig read_wall(const Value& v, ParseState& state) {
+  MapReader m(v);
+  WallConfig w;
+  w.name = m.get("name").name();
+  w.material = read_material_ref(m.get("material"), state);
+  const std::string kind = m.one_of({"plane", "box", "cylinder"});
+  if (kind == "plane") {
+    w.geometry = read_plane_wall(*m.find("plane"));
+  } else if (kind == "box") {
+    w.geometry = read_box_wall(*m.find("box"));
+  } else {
+    w.geometry = read_cylinder_wall(*m.find("cylinder"));
+  }
+  if (const auto motion = m.find("motion")) w.motion = read_motion(*motion);
+  m.finish();
+  add_unique(state.wall_materials, w.material);
+  return w;
+}
+
+std::vector<WallConfig> read_walls(const Value& v, ParseState& state) {
+  std::vector<WallConfig> out;
+  for (const Value& item : v.list()) {
+    WallConfig w = read_wall(item, state);
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      if (out[i].name == w.name) {
+        throw_error(item.source(), join_path(item.path(), "name"),
+                    "duplicate wall name '" + w.name + "' (already used by " +
+                        join_path(v.path(), std::to_string(i)) + ")");
+      }
+    }
+    out.push_back(std::move(w));
+  }
+  return out;
+}
+
+DomainConfig read_domain(const Value& v) {
+  MapReader m(v);
+  DomainConfig d;
+  read_min_max(m, d.min, d.max);
+  m.finish();
+  return d;
+}
+
+TimeStepConfig read_time_step(const Value& v) {
+  MapReader m(v);
+  TimeStepConfig t;
+  const std::string kind = m.one_of({"dt", "fraction_of_critical"}, /*required=*/false);
+  if (kind == "dt") t.dt = m.find("dt")->number(Range::greater(0));
+  if (kind == "fraction_of_critical") {
+    t.fraction_of_critical = m.find("fraction_of_critical")->number(Range::open_closed(0, 1));
+  }
+  t.allow_unstable = m.boolean_or("allow_unstable", t.allow_unstable);
+  m.finish();
+  if (!t.dt && !t.fraction_of_critical) t.fraction_of_critical = 0.2;
+  return t;
+}
+
+SimulationConfig read_simulation(const Value& v) {
+  MapReader m(v);
+  SimulationConfig s;
+  s.gravity = m.vec3_or("gravity", s.gravity);
+  if (const auto ts = m.find("time_step")) {
+    s.time_step = read_time_step(*ts);
+  } else {
+    s.time_step.fraction_of_critical = 0.2;
+  }
+  s.duration = m.number("duration", Range::greater(0));
+  s.seed = static_cast<unsigned long>(m.integer_or("seed", static_cast<long long>(s.seed), Range::at_least(0)));
+  s.skin = m.number_or("skin", s.skin, Range::at_least(0));
+  s.global_damping = m.number_or("global_damping", s.global_damping, Range::closed_open(0, 1));
+  s.threads = static_cast<int>(m.integer_or("threads", s.threads, Range::closed(0, 1e6)));
+  s.blowup_factor = m.number_or("blowup_factor", s.blowup_factor, Range::greater(1));
+  m.finish();
+  return s;
+}
+
+DepositionConfig read_deposition(const Value& v) {
+  MapReader m(v);
+  DepositionConfig d;
+  d.enabled = m.boolean_or("enabled", true);  // writing the section means "deposit"
+  d.kinetic_energy_per_particle =
+      m.number_or("kinetic_energy_per_particle", d.kinetic_energy_per_particle, Range::greater(0));
+  d.max_time = m.number_or("max_time", d.max_time, Range::greater(0));
+  d.check_interval = m.number_or("check_interval", d.check_interval, Range::greater(0));
+  m.finish();
+  return d;
+}
+
+const std::vector<std::pair<std::string, SeriesQuantity>> kQuantities = {
+    {"time", SeriesQuantity::time},
+    {"step", SeriesQuantity::step},
+    {"kinetic_energy", SeriesQuantity::kinetic_energy},
+    {"translational_kinetic_energy", SeriesQuantity::translational_kinetic_energy},
+    {"rotational_kinetic_energy", SeriesQuantity::rotational_kinetic_energy},
+    {"gravitational_energy", SeriesQuantity::gravitational_energy},
+    {"elastic_energy", SeriesQuantity::elastic_energy},
+    {"damping_dissipation", SeriesQuantity::damping_dissipation},
+    {"friction_dissipation", SeriesQuantity::friction_dissipation},
+    {"total_energy", SeriesQuantity::total_energy},
+    {"energy_balance", SeriesQuantity::energy_balance},
+    {"contact_count", SeriesQuantity::contact_count},
+    {"wall_contact_count", SeriesQuantity::wall_contact_count},
+    {"coordination_number", SeriesQuantity::coordination_number},
+    {"wall_forces", SeriesQuantity::wall_forces},
+    {"max_overlap_ratio", SeriesQuantity::max_overlap_ratio},
+    {"particle_count", SeriesQuantity::particle_count}};
+
+std::string read_file_name(MapReader& m, const std::string& fallback) {
+  const auto v = m.find("file");
+  if (!v) return fallback;
+  const std::string s = v->string();
+  if (s.empty()) v->fail("file name must not be empty");
+  return s;
+}
+
+TimeSeriesOutput read_timeseries(const Value& v) {
+  MapReader m(v);
+  TimeSeriesOutput o;
+  o.file = read_file_name(m, o.file);
+  o.interval = m.number("interval", Range::greater(0));
+  for (const Value& item : m.get("quantities").non_empty_list()) {
+    const SeriesQuantity q = item.choice(kQuantities);
+    if (std::find(o.quantities.begin(), o.quantities.end(), q) != o.quantities.end()) {
+      item.fail("quantity '" + item.string() + "' is listed twice");
+    }
+    o.quantities.push_back(q);
+  }
+  m.finish();
+  return o;
+}
+
+TraceOutput read_traces(const Value& v) {
+  MapReader m(v);
+  TraceOutput o;
+  o.file = read_file_name(m, o.file);
+  o.interval = m.number("interval", Range::greater(0));
+  for (const Value& item : m.get("ids").non_empty_list()) {
+    const long id = static_cast<long>(item.integer(Range::at_least(0)));
+    if (std::find(o.ids.begin(), o.ids.end(), id) != o.ids.end()) {
+      item.fail("id " + std::to_string(id) + " is listed twice");
+    }
+    o.ids.push_back(id);
+  }
+  m.finish();
+  return o;
+}
+
+FrameOutput read_frames(const Value& v) {
+  MapReader m(v);
+  FrameOutput o;
+  o.file = read_file_name(m, o.file);
+  o.interval = m.number("interval", Range::greater(0));
+  o.contacts = m.boolean_or("contacts", o.contacts);
+  o.compression = static_cast<int>(m.integer_or("compression", o.compression, Range::closed(0, 9)));
+  m.finish();
+  return o;
+}
+
+OutputConfig read_outputs(const Value& v) {
+  MapReader m(v);
+  OutputConfig o;
+  if (const auto x = m.find("timeseries")) o.timeseries = read_timeseries(*x);
+  if (const auto x = m.find("traces")) o.traces = read_traces(*x);
+  if (const auto x = m.find("frames")) o.frames = read_frames(*x);
+  m.finish();
+  return o;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 5. Whole-scene checks
+// ---------------------------------------------------------------------------------------------
+
+void check_pairs_covered(const SceneConfig& scene, const ParseState& state) {
+  std::map<std::pair<std::string, std::string>, bool> defined;
+  for (const auto& i : scene.interactions) defined[sorted_pair(i.material_a, i.material_b)] = true;
+  const auto require = [&](const std::string& a, const std::string& b, const std::string& why) {
+    if (defined.count(sorted_pair(a, b)) == 0) {
+      throw_error(scene.source, "interactions",
+                  "missing interaction for material pair (" + a + ", " + b + ") (" + why + ")");
+    }
+  };
+  const auto& p = state.particle_materials;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::size_t j = i; j < p.size(); ++j) require(p[i], p[j], "particles meet particles");
+  }
+  for (const auto& a : p) {
+    for (const auto& w : state.wall_materials) require(a, w, "particles meet walls");
+  }
+}
+
+void check_spheres_in_domain(const SceneConfig& scene, const ParseState& state) {
+  const DomainConfig& d = scene.domain;
+  for (const SphereRef& s : state.explicit_spheres) {
+    const Vec3Config& p = s.position;
+    const double r = s.radius;
+    const bool inside = p.x - r >= d.min.x && p.x + r <= d.max.x && p.y - r >= d.min.y &&
+                        p.y + r <= d.max.y && p.z - r >= d.min.z && p.z + r <= d.max.z;
+    if (!inside) {
+      throw_error(scene.source, s.path,
+                  "sphere at " + format_vec3(p) + " with radius " + format_number(r) +
+                      " is not inside the domain [" + format_vec3(d.min) + ", " + format_vec3(d.max) + "]");
+    }
+  }
+}
+
+// Cell grid with cells of at least the largest diameter: overlapping spheres are then in the
+// same or adjacent cells. Spheres are inside the domain here, so cell indices are bounded.
+void check_spheres_disjoint(const SceneConfig& scene, const ParseState& state) {
+  const auto& spheres = state.explicit_spheres;
+  if (spheres.size() < 2) return;
+  double max_r = 0;
+  for (const auto& s : spheres) max_r = std::max(max_r, s.radius);
+  const DomainConfig& d = scene.domain;
+  const double extent = std::max({d.max.x - d.min.x, d.max.y - d.min.y, d.max.z - d.min.z});
+  const double cell = std::max(2 * max_r, extent / 1e6);
+
+  struct CellHash {
+    std::size_t operator()(const std::array<long long, 3>& c) const {
+      return static_cast<std::size_t>(c[0] * 73856093LL ^ c[1] * 19349663LL ^ c[2] * 83492791LL);
+    }
+  };
+  std::unordered_map<std::array<long long, 3>, std::vector<std::size_t>, CellHash> grid;
+  const auto cell_of = [&](const Vec3Config& p) {
+    return std::array<long long, 3>{static_cast<long long>(std::floor((p.x - d.min.x) / cell)),
+                                    static_cast<long long>(std::floor((p.y - d.min.y) / cell)),
+                                    static_cast<long long>(std::floor((p.z - d.min.z) / cell))};
+  };
+  constexpr double kRelativeTolerance = 1e-6;
+  for (std::size_t j = 0; j < spheres.size(); ++j) {
+    const auto c = cell_of(spheres[j].position);
+    for (long long dx = -1; dx <= 1; ++dx) {
+      for (long long dy = -1; dy <= 1; ++dy) {
+        for (long long dz = -1; dz <= 1; ++dz) {
+          const auto found = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
+          if (found == grid.end()) continue;
+          for (const std::size_t i : found->second) {
+            const Vec3Config& a = spheres[i].position;
+            const Vec3Config& b = spheres[j].position;
+            const double dist = std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) +
+                                          (a.z - b.z) * (a.z - b.z));
+            const double contact = spheres[i].radius + spheres[j].radius;
+            if (dist < contact * (1 - kRelativeTolerance)) {
+              throw_error(scene.source, spheres[j].path,
+                          "overlaps " + spheres[i].path + " (centre distance " + format_number(dist) +
+                              " < sum of radii " + format_number(contact) + ")");
+            }
+          }
+        }
+      }
+    }
+    grid[c].push_back(j);
+  }
+}
+
+// "dir/settle.yaml" -> "settle".
+std::string default_name(const std::string& source) {
+  const auto slash = source.find_last_of("/\\");
+  std::string base = slash == std::string::npos ? source : source.substr(slash + 1);
+  const auto dot = base.find_last_of('.');
+  if (dot != std::string::npos && dot > 0) base = base.substr(0, dot);
+  return base;
+}
+
+SceneConfig read_scene(const Value& root) {
+  if (!root.node().IsMap()) {
+    throw_error(root.source(), "", "expected a map at the top level, got " + describe(root.node()));
+  }
+  MapReader m(root);
+  ParseState state;
+  SceneConfig scene;
+  scene.source = root.source();
+  const auto name = m.find("name");
+  scene.name = name ? name->name() : default_name(root.source());
+  scene.materials = read_materials(m.get("materials"), state);
+  if (const auto v = m.find("interactions")) scene.interactions = read_interactions(*v, state);
+  scene.domain = read_domain(m.get("domain"));
+  const auto particles = m.find("particles");
+  if (particles) {
+    for (const Value& item : particles->list()) scene.particles.push_back(read_particle_source(item, state));
+  }
+  if (const auto v = m.find("walls")) scene.walls = read_walls(*v, state);
+  scene.simulation = read_simulation(m.get("simulation"));
+  if (const auto v = m.find("deposition")) scene.deposition = read_deposition(*v);
+  if (const auto v = m.find("outputs")) scene.outputs = read_outputs(*v);
+  m.finish();
+
+  if (scene.particles.empty()) throw_error(scene.source, "particles", "scene has no particles");
+  check_pairs_covered(scene, state);
+  check_spheres_in_domain(scene, state);
+  check_spheres_disjoint(scene, state);
+  return scene;
+}
+
+YAML::Node load_yaml(const std::string& text, const std::string& source) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw_error(source, "",
+                "line " + std::to_string(e.mark.line + 1) + ", column " + std::to_string(e.mark.column + 1) +
+                    ": malformed YAML: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw_error(source, "", "malformed YAML: " + e.msg);
+  }
+}
+
+}  // namespace
+
+SceneConfig parse_scene_text(const std::string& yaml_text, const std::string& source_name,
+                             const std::vector<std::string>& overrides) {
+  YAML::Node root = load_yaml(yaml_text, source_name);
+  if (!root.IsDefined() || root.IsNull()) throw_error(source_name, "", "scene is empty");
+  try {
+    for (const std::string& o : overrides) apply_override(root, o, source_name);
+    return read_scene(Value(root, "", &source_name));
+  } catch (const YAML::Exception& e) {
+    // Not expected (the readers avoid throwing yaml-cpp calls); keep the source in the message.
+    throw_error(source_name, "", std::string("YAML error: ") + e.what());
+  }
+}
+
+SceneConfig load_scene_file(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw_error(path, "", std::string("cannot open scene file: ") + std::strerror(errno));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw_error(path, "", "cannot read scene file");
+  return parse_scene_text(text.str(), path, overrides);
+}
+
+}  // namespace soil_dem::scene

@@ -1,0 +1,47 @@
+#include "soil_dem/state/particle_state.h"
+
+#include <cmath>
+
+namespace soil_dem {
+
+void ParticleState::reserve(std::size_t n) {
+  position.reserve(n);
+  velocity.reserve(n);
+  angular_velocity.reserve(n);
+  force.reserve(n);
+  torque.reserve(n);
+  radius.reserve(n);
+  mass.reserve(n);
+  inv_mass.reserve(n);
+  inv_inertia.reserve(n);
+  material.reserve(n);
+  flags.reserve(n);
+  id.reserve(n);
+}
+
+void ParticleState::add(const Vec3& x, double r, double density, MaterialId mat,
+                        std::int64_t particle_id, const Vec3& v, const Vec3& w,
+                        std::uint8_t flag) {
+  position.push_back(x);
+  velocity.push_back(v);
+  angular_velocity.push_back(w);
+  force.push_back(Vec3::Zero());
+  torque.push_back(Vec3::Zero());
+  radius.push_back(r);
+  mass.push_back(density * 4.0 / 3.0 * M_PI * r * r * r);
+  inv_mass.push_back(0.0);
+  inv_inertia.push_back(0.0);
+  material.push_back(mat);
+  flags.push_back(flag);
+  id.push_back(particle_id);
+  refresh_inverse(size() - 1);
+}
+
+void ParticleState::refresh_inverse(std::size_t i) {
+  const bool fixed = (flags[i] & (kFixed | kRemoved)) != 0;
+  inv_mass[i] = fixed ? 0.0 : 1.0 / mass[i];
+  const double inertia = 0.4 * mass[i] * radius[i] * radius[i];
+  inv_inertia[i] = (fixed || (flags[i] & kNoRotation)) ? 0.0 : 1.0 / inertia;
+}
+
+}  // namespace soil_dem
