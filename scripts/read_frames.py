@@ -53,7 +53,11 @@ def main(argv):
     if len(argv) != 2:
         print(__doc__.strip(), file=sys.stderr)
         return 2
-    summarize(argv[1])
+    try:
+        summarize(argv[1])
+    except (OSError, KeyError) as e:
+        print(f"read_frames.py: {argv[1]}: {e}", file=sys.stderr)
+        return 1
     return 0
 
 

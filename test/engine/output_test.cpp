@@ -187,7 +187,9 @@ std::vector<T> read_all(hid_t file, const std::string& path, hid_t mem_type) {
   if (ds.id < 0) return {};
   H sp(H5Dget_space(ds), H5Sclose);
   std::vector<T> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(sp)));
-  if (!v.empty()) EXPECT_GE(H5Dread(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), 0) << path;
+  if (!v.empty()) {
+    EXPECT_GE(H5Dread(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), 0) << path;
+  }
   return v;
 }
 
@@ -257,7 +259,7 @@ TEST_F(OutputTest, TimeSeriesHeaderRowsAndValues) {
     ASSERT_EQ(cols.size(), 10u) << lines[r];
     EXPECT_EQ(cols[1], std::to_string(20 * (r - 1))) << lines[r];
     EXPECT_NEAR(num(cols[0]), 20 * kDt * (r - 1), 1e-12) << lines[r];
-    EXPECT_EQ(cols[6], "4") << lines[r];
+    EXPECT_EQ(cols[8], "4") << lines[r];  // particle_count
   }
   const auto last = split(lines.back());
   const EnergyReport e = sim.energies();

@@ -80,6 +80,21 @@ struct MixedNormal {
   }
 };
 
+// Carries a stored spring into the current tangent plane keeping its length; returns the old
+// squared length. When the out-of-plane part is below round-off the rescale is skipped.
+inline double rotate_into_plane(Vec3& xi, const Vec3& n) {
+  const double len2_old = xi.squaredNorm();
+  const double xn = xi.dot(n);
+  if (xn * xn > 1e-15 * len2_old) {
+    xi -= xn * n;
+    const double len2 = xi.squaredNorm();
+    if (len2 > 0) xi *= std::sqrt(len2_old / len2);
+  } else {
+    xi -= xn * n;
+  }
+  return len2_old;
+}
+
 struct NoTangential {
   static constexpr int kHistory = 0;
 };
@@ -91,17 +106,13 @@ struct CoulombTangential {
   static constexpr int kHistory = 3;
   template <bool kObserve>
   static inline void apply(const PairParams& p, const ContactInput& c, double kt, double fn,
-                           double* h, ContactOutput& out) {
+                           double cn, double* h, ContactOutput& out) {
     Vec3 xi(h[0], h[1], h[2]);
-    const double xi_len2_old = xi.squaredNorm();
-    if (xi_len2_old > 0) {
-      xi -= xi.dot(c.n) * c.n;
-      const double len2 = xi.squaredNorm();
-      if (len2 > 0) xi *= std::sqrt(xi_len2_old / len2);
-    }
+    const double xi_len2_old = rotate_into_plane(xi, c.n);
     const Vec3 vt = c.v_rel - c.v_rel.dot(c.n) * c.n;
     xi += vt * c.dt;
-    const double ct = 2.0 * p.damping_ratio * std::sqrt(c.m_eff * kt);
+    // c_t = 2 zeta sqrt(m* k_t) = c_n sqrt(k_t / S_n), and k_t / S_n is fixed per pair.
+    const double ct = cn * p.tangential_damping_scale;
     Vec3 ft = -kt * xi - ct * vt;
     const double limit = p.friction * (fn > 0 ? fn : 0.0);
     const double ft2 = ft.squaredNorm();
@@ -139,14 +150,9 @@ struct SpringRolling {
   static constexpr int kHistory = 3;
   template <bool kObserve>
   static inline void apply(const PairParams& p, const ContactInput& c, double kt, double fn,
-                           double* h, ContactOutput& out) {
+                           double /*cn*/, double* h, ContactOutput& out) {
     Vec3 xi(h[0], h[1], h[2]);
-    const double xi_len2_old = xi.squaredNorm();
-    if (xi_len2_old > 0) {
-      xi -= xi.dot(c.n) * c.n;
-      const double len2 = xi.squaredNorm();
-      if (len2 > 0) xi *= std::sqrt(xi_len2_old / len2);
-    }
+    const double xi_len2_old = rotate_into_plane(xi, c.n);
     const Vec3 vr = -c.r_eff * c.w_rel.cross(c.n);
     xi += vr * c.dt;
     const double kr = kt;
@@ -201,10 +207,10 @@ struct ContactLaw {
       out.damping_work = cn * approach * approach * c.dt;
     }
     if constexpr (kHasTangential) {
-      Tangential::template apply<kObserve>(p, c, nr.kt, fn, h + kTangentialOffset, out);
+      Tangential::template apply<kObserve>(p, c, nr.kt, fn, cn, h + kTangentialOffset, out);
     }
     if constexpr (kHasRolling) {
-      Rolling::template apply<kObserve>(p, c, nr.kt, fn, h + kRollingOffset, out);
+      Rolling::template apply<kObserve>(p, c, nr.kt, fn, cn, h + kRollingOffset, out);
     }
     return out;
   }

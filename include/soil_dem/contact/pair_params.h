@@ -20,6 +20,7 @@ struct PairParams {
   double g_star = 0;  // Pa, 1/G* = (2-nu1)/G1 + (2-nu2)/G2
   // Damping ratio zeta: c = 2 zeta sqrt(m* S) with S the tangent stiffness of the spring.
   double damping_ratio = 0;
+  double tangential_damping_scale = 0;  // sqrt(k_t / S_n), constant for each law
   double restitution = 1;
   double friction = 0;          // mu
   double rolling_friction = 0;  // mu_r

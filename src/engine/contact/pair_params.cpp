@@ -88,6 +88,7 @@ PairTable build_pair_table(const scene::SceneConfig& scene) {
         p.kn_const = ic.normal_stiffness;
         p.kt_const = ic.tangential_stiffness;
         p.damping_ratio = linear_damping_ratio(ic.restitution);
+        p.tangential_damping_scale = std::sqrt(p.kt_const / p.kn_const);
         break;
       case scene::NormalLaw::scaled_linear: {
         // Seed 000 uses one modulus E for the bulk; for a pair of materials the harmonic mean
@@ -96,10 +97,12 @@ PairTable build_pair_table(const scene::SceneConfig& scene) {
         p.kn_per_radius = 0.5 * M_PI * e_pair;
         p.kt_per_radius = ic.tangential_stiffness_ratio * p.kn_per_radius;
         p.damping_ratio = linear_damping_ratio(ic.restitution);
+        p.tangential_damping_scale = std::sqrt(ic.tangential_stiffness_ratio);
         break;
       }
       case scene::NormalLaw::hertz:
         p.damping_ratio = cached_hertz_ratio(ic.restitution);
+        p.tangential_damping_scale = std::sqrt(4.0 * p.g_star / p.e_star);  // 8 G* a / 2 E* a
         break;
     }
     table.at(a, b) = p;

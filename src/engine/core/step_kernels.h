@@ -89,7 +89,7 @@ void pair_pass(StepContext& c) {
         }
         const double dist = std::sqrt(dist2);
         contact::ContactInput in;
-        in.n = d / dist;
+        in.n = d * (1.0 / dist);
         in.overlap = rsum - dist;
         in.r_eff = ri * r[j] / rsum;
         in.r_scale = 2.0 * in.r_eff;

@@ -15,6 +15,8 @@ struct CellGrid {
   int nx = 1, ny = 1, nz = 1;
   std::vector<std::uint32_t> cell_start;  // size cells + 1
   std::vector<ParticleIndex> sorted;      // particle indices grouped by cell, ascending within
+  std::vector<Vec3> sorted_position;      // copies in the same order, read contiguously
+  std::vector<double> sorted_radius;
 
   int coord(double x, double o, int n) const {
     int c = static_cast<int>((x - o) / cell);
@@ -73,6 +75,12 @@ CellGrid make_grid(const ParticleState& p, double skin) {
     if (!p.active(i)) continue;
     g.sorted[fill[cell_of[i]]++] = static_cast<ParticleIndex>(i);
   }
+  g.sorted_position.resize(active);
+  g.sorted_radius.resize(active);
+  for (std::size_t s = 0; s < active; ++s) {
+    g.sorted_position[s] = p.position[g.sorted[s]];
+    g.sorted_radius[s] = p.radius[g.sorted[s]];
+  }
   return g;
 }
 
@@ -125,18 +133,23 @@ void NeighborList::build(const ParticleState& p, const std::vector<Wall>& walls)
         const int cx = g.coord(xi.x(), g.origin.x(), g.nx);
         const int cy = g.coord(xi.y(), g.origin.y(), g.ny);
         const int cz = g.coord(xi.z(), g.origin.z(), g.nz);
+        // Cells x-1..x+1 of one (y, z) row are consecutive, so their particles form one
+        // contiguous run of the cell-sorted copies: nine runs instead of 27 cell visits.
+        const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, g.nx - 1);
         for (int z = std::max(cz - 1, 0); z <= std::min(cz + 1, g.nz - 1); ++z)
-          for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, g.ny - 1); ++y)
-            for (int x = std::max(cx - 1, 0); x <= std::min(cx + 1, g.nx - 1); ++x) {
-              const std::size_t c = g.index(x, y, z);
-              for (std::uint32_t s = g.cell_start[c]; s < g.cell_start[c + 1]; ++s) {
-                const ParticleIndex jj = g.sorted[s];
-                if (jj <= i) continue;
+          for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, g.ny - 1); ++y) {
+            const std::uint32_t sb = g.cell_start[g.index(x0, y, z)];
+            const std::uint32_t se = g.cell_start[g.index(x1, y, z) + 1];
+            for (std::uint32_t s = sb; s < se; ++s) {
+              const ParticleIndex jj = g.sorted[s];
+              if (jj <= i) continue;
+              const double cut = ri + g.sorted_radius[s] + skin;
+              if ((g.sorted_position[s] - xi).squaredNorm() < cut * cut) {
                 if (fixed_i && (p.flags[jj] & kFixed)) continue;
-                const double cut = ri + p.radius[jj] + skin;
-                if ((p.position[jj] - xi).squaredNorm() < cut * cut) local.push_back(jj);
+                local.push_back(jj);
               }
             }
+          }
         std::sort(local.begin(), local.end());
       }
       chunk_counts[t].push_back(static_cast<std::uint32_t>(local.size()));
