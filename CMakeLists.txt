@@ -61,6 +61,9 @@ find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(OpenMP REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(orocos_kdl REQUIRED)
+find_package(assimp REQUIRED)
 
 if(TARGET yaml-cpp::yaml-cpp)          # yaml-cpp >= 0.8
   set(SOIL_DEM_YAML_CPP yaml-cpp::yaml-cpp)
@@ -112,6 +115,7 @@ target_link_libraries(soil_dem_engine PUBLIC
   ${SOIL_DEM_YAML_CPP}
   ${SOIL_DEM_HDF5_LIBRARIES}
   OpenMP::OpenMP_CXX)
+target_link_libraries(soil_dem_engine PRIVATE urdfdom::urdfdom_model ${orocos_kdl_LIBRARIES} assimp::assimp)
 
 # ---------------------------------------------------------------------------------------------
 # Command-line tool `soil_dem` (run, check, bench, ...)

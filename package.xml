@@ -15,6 +15,9 @@
   <build_export_depend>eigen</build_export_depend>
   <depend>yaml-cpp</depend>
   <depend>hdf5</depend>
+  <depend>liburdfdom-dev</depend>
+  <depend>liborocos-kdl-dev</depend>
+  <depend>assimp</depend>
 
   <!-- The ROS node's dependencies (roscpp, tf2_ros, *_msgs, urdf, ...) join with src/ros. -->
 

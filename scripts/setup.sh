@@ -12,6 +12,7 @@ PACKAGES=(
   libtrajectory-msgs-dev libgeometry-msgs-dev libvisualization-msgs-dev libsensor-msgs-dev
   librostest-dev python3-rostest librosbag-dev ros-message-generation
   libhdf5-dev libeigen3-dev libyaml-cpp-dev libkdl-parser-dev libassimp-dev
+  liburdfdom-dev liborocos-kdl-dev libconsole-bridge-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-h5py python3-numpy python3-yaml
   time

@@ -130,7 +130,7 @@ struct HertzCase {
   double f_max;        // expected, N
 };
 
-std::ostream& operator<<(std::ostream& os, const HertzCase& c) { return os << c.name; }
+void PrintTo(const HertzCase& c, std::ostream* os) { *os << c.name; }
 
 const MaterialConfig kGlass = ts::material("glass", 2800, 4.8e10, 0.20);
 const MaterialConfig kLimestone = ts::material("limestone", 2500, 2.0e10, 0.25);
@@ -163,7 +163,8 @@ TEST_P(ImpactHertzChungOoi, MatchesBenchmark) {
   const HertzCase& c = GetParam();
   const double dt = 0.01 * ts::rayleigh_time(c.material, c.radius);
   const double v_rel = c.pair ? 2.0 * c.speed : c.speed;
-  const double gap = 20.0 * v_rel * dt;  // contact after ~20 steps
+  // Contact after 20.5 steps: the first overlap falls mid-step, not on a rounding tie.
+  const double gap = 20.5 * v_rel * dt;
   SceneConfig sc;
   if (c.pair) {
     sc = ts::two_sphere_head_on(c.material, ts::hertz(c.material.name, c.material.name, c.restitution),
@@ -241,6 +242,10 @@ struct LinearCase {
   double restitution;
 };
 
+void PrintTo(const LinearCase& c, std::ostream* os) {
+  *os << (c.pair ? "sphere-sphere" : "sphere-wall") << ", e " << c.restitution;
+}
+
 class ImpactLinearClosedForm : public ::testing::TestWithParam<LinearCase> {};
 
 TEST_P(ImpactLinearClosedForm, MatchesDampedOscillator) {
@@ -252,7 +257,7 @@ TEST_P(ImpactLinearClosedForm, MatchesDampedOscillator) {
   const double zeta = linear_damping_ratio(c.restitution);
   const DampedOscillator o = damped_oscillator(kn, m_eff, zeta, v_rel);
   const double dt = o.t_c / 2000.0;
-  const double gap = 20.0 * v_rel * dt;
+  const double gap = 20.5 * v_rel * dt;
   SceneConfig sc;
   if (c.pair) {
     sc = ts::two_sphere_head_on(mat, ts::linear(mat.name, mat.name, kn, c.restitution), r, speed, gap);
@@ -305,7 +310,7 @@ TEST_P(ImpactScaledLinear, ContactTimeScalesWithRadius) {
     const double v_rel = pair ? 2.0 * speed : speed;
     const DampedOscillator o = damped_oscillator(kn, m_eff, zeta, v_rel);
     const double dt = o.t_c / 2000.0;  // scales with R too: same steps per contact
-    const double gap = 20.0 * v_rel * dt;
+    const double gap = 20.5 * v_rel * dt;
     SceneConfig sc = pair ? ts::two_sphere_head_on(mat, ts::scaled_linear(mat.name, mat.name, e), r, speed, gap)
                           : ts::sphere_on_plane(mat, mat, ts::scaled_linear(mat.name, mat.name, e), r,
                                                 Vec3(0, 0, -speed), gap);
@@ -336,13 +341,14 @@ INSTANTIATE_TEST_SUITE_P(ImpactSeedZero, ImpactScaledLinear, ::testing::Values(t
 // The Hertz restitution map
 // ------------------------------------------------------------------------------------------
 
-// Independent integration of the dimensionless Hertz impact x'' = -x^1.5 - 2 sqrt(1.5) z x^0.25 x'
-// (velocity Verlet with the velocity-dependent term iterated), to check hertz_restitution itself.
+// Independent integration of the dimensionless Hertz impact x'' = -max(0, x^1.5 + 2 sqrt(1.5) z x^0.25 x')
+// (the engine clamps the Hertz normal force at zero; velocity Verlet with the velocity-dependent
+// term iterated), to check hertz_restitution itself.
 double reference_hertz_restitution(double zeta) {
   const double c = 2.0 * std::sqrt(1.5) * zeta, h = 1e-5;
   auto acc = [c](double x, double v) {
     const double xp = std::max(x, 0.0);
-    return -xp * std::sqrt(xp) - c * std::sqrt(std::sqrt(xp)) * v;
+    return std::min(0.0, -xp * std::sqrt(xp) - c * std::sqrt(std::sqrt(xp)) * v);
   };
   double x = 0, v = 1, a = acc(x, v);
   for (long i = 0; i < 100000000; ++i) {

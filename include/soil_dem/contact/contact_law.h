@@ -38,11 +38,12 @@ struct ContactOutput {
   Vec3 tangential = Vec3::Zero();   // N, tangential part of force_i (its torque uses lever arms)
   Vec3 rolling_torque_i = Vec3::Zero();  // N m on i (j gets the opposite)
   double normal_force = 0;          // N, scalar, positive in compression
-  // Energy terms, filled only when the kernel is asked to observe.
-  double elastic_energy = 0;        // J stored in the springs after the update
-  double damping_work = 0;          // J dissipated by dashpots during this step
-  double friction_work = 0;         // J dissipated by sliding (Coulomb and rolling limits)
-  bool sliding = false;
+  // Dashpot work of this step, filled only when the kernel is asked to observe. Friction
+  // dissipation is not summed per contact: with Mindlin's overlap-dependent k_t the stored
+  // energy is not a function of the spring alone. Simulation::energies takes it as the work of all
+  // contact forces minus the change of stored energy minus the dashpot work, which closes exactly.
+  double normal_damping_work = 0;      // J taken by the normal dashpot
+  double tangential_damping_work = 0;  // J taken by tangential/rolling dashpots while sticking
 };
 
 struct NormalResponse {
@@ -108,7 +109,7 @@ struct CoulombTangential {
   static inline void apply(const PairParams& p, const ContactInput& c, double kt, double fn,
                            double cn, double* h, ContactOutput& out) {
     Vec3 xi(h[0], h[1], h[2]);
-    const double xi_len2_old = rotate_into_plane(xi, c.n);
+    rotate_into_plane(xi, c.n);
     const Vec3 vt = c.v_rel - c.v_rel.dot(c.n) * c.n;
     xi += vt * c.dt;
     // c_t = 2 zeta sqrt(m* k_t) = c_n sqrt(k_t / S_n), and k_t / S_n is fixed per pair.
@@ -116,19 +117,17 @@ struct CoulombTangential {
     Vec3 ft = -kt * xi - ct * vt;
     const double limit = p.friction * (fn > 0 ? fn : 0.0);
     const double ft2 = ft.squaredNorm();
+    bool sliding = false;
     if (ft2 > limit * limit) {
       ft *= limit / std::sqrt(ft2);
-      // Keep the spring consistent with the capped force (the dashpot part is not stored).
-      xi = kt > 0 ? Vec3(-(ft + ct * vt) / kt) : Vec3::Zero();
-      out.sliding = true;
+      // While sliding the spring carries the whole capped force. Subtracting the dashpot part
+      // instead (as some codes do) loads the spring against the slip at contact onset, where
+      // c_t |v_t| exceeds mu f_n, and friction then pushes along the slip on the next step.
+      xi = kt > 0 ? Vec3(-ft / kt) : Vec3::Zero();
+      sliding = true;
     }
     if constexpr (kObserve) {
-      const double e_new = 0.5 * kt * xi.squaredNorm();
-      const double e_old = 0.5 * kt * xi_len2_old;
-      // Work taken from the bodies minus what the spring stored: dashpot or slip dissipation.
-      const double lost = -ft.dot(vt) * c.dt - (e_new - e_old);
-      (out.sliding ? out.friction_work : out.damping_work) += lost;
-      out.elastic_energy += e_new;
+      if (!sliding) out.tangential_damping_work += ct * vt.squaredNorm() * c.dt;
     }
     h[0] = xi.x();
     h[1] = xi.y();
@@ -152,7 +151,7 @@ struct SpringRolling {
   static inline void apply(const PairParams& p, const ContactInput& c, double kt, double fn,
                            double /*cn*/, double* h, ContactOutput& out) {
     Vec3 xi(h[0], h[1], h[2]);
-    const double xi_len2_old = rotate_into_plane(xi, c.n);
+    rotate_into_plane(xi, c.n);
     const Vec3 vr = -c.r_eff * c.w_rel.cross(c.n);
     xi += vr * c.dt;
     const double kr = kt;
@@ -164,14 +163,11 @@ struct SpringRolling {
     bool slipping = false;
     if (fr2 > limit * limit) {
       fr *= limit / std::sqrt(fr2);
-      xi = kr > 0 ? Vec3(-(fr + cr * vr) / kr) : Vec3::Zero();
+      xi = kr > 0 ? Vec3(-fr / kr) : Vec3::Zero();  // as for sliding friction
       slipping = true;
     }
     if constexpr (kObserve) {
-      const double e_new = 0.5 * kr * xi.squaredNorm();
-      const double lost = -fr.dot(vr) * c.dt - (e_new - 0.5 * kr * xi_len2_old);
-      (slipping ? out.friction_work : out.damping_work) += lost;
-      out.elastic_energy += e_new;
+      if (!slipping) out.tangential_damping_work += cr * vr.squaredNorm() * c.dt;
     }
     h[0] = xi.x();
     h[1] = xi.y();
@@ -199,12 +195,15 @@ struct ContactLaw {
     const NormalResponse nr = Normal::respond(p, c);
     const double approach = c.v_rel.dot(c.n);  // d(delta)/dt
     const double cn = 2.0 * p.damping_ratio * std::sqrt(c.m_eff * nr.stiffness);
-    const double fn = nr.f_elastic + cn * approach;
+    double fn = nr.f_elastic + cn * approach;
+    // A dry contact cannot pull: the Hertz dashpot is not allowed to make the normal force
+    // tensile at the end of an impact (its restitution map accounts for this). The linear law
+    // keeps the classical unclamped dashpot, whose closed forms are its verification reference.
+    if (p.no_tension && fn < 0) fn = 0;
     out.normal_force = fn;
     out.force_i = -fn * c.n;
     if constexpr (kObserve) {
-      out.elastic_energy = nr.energy;
-      out.damping_work = cn * approach * approach * c.dt;
+      out.normal_damping_work = (fn - nr.f_elastic) * approach * c.dt;  // the dashpot's share
     }
     if constexpr (kHasTangential) {
       Tangential::template apply<kObserve>(p, c, nr.kt, fn, cn, h + kTangentialOffset, out);
@@ -216,15 +215,21 @@ struct ContactLaw {
   }
 
   // Energy stored in a contact, from its geometry and history alone (no update).
-  static inline double stored_energy(const PairParams& p, const ContactInput& c, const double* h) {
+  struct StoredEnergy {
+    double normal = 0;      // J
+    double tangential = 0;  // J, tangential and rolling springs
+  };
+  static inline StoredEnergy stored_energy(const PairParams& p, const ContactInput& c,
+                                           const double* h) {
     const NormalResponse nr = Normal::respond(p, c);
-    double e = nr.energy;
+    StoredEnergy e;
+    e.normal = nr.energy;
     if constexpr (kHasTangential) {
-      e += 0.5 * nr.kt * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+      e.tangential += 0.5 * nr.kt * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
     }
     if constexpr (kHasRolling) {
       const double* r = h + kRollingOffset;
-      e += 0.5 * nr.kt * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+      e.tangential += 0.5 * nr.kt * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
     }
     return e;
   }

@@ -22,6 +22,7 @@ struct PairParams {
   double damping_ratio = 0;
   double tangential_damping_scale = 0;  // sqrt(k_t / S_n), constant for each law
   double restitution = 1;
+  bool no_tension = false;      // clamp the total normal force at >= 0 (Hertz)
   double friction = 0;          // mu
   double rolling_friction = 0;  // mu_r
   double rolling_damping = 0;   // fraction of critical rolling damping
@@ -48,7 +49,8 @@ double linear_damping_ratio(double restitution);
 // Damping ratio for the Hertz law with c = 2 zeta sqrt(m* S_n), S_n = 2 E* sqrt(R* delta).
 // This damping gives a restitution that depends on zeta only (not on impact speed), but the linear
 // formula maps e to the wrong zeta (see shared/reference/impact-benchmarks.md). The map is found by
-// integrating the dimensionless impact x'' = -x^1.5 - 2 sqrt(1.5) zeta x^0.25 x' and inverting.
+// integrating the dimensionless impact x'' = -max(0, x^1.5 + 2 sqrt(1.5) zeta x^0.25 x') (the
+// force is not allowed to pull) and inverting.
 double hertz_damping_ratio(double restitution);
 // Restitution of that dimensionless impact for a given zeta (exposed for tests).
 double hertz_restitution(double damping_ratio);

@@ -44,9 +44,11 @@ struct EnergyReport {
   double kinetic_rotational = 0;     // J
   double gravitational = 0;          // J, above the domain's lowest corner along gravity
   double elastic = 0;                // J stored in contact springs
+  // Dissipation terms are counted only with RunOptions::track_dissipation (else 0).
   double damping_dissipation = 0;    // J, cumulative (dashpots and global damping)
-  double friction_dissipation = 0;   // J, cumulative (Coulomb and rolling slip)
-  double wall_work = 0;              // J, cumulative work of moving walls on the particles
+  double friction_dissipation = 0;   // J, cumulative (Coulomb and rolling slip; see energies())
+  double wall_work = 0;              // J, cumulative work of moving walls (and of moving fixed
+                                     // spheres) on the particles
   double kinetic() const { return kinetic_translational + kinetic_rotational; }
   double total() const { return kinetic() + gravitational + elastic; }
   // Constant in time when the bookkeeping closes.
@@ -114,8 +116,13 @@ class Simulation {
   struct Impl;
 
  private:
+  struct StoredEnergies {
+    double normal = 0, tangential = 0;  // J
+  };
   void compute_forces(double history_dt);
   void check_guards();
+  void reset_energy_counters();
+  StoredEnergies stored_energy() const;
 
   scene::SceneConfig scene_;
   RunOptions options_;
@@ -133,10 +140,13 @@ class Simulation {
   long removed_ = 0;
   int threads_ = 1;
   bool force_rebuild_ = true;
-  double damping_dissipation_ = 0;
-  double friction_dissipation_ = 0;
-  double wall_work_ = 0;
-  double guard_energy_ = -1;
+  double contact_damping_ = 0;    // J, contact dashpots
+  double global_damping_ = 0;     // J, Cundall damping
+  double contact_work_ = 0;       // J, work of contact forces on the moving particles
+  double stored_reference_ = 0;   // J, energy stored in contacts when counting began
+  double wall_work_ = 0;          // J, work of walls and moving fixed spheres on the particles
+  double guard_energy_ = 0;      // J, total energy at the last guard check
+  double last_kinetic_ = 0;      // J, after the last step
   double guard_wall_work_ = 0;
   std::unique_ptr<Impl> impl_;
 };

@@ -17,7 +17,8 @@ double hertz_restitution(double zeta) {
   const double c = 2.0 * std::sqrt(1.5) * zeta;
   auto accel = [c](double x, double v) {
     const double xp = x > 0 ? x : 0.0;
-    return -xp * std::sqrt(xp) - c * std::sqrt(std::sqrt(xp)) * v;
+    const double f = xp * std::sqrt(xp) + c * std::sqrt(std::sqrt(xp)) * v;
+    return f > 0 ? -f : 0.0;
   };
   double x = 0, v = 1;
   const double h = 2e-4;
@@ -102,6 +103,7 @@ PairTable build_pair_table(const scene::SceneConfig& scene) {
       }
       case scene::NormalLaw::hertz:
         p.damping_ratio = cached_hertz_ratio(ic.restitution);
+        p.no_tension = true;
         p.tangential_damping_scale = std::sqrt(4.0 * p.g_star / p.e_star);  // 8 G* a / 2 E* a
         break;
     }

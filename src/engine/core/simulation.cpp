@@ -71,6 +71,7 @@ struct Simulation::Impl {
   std::vector<std::vector<Vec3>> torque_buffers;
   std::vector<detail::ThreadAccumulator> accumulators;
   std::vector<std::vector<Vec3>> wall_forces;
+  std::vector<std::vector<double>> wall_works;
   Vec3 domain_min, domain_max;
 };
 
@@ -89,6 +90,9 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   impl_->domain_max = to_vec(scene_.domain.max);
   for (std::size_t i = 0; i < state_.size(); ++i) {
     const Vec3& x = state_.position[i];
+    if (!std::isfinite(x.sum() + state_.velocity[i].sum() + state_.angular_velocity[i].sum()))
+      throw Error(scene_.source + ": particle " + std::to_string(state_.id[i]) +
+                  " has a non-finite position or velocity");
     if ((x.array() < impl_->domain_min.array()).any() || (x.array() > impl_->domain_max.array()).any())
       throw Error(scene_.source + ": particle " + std::to_string(state_.id[i]) + " at " + fmt(x) +
                   " m is outside the domain " + fmt(impl_->domain_min) + " - " +
@@ -117,10 +121,21 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   }
   impl_->accumulators.assign(threads_, {});
   impl_->wall_forces.assign(threads_, std::vector<Vec3>(walls_.size(), Vec3::Zero()));
+  impl_->wall_works.assign(threads_, std::vector<double>(walls_.size(), 0.0));
 
   neighbors_.build(state_, walls_);
   force_rebuild_ = false;
   compute_forces(0.0);  // forces of the initial state, without advancing any history
+  reset_energy_counters();
+}
+
+void Simulation::reset_energy_counters() {
+  contact_damping_ = global_damping_ = contact_work_ = wall_work_ = 0;
+  for (auto& w : walls_) w.work = 0;
+  const auto stored = stored_energy();
+  stored_reference_ = stored.normal + stored.tangential;
+  guard_energy_ = energies().total();
+  guard_wall_work_ = 0;
 }
 
 Simulation::~Simulation() = default;
@@ -139,6 +154,7 @@ void Simulation::compute_forces(double history_dt) {
   c.torque_buffers = &impl_->torque_buffers;
   c.accumulators = &impl_->accumulators;
   c.wall_forces = &impl_->wall_forces;
+  c.wall_works = &impl_->wall_works;
   c.gravity = gravity_;
   c.global_damping = scene_.simulation.global_damping;
   c.dt = dt_;
@@ -146,6 +162,7 @@ void Simulation::compute_forces(double history_dt) {
   c.kick = history_dt > 0;
   for (auto& a : impl_->accumulators) a = {};
   for (auto& wf : impl_->wall_forces) std::fill(wf.begin(), wf.end(), Vec3::Zero());
+  for (auto& ww : impl_->wall_works) std::fill(ww.begin(), ww.end(), 0.0);
   const bool observe = options_.track_dissipation;
   std::visit(
       [&](const auto& law) {
@@ -161,19 +178,31 @@ void Simulation::compute_forces(double history_dt) {
       impl_->law);
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     Vec3 f = Vec3::Zero();
-    for (int t = 0; t < threads_; ++t) f += impl_->wall_forces[t][w];
+    double work = 0;
+    for (int t = 0; t < threads_; ++t) {
+      f += impl_->wall_forces[t][w];
+      work += impl_->wall_works[t][w];
+    }
     walls_[w].force = f;
+    walls_[w].work += work;
+    wall_work_ += work;
   }
   long bad = -1;
+  last_kinetic_ = 0;
   for (const auto& a : impl_->accumulators) {
-    damping_dissipation_ += a.damping;
-    friction_dissipation_ += a.friction;
-    wall_work_ += a.wall_work;
+    last_kinetic_ += a.kinetic;
+    contact_damping_ += a.contact_damping;
+    global_damping_ += a.global_damping;
+    contact_work_ += a.contact_work;
+    wall_work_ += a.prescribed_work;
     if (a.bad_particle >= 0 && (bad < 0 || a.bad_particle < bad)) bad = a.bad_particle;
   }
   if (bad >= 0) {
     std::ostringstream msg;
-    msg << "step " << steps_ << " (t = " << fmt(time_) << " s): particle " << state_.id[bad]
+    // Called before the step counter advances: name the step being taken.
+    const bool stepping = history_dt > 0;
+    msg << "step " << steps_ + (stepping ? 1 : 0) << " (t = " << fmt(time_ + (stepping ? dt_ : 0.0))
+        << " s): particle " << state_.id[bad]
         << " has a non-finite state: x = " << fmt(state_.position[bad])
         << " m, v = " << fmt(state_.velocity[bad]) << " m/s, F = " << fmt(state_.force[bad]) << " N";
     // Name the contact that most likely produced it: the deepest (or non-finite) overlap.
@@ -205,10 +234,15 @@ void Simulation::step() {
   const Vec3 lo = impl_->domain_min, hi = impl_->domain_max;
   double max_disp2 = 0;
   long left = 0;
+  long entered_bad = n;
   // First half kick and drift (velocity Verlet); a fixed particle keeps its prescribed velocity.
-#pragma omp parallel for schedule(static, detail::kChunk) reduction(max : max_disp2) reduction(+ : left)
+#pragma omp parallel for schedule(static, detail::kChunk) reduction(max : max_disp2) \
+    reduction(+ : left) reduction(min : entered_bad)
   for (long i = 0; i < n; ++i) {
     if (!state_.active(i)) continue;
+    if (!std::isfinite(state_.velocity[i].sum() + state_.angular_velocity[i].sum() +
+                       state_.position[i].sum()))
+      entered_bad = std::min(entered_bad, i);
     state_.velocity[i] += half_dt * state_.inv_mass[i] * state_.force[i];
     state_.angular_velocity[i] += half_dt * state_.inv_inertia[i] * state_.torque[i];
     state_.position[i] += dt_ * state_.velocity[i];
@@ -222,6 +256,11 @@ void Simulation::step() {
       ++left;
     }
   }
+  if (entered_bad < n)
+    throw SimulationError("step " + std::to_string(steps_ + 1) + " (t = " + fmt(time_) +
+                          " s): particle " + std::to_string(state_.id[entered_bad]) +
+                          " entered the step with a non-finite position or velocity (set from "
+                          "outside the engine); no contact is involved");
   double max_wall_disp = 0;
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     Wall& wall = walls_[w];
@@ -239,7 +278,17 @@ void Simulation::step() {
   compute_forces(dt_);
   time_ += dt_;
   ++steps_;
-  for (std::size_t w = 0; w < walls_.size(); ++w) walls_[w].work = wall_work_;
+  // Per-step blow-up guard: kinetic energy cannot exceed the mechanical energy of the last check
+  // plus the work the walls have put in since, unless the integration is unstable.
+  const double budget = guard_energy_ + std::max(0.0, wall_work_ - guard_wall_work_);
+  if (last_kinetic_ > scene_.simulation.blowup_factor * budget + 1e-300) {
+    throw SimulationError(
+        "step " + std::to_string(steps_) + " (t = " + fmt(time_) + " s): kinetic energy " +
+        fmt(last_kinetic_) + " J exceeds " + fmt(scene_.simulation.blowup_factor) +
+        " times the total energy " + fmt(budget) + " J available (energy blow-up). The time step (" +
+        fmt(dt_) + " s, critical " + fmt(dt_report_.critical) +
+        " s) is too large for this scene, or the contacts are too stiff.");
+  }
   if (steps_ % 100 == 0) check_guards();
 }
 
@@ -248,7 +297,7 @@ void Simulation::check_guards() {
   // the integration is unstable.
   const EnergyReport e = energies();
   const double energy = e.total();
-  if (guard_energy_ >= 0) {
+  {
     const double input = wall_work_ - guard_wall_work_;
     if (energy - input > scene_.simulation.blowup_factor * guard_energy_ + 1e-300) {
       const ContactStats cs = contact_stats();
@@ -282,8 +331,7 @@ double Simulation::deposit(const scene::DepositionConfig& cfg) {
   const double settled = time_ - t0;
   time_ = 0;
   steps_ = 0;
-  damping_dissipation_ = friction_dissipation_ = wall_work_ = 0;
-  guard_energy_ = -1;
+  reset_energy_counters();
   return settled;
 }
 
@@ -303,15 +351,39 @@ EnergyReport Simulation::energies() const {
   e.kinetic_translational = kt;
   e.kinetic_rotational = kr;
   e.gravitational = pg;
-  // Stored elastic energy from the contact geometry and history (no update).
-  double el = 0;
+  const auto stored = stored_energy();
+  const double el = stored.normal + stored.tangential;
+  e.elastic = el;
+  if (options_.track_dissipation) {
+    e.damping_dissipation = contact_damping_ + global_damping_;
+    // What the contacts took from the bodies (the walls' work in, the particles' work out) and
+    // neither stored nor lost in a dashpot: Coulomb and rolling slip, plus what Mindlin's
+    // overlap-dependent k_t adds to or removes from a stretched spring.
+    // It is a residual, so with friction the energy balance checks the integration (kinetic and
+    // potential energy change against the contact work); without a tangential spring it is 0 and
+    // the balance also checks the stored energy and the dashpot bookkeeping.
+    const bool tangential = std::visit(
+        [](const auto& law) { return std::decay_t<decltype(law)>::kHasTangential; }, impl_->law);
+    e.friction_dissipation =
+        tangential ? wall_work_ - contact_work_ - (el - stored_reference_) - contact_damping_ : 0.0;
+  } else {
+    e.damping_dissipation = global_damping_;
+  }
+  e.wall_work = wall_work_;
+  return e;
+}
+
+Simulation::StoredEnergies Simulation::stored_energy() const {
+  StoredEnergies total;
+  const long n = static_cast<long>(state_.size());
   std::visit(
       [&](const auto& law) {
         using Law = std::decay_t<decltype(law)>;
         const int stride = Law::kHistory;
         const auto& s = state_;
         const auto& nl = neighbors_;
-#pragma omp parallel for schedule(static, detail::kChunk) reduction(+ : el)
+        double en = 0, et = 0;
+#pragma omp parallel for schedule(static, detail::kChunk) reduction(+ : en, et)
         for (long i = 0; i < n; ++i) {
           for (std::uint32_t k = nl.start[i]; k < nl.start[i + 1]; ++k) {
             const std::size_t j = nl.j[k];
@@ -322,8 +394,10 @@ EnergyReport Simulation::energies() const {
             in.overlap = rsum - dist;
             in.r_eff = s.radius[i] * s.radius[j] / rsum;
             in.r_scale = 2 * in.r_eff;
-            el += Law::stored_energy(pairs_(s.material[i], s.material[j]), in,
-                                     nl.history.data() + std::size_t(k) * stride);
+            const auto e = Law::stored_energy(pairs_(s.material[i], s.material[j]), in,
+                                              nl.history.data() + std::size_t(k) * stride);
+            en += e.normal;
+            et += e.tangential;
           }
           if (!s.moving(i)) continue;
           for (std::uint32_t e2 = nl.wall_start[i]; e2 < nl.wall_start[i + 1]; ++e2) {
@@ -333,17 +407,17 @@ EnergyReport Simulation::energies() const {
             if (gap >= 0) continue;
             in.overlap = -gap;
             in.r_eff = in.r_scale = s.radius[i];
-            el += Law::stored_energy(pairs_(s.material[i], wall.material), in,
-                                     nl.wall_history.data() + std::size_t(e2) * stride);
+            const auto e = Law::stored_energy(pairs_(s.material[i], wall.material), in,
+                                              nl.wall_history.data() + std::size_t(e2) * stride);
+            en += e.normal;
+            et += e.tangential;
           }
         }
+        total.normal = en;
+        total.tangential = et;
       },
       impl_->law);
-  e.elastic = el;
-  e.damping_dissipation = damping_dissipation_;
-  e.friction_dissipation = friction_dissipation_;
-  e.wall_work = wall_work_;
-  return e;
+  return total;
 }
 
 ContactStats Simulation::contact_stats() const {

@@ -20,9 +20,14 @@
 namespace soil_dem::detail {
 
 struct alignas(64) ThreadAccumulator {
-  double damping = 0;   // J
-  double friction = 0;  // J
-  double wall_work = 0; // J
+  double contact_damping = 0;  // J: contact dashpots (normal; tangential/rolling while sticking)
+  double global_damping = 0;   // J: Cundall damping
+  // J: work of all contact forces on the moving particles, booked with the end-of-step velocity:
+  // a force of step n+1 acts through that step's second half kick and the next step's first, whose
+  // mean velocity is exactly v(n+1), so this matches the integrator's kinetic energy change.
+  double contact_work = 0;
+  double prescribed_work = 0;  // J: work done on the particles by fixed spheres that move
+  double kinetic = 0;          // J after the step (for the per-step blow-up guard)
   long bad_particle = -1;
 };
 
@@ -35,6 +40,7 @@ struct StepContext {
   std::vector<std::vector<Vec3>>* torque_buffers;
   std::vector<ThreadAccumulator>* accumulators;
   std::vector<std::vector<Vec3>>* wall_forces;     // [thread][wall]
+  std::vector<std::vector<double>>* wall_works;    // [thread][wall], J this step
   Vec3 gravity;
   double global_damping;
   double dt;          // s, integration step
@@ -117,8 +123,7 @@ void pair_pass(StepContext& c) {
           tq[j] -= out.rolling_torque_i;
         }
         if constexpr (kObserve) {
-          acc.damping += out.damping_work;
-          acc.friction += out.friction_work;
+          acc.contact_damping += out.normal_damping_work + out.tangential_damping_work;
         }
       }
       f[i] += fi;
@@ -145,6 +150,7 @@ void particle_pass(StepContext& c) {
     const int t = omp_get_thread_num();
     ThreadAccumulator& acc = (*c.accumulators)[t];
     std::vector<Vec3>& wall_force = (*c.wall_forces)[t];
+    std::vector<double>& wall_work = (*c.wall_works)[t];
 #pragma omp for schedule(static, kChunk)
     for (long i = 0; i < n; ++i) {
       if (!s.active(i)) continue;
@@ -158,6 +164,9 @@ void particle_pass(StepContext& c) {
       if (s.inv_mass[i] == 0.0) {  // fixed: record the reaction, do not move
         s.force[i] = f;
         s.torque[i] = tq;
+        if constexpr (kObserve) {
+          acc.prescribed_work -= (f.dot(s.velocity[i]) + tq.dot(s.angular_velocity[i])) * c.history_dt;
+        }
         continue;
       }
       const Vec3 xi = s.position[i];
@@ -191,32 +200,40 @@ void particle_pass(StepContext& c) {
         if constexpr (Law::kHasTangential) tq += arm * in.n.cross(out.tangential);
         if constexpr (Law::kHasRolling) tq += out.rolling_torque_i;
         wall_force[nl.wall[e]] -= out.force_i;
-        acc.wall_work += out.force_i.dot(wall.velocity) * c.history_dt;
+        wall_work[nl.wall[e]] += out.force_i.dot(wall.velocity) * c.history_dt;
         if constexpr (kObserve) {
-          acc.damping += out.damping_work;
-          acc.friction += out.friction_work;
+          acc.contact_damping += out.normal_damping_work + out.tangential_damping_work;
         }
       }
+      const Vec3 f_contact = f;
       f += s.mass[i] * c.gravity;
+      Vec3 fd = Vec3::Zero(), td = Vec3::Zero();
       if (c.global_damping > 0) {
         // Cundall's non-viscous damping (seed 003, eq. 5): each component of the force is reduced
         // by lambda |F| against the sign of the velocity estimated at the end of the step.
         const Vec3 v_est = s.velocity[i] + half_dt * s.inv_mass[i] * f;
         const Vec3 w_est = s.angular_velocity[i] + half_dt * s.inv_inertia[i] * tq;
-        Vec3 fd, td;
         for (int a = 0; a < 3; ++a) {
           fd[a] = -c.global_damping * std::abs(f[a]) * (v_est[a] > 0 ? 1.0 : (v_est[a] < 0 ? -1.0 : 0.0));
           td[a] = -c.global_damping * std::abs(tq[a]) * (w_est[a] > 0 ? 1.0 : (w_est[a] < 0 ? -1.0 : 0.0));
         }
         f += fd;
         tq += td;
-        acc.damping -= (fd.dot(v_est) + td.dot(w_est)) * c.history_dt;
       }
       s.force[i] = f;
       s.torque[i] = tq;
       if (c.kick) {
         s.velocity[i] += half_dt * s.inv_mass[i] * f;
         s.angular_velocity[i] += half_dt * s.inv_inertia[i] * tq;
+        const Vec3& v_new = s.velocity[i];
+        const Vec3& w_new = s.angular_velocity[i];
+        if constexpr (kObserve) {
+          acc.contact_work += (f_contact.dot(v_new) + tq.dot(w_new) - td.dot(w_new)) * c.dt;
+        }
+        // Same argument as contact_work: the damping force's work is F_d . v(n+1) dt.
+        acc.global_damping -= (fd.dot(v_new) + td.dot(w_new)) * c.dt;
+        acc.kinetic += 0.5 * s.mass[i] * v_new.squaredNorm();
+        if (s.inv_inertia[i] > 0) acc.kinetic += 0.5 * w_new.squaredNorm() / s.inv_inertia[i];
       }
       const double check = s.velocity[i].sum() + s.angular_velocity[i].sum() + f.sum() + tq.sum();
       if (!std::isfinite(check) && acc.bad_particle < 0) acc.bad_particle = i;
