@@ -16,6 +16,7 @@
 #include "soil_dem/neighbor/neighbor_list.h"
 #include "soil_dem/scene/scene_config.h"
 #include "soil_dem/state/particle_state.h"
+#include "soil_dem/tool/tool_body.h"
 
 namespace soil_dem {
 
@@ -103,6 +104,12 @@ class Simulation {
   const std::vector<Wall>& walls() const { return walls_; }
   void set_wall_controller(std::size_t wall, WallController controller);
   const NeighborList& neighbors() const { return neighbors_; }
+
+  // Adds a kinematically driven tool; its driver is asked for the tool state at each step's end
+  // time (and now, for its initial pose). Add tools before the first step: the energy counters
+  // restart then. Returns the tool's index.
+  std::size_t add_tool(ToolBody tool, ToolDriver driver);
+  const std::vector<ToolBody>& tools() const { return tools_; }
   long removed_particles() const { return removed_; }
 
   EnergyReport energies() const;
@@ -122,6 +129,7 @@ class Simulation {
   void compute_forces(double history_dt);
   void check_guards();
   void reset_energy_counters();
+  void rebuild_neighbors();
   StoredEnergies stored_energy() const;
 
   scene::SceneConfig scene_;
@@ -130,6 +138,8 @@ class Simulation {
   ParticleState state_;
   std::vector<Wall> walls_;
   std::vector<WallController> controllers_;
+  std::vector<ToolBody> tools_;
+  std::vector<ToolDriver> tool_drivers_;
   NeighborList neighbors_;
   TimeStepReport dt_report_;
   Vec3 gravity_ = Vec3::Zero();

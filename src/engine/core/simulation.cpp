@@ -123,8 +123,7 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   impl_->wall_forces.assign(threads_, std::vector<Vec3>(walls_.size(), Vec3::Zero()));
   impl_->wall_works.assign(threads_, std::vector<double>(walls_.size(), 0.0));
 
-  neighbors_.build(state_, walls_);
-  force_rebuild_ = false;
+  rebuild_neighbors();
   compute_forces(0.0);  // forces of the initial state, without advancing any history
   reset_energy_counters();
 }
@@ -139,6 +138,48 @@ void Simulation::reset_energy_counters() {
 }
 
 Simulation::~Simulation() = default;
+
+std::size_t Simulation::add_tool(ToolBody tool, ToolDriver driver) {
+  if (tool.material() >= pairs_.materials())
+    throw Error("tool '" + tool.name() + "': material id " + std::to_string(tool.material()) +
+                " is not defined");
+  tool.set_state(driver(time_));
+  tools_.push_back(std::move(tool));
+  tool_drivers_.push_back(std::move(driver));
+  // Re-evaluate the forces of the current state with the tool in it (no time passes), so the
+  // first step starts from consistent forces and the energy counters include the tool contacts.
+  rebuild_neighbors();
+  for (std::size_t i = 0; i < state_.size(); ++i) {
+    state_.force[i].setZero();
+    state_.torque[i].setZero();
+  }
+  compute_forces(0.0);
+  if (steps_ == 0) {
+    reset_energy_counters();
+  } else {
+    guard_energy_ = energies().total();
+    guard_wall_work_ = wall_work_;
+  }
+  return tools_.size() - 1;
+}
+
+void Simulation::rebuild_neighbors() {
+  neighbors_.build(state_, walls_);
+  for (auto& wall : walls_) wall.displacement.setZero();
+  for (auto& tool : tools_) {
+    // Particles that can reach the dilated tool before the next rebuild.
+    tool.candidates.clear();
+    const Vec3 c = tool.state().T_world_body * Vec3(tool.bounding_centre());
+    for (std::size_t i = 0; i < state_.size(); ++i) {
+      if (!state_.moving(i)) continue;
+      const double reach = tool.bounding_radius() + state_.radius[i] + neighbors_.skin;
+      if ((state_.position[i] - c).squaredNorm() < reach * reach)
+        tool.candidates.push_back(static_cast<ParticleIndex>(i));
+    }
+    tool.displacement_bound = 0;
+  }
+  force_rebuild_ = false;
+}
 
 void Simulation::set_wall_controller(std::size_t wall, WallController controller) {
   controllers_.at(wall) = std::move(controller);
@@ -164,14 +205,17 @@ void Simulation::compute_forces(double history_dt) {
   for (auto& wf : impl_->wall_forces) std::fill(wf.begin(), wf.end(), Vec3::Zero());
   for (auto& ww : impl_->wall_works) std::fill(ww.begin(), ww.end(), 0.0);
   const bool observe = options_.track_dissipation;
+  double tool_work = 0;
   std::visit(
       [&](const auto& law) {
         using Law = std::decay_t<decltype(law)>;
         if (observe) {
           detail::pair_pass<Law, true>(c);
+          for (auto& tool : tools_) detail::tool_pass<Law, true>(c, tool, tool_work);
           detail::particle_pass<Law, true>(c);
         } else {
           detail::pair_pass<Law, false>(c);
+          for (auto& tool : tools_) detail::tool_pass<Law, false>(c, tool, tool_work);
           detail::particle_pass<Law, false>(c);
         }
       },
@@ -187,6 +231,7 @@ void Simulation::compute_forces(double history_dt) {
     walls_[w].work += work;
     wall_work_ += work;
   }
+  wall_work_ += tool_work;
   long bad = -1;
   last_kinetic_ = 0;
   for (const auto& a : impl_->accumulators) {
@@ -269,12 +314,22 @@ void Simulation::step() {
     wall.displacement += dt_ * wall.velocity;
     max_wall_disp = std::max(max_wall_disp, wall.displacement.norm());
   }
-  removed_ += left;
-  if (left > 0 || force_rebuild_ || neighbors_.needs_rebuild(std::sqrt(max_disp2), max_wall_disp)) {
-    neighbors_.build(state_, walls_);
-    for (auto& wall : walls_) wall.displacement.setZero();
-    force_rebuild_ = false;
+  for (std::size_t k = 0; k < tools_.size(); ++k) {
+    ToolBody& tool = tools_[k];
+    const ToolState next = tool_drivers_[k](time_ + dt_);
+    const Eigen::Isometry3d& prev = tool.state().T_world_body;
+    // A bound on how far any point of the tool moved: origin shift plus rotation angle times
+    // the bounding radius about the origin.
+    const Eigen::AngleAxisd rot(prev.linear().transpose() * next.T_world_body.linear());
+    const double reach = tool.bounding_centre().norm() + tool.bounding_radius();
+    tool.displacement_bound +=
+        (next.T_world_body.translation() - prev.translation()).norm() + std::abs(rot.angle()) * reach;
+    tool.set_state(next);
+    max_wall_disp = std::max(max_wall_disp, tool.displacement_bound);
   }
+  removed_ += left;
+  if (left > 0 || force_rebuild_ || neighbors_.needs_rebuild(std::sqrt(max_disp2), max_wall_disp))
+    rebuild_neighbors();
   compute_forces(dt_);
   time_ += dt_;
   ++steps_;
@@ -409,6 +464,18 @@ Simulation::StoredEnergies Simulation::stored_energy() const {
             in.r_eff = in.r_scale = s.radius[i];
             const auto e = Law::stored_energy(pairs_(s.material[i], wall.material), in,
                                               nl.wall_history.data() + std::size_t(e2) * stride);
+            en += e.normal;
+            et += e.tangential;
+          }
+        }
+        for (const auto& tool : tools_) {
+          for (std::size_t k = 0; k < tool.contacts.size(); ++k) {
+            const ToolContact& tc = tool.contacts[k];
+            ContactInput in{};
+            in.overlap = tc.overlap;
+            in.r_eff = in.r_scale = s.radius[tc.particle];
+            const auto e = Law::stored_energy(pairs_(s.material[tc.particle], tool.material()), in,
+                                              tool.contact_history.data() + k * stride);
             en += e.normal;
             et += e.tangential;
           }

@@ -16,6 +16,7 @@
 #include "soil_dem/geometry/wall.h"
 #include "soil_dem/neighbor/neighbor_list.h"
 #include "soil_dem/state/particle_state.h"
+#include "soil_dem/tool/tool_body.h"
 
 namespace soil_dem::detail {
 
@@ -237,6 +238,113 @@ void particle_pass(StepContext& c) {
       }
       const double check = s.velocity[i].sum() + s.angular_velocity[i].sum() + f.sum() + tq.sum();
       if (!std::isfinite(check) && acc.bad_particle < 0) acc.bad_particle = i;
+    }
+  }
+}
+
+}  // namespace soil_dem::detail
+
+namespace soil_dem::detail {
+
+// Particle-tool contacts, after the pair pass and before the particle pass (serial: a tool touches
+// few particles compared with the pair count). Contact history follows a particle across
+// triangles: each new contact takes the history of the same particle's previous contact whose
+// closest point (body frame) was nearest, within one particle radius.
+template <class Law, bool kObserve>
+void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
+  ParticleState& s = *c.state;
+  const PairTable& table = *c.pairs;
+  const int stride = Law::kHistory;
+  const Eigen::Isometry3d& T = tool.state().T_world_body;
+  const Eigen::Isometry3d T_inv = T.inverse();
+  const Vec3 origin = T.translation();
+  std::vector<ToolContact> old_contacts;
+  std::vector<double> old_history;
+  old_contacts.swap(tool.contacts);
+  old_history.swap(tool.contact_history);
+  tool.force_world.setZero();
+  tool.torque_world.setZero();
+  std::vector<ToolBody::Candidate> found;
+  std::vector<bool> taken;
+  std::size_t old_pos = 0;
+  ThreadAccumulator& acc = (*c.accumulators)[0];
+  for (const ParticleIndex i : tool.candidates) {
+    if (!s.moving(i)) continue;
+    const Vec3 xb = T_inv * Vec3(s.position[i]);
+    tool.sphere_contacts(xb, s.radius[i], found);
+    while (old_pos < old_contacts.size() && old_contacts[old_pos].particle < i) ++old_pos;
+    std::size_t old_end = old_pos;
+    while (old_end < old_contacts.size() && old_contacts[old_end].particle == i) ++old_end;
+    taken.assign(old_end - old_pos, false);
+    const double ri = s.radius[i];
+    for (const auto& k : found) {
+      ToolContact tc;
+      tc.particle = i;
+      tc.triangle = k.triangle;
+      tc.feature = k.feature;
+      tc.point_body = k.point_body;
+      const Vec3 q = T * Vec3(k.point_body);
+      contact::ContactInput in;
+      if (k.distance > 1e-12 * ri) {
+        in.n = (q - s.position[i]) / k.distance;
+      } else {  // centre on the core surface: fall back to the face normal
+        in.n = -(T.linear() * tool.mesh().area_normal(k.triangle)).normalized();
+      }
+      in.overlap = ri + tool.sphero_radius() - k.distance;
+      in.r_eff = ri;
+      in.r_scale = ri;
+      in.m_eff = s.mass[i];
+      const double arm = ri - 0.5 * in.overlap;
+      const Vec3 p = s.position[i] + arm * in.n;
+      const Vec3 v_tool = tool.velocity_at(p);
+      in.v_rel = s.velocity[i] - v_tool;
+      if constexpr (Law::kHasTangential) in.v_rel += arm * s.angular_velocity[i].cross(in.n);
+      if constexpr (Law::kHasRolling) {
+        in.w_rel = s.angular_velocity[i] - tool.state().w_world;
+        in.inertia_eff = s.inv_inertia[i] > 0 ? 1.0 / s.inv_inertia[i] : 0.0;
+      }
+      in.dt = c.history_dt;
+      const std::size_t slot = tool.contacts.size();
+      tool.contact_history.resize((slot + 1) * stride, 0.0);
+      double* h = tool.contact_history.data() + slot * stride;
+      if constexpr (Law::kHistory > 0) {
+        double best = ri;
+        std::size_t best_k = old_end;
+        for (std::size_t o = old_pos; o < old_end; ++o) {
+          const double dist = (old_contacts[o].point_body - k.point_body).norm();
+          if (!taken[o - old_pos] && dist < best) {
+            best = dist;
+            best_k = o;
+          }
+        }
+        if (best_k < old_end) {
+          taken[best_k - old_pos] = true;
+          std::copy_n(old_history.data() + best_k * stride, stride, h);
+        }
+      }
+      const contact::ContactOutput out =
+          Law::template evaluate<kObserve>(table(s.material[i], tool.material()), in, h);
+      s.force[i] += out.force_i;
+      Vec3 tq = Vec3::Zero();
+      if constexpr (Law::kHasTangential) tq += arm * in.n.cross(out.tangential);
+      if constexpr (Law::kHasRolling) tq += out.rolling_torque_i;
+      s.torque[i] += tq;
+      tool.force_world -= out.force_i;
+      tool.torque_world -= (p - origin).cross(out.force_i);
+      if constexpr (Law::kHasRolling) tool.torque_world -= out.rolling_torque_i;
+      const double w = out.force_i.dot(v_tool) * c.history_dt;
+      tool.work += w;
+      external_work += w;
+      if constexpr (kObserve) {
+        acc.contact_damping += out.normal_damping_work + out.tangential_damping_work;
+      }
+      tc.point_world = p;
+      tc.force_world = out.force_i;
+      tc.overlap = in.overlap;
+      tc.sliding = Law::kHasTangential &&
+                   out.tangential.squaredNorm() >= 0.999999 * std::pow(table(s.material[i], tool.material()).friction * std::max(out.normal_force, 0.0), 2) &&
+                   out.tangential.squaredNorm() > 0;
+      tool.contacts.push_back(tc);
     }
   }
 }

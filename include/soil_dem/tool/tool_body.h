@@ -1,0 +1,113 @@
+// A kinematically driven rigid tool (the bucket): a triangle mesh dilated by a sphero-radius
+// (spheropolyhedron, seed 002 section 3), whose pose and twist come from a driver each step. The
+// soil cannot push it off its path; the reaction is measured as a wrench.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "soil_dem/core/types.h"
+#include "soil_dem/tool/mesh.h"
+
+namespace soil_dem {
+
+// Pose and twist of the tool's body frame at one instant, all in the world frame.
+struct ToolState {
+  Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
+  Vec3 v_world = Vec3::Zero();  // m/s, velocity of the body-frame origin
+  Vec3 w_world = Vec3::Zero();  // rad/s
+};
+
+// Returns the tool state at simulated time t (s). Called once per step, before the forces.
+using ToolDriver = std::function<ToolState(double t)>;
+
+// Which part of a triangle the closest point lies on (Ericson, Real-Time Collision Detection,
+// sec. 5.1.5): the face interior, one of its edges, or one of its vertices.
+enum class MeshFeature : std::uint8_t { face, edge_ab, edge_bc, edge_ca, vertex_a, vertex_b, vertex_c };
+
+struct ClosestPoint {
+  Vec3 point;
+  MeshFeature feature;
+};
+ClosestPoint closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
+// One particle-tool contact of the last step.
+struct ToolContact {
+  ParticleIndex particle = 0;
+  std::uint32_t triangle = 0;   // triangle of the feature (the first one for a shared edge/vertex)
+  MeshFeature feature = MeshFeature::face;
+  Vec3 point_body = Vec3::Zero();   // m, closest point on the core mesh, body frame
+  Vec3 point_world = Vec3::Zero();  // m, contact point (middle of the overlap), world frame
+  Vec3 force_world = Vec3::Zero();  // N, force of the tool on the particle
+  double overlap = 0;               // m
+  bool sliding = false;
+};
+
+class ToolBody {
+ public:
+  ToolBody(std::string name, tool::TriangleMesh mesh_body, double sphero_radius, MaterialId material);
+
+  const std::string& name() const { return name_; }
+  const tool::TriangleMesh& mesh() const { return mesh_; }
+  double sphero_radius() const { return sphero_radius_; }
+  MaterialId material() const { return material_; }
+  double bounding_radius() const { return bound_radius_; }  // m, about the body origin, dilated
+  const Vec3& bounding_centre() const { return bound_centre_; }  // m, body frame
+
+  const ToolState& state() const { return state_; }
+  void set_state(const ToolState& s) { state_ = s; }
+  // Velocity of the tool's material point at p (world frame).
+  Vec3 velocity_at(const Vec3& p_world) const {
+    return state_.v_world + state_.w_world.cross(p_world - state_.T_world_body.translation());
+  }
+
+  // Candidate triangles near a body-frame point: indices of triangles whose dilated bounding box
+  // intersects the ball of radius r around p. `out` is cleared first.
+  void triangles_near(const Vec3& p_body, double r, std::vector<std::uint32_t>& out) const;
+
+  // Contacts of one sphere with the dilated mesh: face contacts always; an edge only when no
+  // triangle holding it touches by its face; a vertex only when no triangle or accepted edge
+  // holding it does. So a sphere on the shared edge of two coplanar triangles gets one contact,
+  // and one in a concave corner gets one per wall.
+  struct Candidate {
+    std::uint32_t triangle;
+    MeshFeature feature;
+    Vec3 point_body;  // closest point on the core mesh
+    double distance;  // from the sphere centre to that point
+  };
+  void sphere_contacts(const Vec3& centre_body, double radius, std::vector<Candidate>& out) const;
+
+  // Records of the last step.
+  Vec3 force_world = Vec3::Zero();   // N, force of the particles on the tool
+  Vec3 torque_world = Vec3::Zero();  // N m, about the body origin, world frame
+  double work = 0;                   // J, cumulative work of the tool on the particles
+  std::vector<ToolContact> contacts; // sorted by particle
+  std::vector<double> contact_history;  // history_stride doubles per contact
+
+  // Bookkeeping for the neighbour-list skin.
+  double displacement_bound = 0;     // m, largest motion of any tool point since the last build
+  std::vector<ParticleIndex> candidates;  // particles within reach at the last build
+
+ private:
+  std::string name_;
+  tool::TriangleMesh mesh_;
+  double sphero_radius_;
+  MaterialId material_;
+  Vec3 bound_centre_ = Vec3::Zero();
+  double bound_radius_ = 0;
+  // Broad phase: a uniform grid of triangle boxes in the body frame.
+  Vec3 grid_origin_ = Vec3::Zero();
+  double cell_ = 1;
+  std::array<int, 3> dims_{1, 1, 1};
+  std::vector<std::uint32_t> cell_start_;
+  std::vector<std::uint32_t> cell_triangles_;
+  std::vector<Vec3> tri_min_, tri_max_;
+  mutable std::vector<std::uint32_t> stamp_;
+  mutable std::uint32_t stamp_value_ = 0;
+  ToolState state_;
+};
+
+}  // namespace soil_dem
