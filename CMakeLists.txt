@@ -29,6 +29,12 @@ if(SOIL_DEM_NATIVE)
     add_compile_options(-march=native)
   endif()
 endif()
+# Debian's KDL is built for baseline x86-64 (16-byte Eigen alignment) and exports Eigen template
+# instances; an AVX build would assume 32/64-byte alignment for the same symbols. Pinning Eigen's
+# alignment to 16 bytes keeps the two ABI-compatible (the engine's hot data is unaligned Vec3
+# anyway), and hidden inline symbols stop our Eigen instances from interposing KDL's.
+add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=16)
+add_compile_options(-fvisibility-inlines-hidden -fno-math-errno)
 
 # ---------------------------------------------------------------------------------------------
 # Dependencies

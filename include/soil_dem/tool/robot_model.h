@@ -105,7 +105,7 @@ class RobotModel {
   Twist bucket_twist(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) const;
   Twist tip_twist(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) const;
   // 6 x n geometric Jacobian (rows vx vy vz wx wy wz, world coordinates) of the tip origin.
-  Eigen::MatrixXd tip_jacobian(const Eigen::VectorXd& q) const;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> tip_jacobian(const Eigen::VectorXd& q) const;
 
   // Arm-plane description of the tip pose: x and z of the tip origin in the world x-z plane, and
   // the pitch: the angle of the tip frame's x axis in that plane, counter-clockwise from world +x
@@ -116,6 +116,10 @@ class RobotModel {
   };
   PlanarPose tip_planar_pose(const Eigen::VectorXd& q) const;
   static Eigen::Isometry3d planar_to_isometry(const PlanarPose& p);
+  // 3 x n Jacobian of (x, z, pitch) of the tip: rows vx, vz and the pitch rate (= -wy).
+  Eigen::Matrix<double, 3, Eigen::Dynamic> tip_planar_jacobian(const Eigen::VectorXd& q) const;
+  // Minimum-norm joint velocities giving the planar tip velocity (vx, vz, pitch rate) at q.
+  Eigen::VectorXd planar_joint_velocities(const Eigen::VectorXd& q, const Eigen::Vector3d& planar_velocity) const;
 
   // Inverse kinematics of the tip in the arm plane (position x, z and pitch) with KDL's
   // ChainIkSolverPos_LMA (weights on x, z and the rotation about y), starting from `q_seed` and,

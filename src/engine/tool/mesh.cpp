@@ -11,7 +11,6 @@
 #include <fstream>
 #include <functional>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <system_error>
 
@@ -77,13 +76,29 @@ std::string package_name_at(const std::string& dir) {
   ss << in.rdbuf();
   const std::string text = ss.str();
   // The first <name> element is the package name (format 1, 2 and 3 manifests alike); comments
-  // before it are skipped.
-  static const std::regex comment("<!--[\\s\\S]*?-->");
-  const std::string stripped = std::regex_replace(text, comment, "");
-  static const std::regex name_re("<name>\\s*([^<\\s]+)\\s*</name>");
-  std::smatch m;
-  if (std::regex_search(stripped, m, name_re)) return m[1].str();
-  return "";
+  // are skipped.
+  std::string stripped;
+  for (std::size_t pos = 0;;) {
+    const std::size_t open = text.find("<!--", pos);
+    if (open == std::string::npos) {
+      stripped += text.substr(pos);
+      break;
+    }
+    stripped += text.substr(pos, open - pos);
+    const std::size_t close = text.find("-->", open + 4);
+    if (close == std::string::npos) break;
+    pos = close + 3;
+  }
+  const std::size_t start = stripped.find("<name>");
+  if (start == std::string::npos) return "";
+  const std::size_t end = stripped.find("</name>", start);
+  if (end == std::string::npos) return "";
+  std::string name = stripped.substr(start + 6, end - start - 6);
+  const char* ws = " \t\r\n";
+  name.erase(0, name.find_first_not_of(ws));
+  const std::size_t last = name.find_last_not_of(ws);
+  name.erase(last == std::string::npos ? 0 : last + 1);
+  return name;
 }
 
 std::string find_package_root(const std::string& start) {

@@ -4,6 +4,15 @@
 // the KDL segment of its child link, with the joint axis expressed in the parent link frame at the
 // joint origin. Debian's libkdl-parser links roscpp/rosconsole, which the engine must not, hence
 // these few lines here instead.
+//
+// KDL's Eigen members (JntArray::data, Jacobian::data) are only touched through KDL's out-of-line
+// element accessors, and no dynamic-size Eigen decomposition or product is used here: Debian's
+// liborocos-kdl is built for baseline x86-64 and exports its own Eigen instantiations, while this
+// package builds with -march=native (64-byte alignment with AVX-512). Copying KDL's buffers with
+// code compiled here faults, and an instantiation exported by both libraries would let the
+// dynamic linker bind KDL's calls to ours. `nm -D` of libsoil_dem_engine.so against
+// liborocos-kdl.so shows which Eigen symbols both export (keep it to none that allocate or
+// vectorise).
 #include "soil_dem/tool/robot_model.h"
 
 #include <console_bridge/console.h>
@@ -412,15 +421,34 @@ Twist RobotModel::tip_twist(const Eigen::VectorXd& q, const Eigen::VectorXd& qdo
                   impl_->to_jnt(qdot, "joint velocity vector"));
 }
 
-Eigen::MatrixXd RobotModel::tip_jacobian(const Eigen::VectorXd& q) const {
+Eigen::Matrix<double, 6, Eigen::Dynamic> RobotModel::tip_jacobian(const Eigen::VectorXd& q) const {
   KDL::ChainJntToJacSolver solver(impl_->chain_tip);
   KDL::Jacobian jac(num_joints());
   if (solver.JntToJac(impl_->to_jnt(q, "joint position vector"), jac) < 0) throw Error("Jacobian failed");
-  Eigen::MatrixXd J(6, num_joints());
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, num_joints());
   for (unsigned r = 0; r < 6; ++r) {
     for (unsigned c = 0; c < num_joints(); ++c) J(r, c) = jac(r, c);
   }
   return J;
+}
+
+Eigen::Matrix<double, 3, Eigen::Dynamic> RobotModel::tip_planar_jacobian(const Eigen::VectorXd& q) const {
+  KDL::ChainJntToJacSolver solver(impl_->chain_tip);
+  KDL::Jacobian jac(num_joints());
+  if (solver.JntToJac(impl_->to_jnt(q, "joint position vector"), jac) < 0) throw Error("Jacobian failed");
+  Eigen::Matrix<double, 3, Eigen::Dynamic> Jp(3, num_joints());
+  for (unsigned c = 0; c < num_joints(); ++c) {
+    Jp(0, c) = jac(0, c);
+    Jp(1, c) = jac(2, c);
+    Jp(2, c) = -jac(4, c);  // pitch is a rotation about -y
+  }
+  return Jp;
+}
+
+Eigen::VectorXd RobotModel::planar_joint_velocities(const Eigen::VectorXd& q, const Eigen::Vector3d& v) const {
+  const Eigen::Matrix<double, 3, Eigen::Dynamic> Jp = tip_planar_jacobian(q);
+  const Eigen::Matrix3d A = Jp * Jp.transpose();
+  return Jp.transpose() * A.fullPivLu().solve(v);
 }
 
 RobotModel::PlanarPose RobotModel::tip_planar_pose(const Eigen::VectorXd& q) const {
@@ -496,12 +524,7 @@ Eigen::VectorXd RobotModel::solve_tip_ik(const PlanarPose& target, const Eigen::
       const Eigen::Vector3d r(target.x - got.x, target.z - got.z, wrap_angle(target.pitch - got.pitch));
       if (r.head<2>().norm() < 1e-13 && std::abs(r[2]) < 1e-13) break;
       if (r.norm() > 1e-3) break;  // not converged: let the seed loop go on
-      const Eigen::MatrixXd J = tip_jacobian(q);
-      Eigen::MatrixXd Jp(3, J.cols());
-      Jp.row(0) = J.row(0);
-      Jp.row(1) = J.row(2);
-      Jp.row(2) = -J.row(4);  // pitch is a rotation about -y
-      q += Jp.completeOrthogonalDecomposition().solve(r);
+      q += planar_joint_velocities(q, r);  // a Newton step: the same linear map
       got = tip_planar_pose(q);
     }
     const double pos = std::hypot(got.x - target.x, got.z - target.z);

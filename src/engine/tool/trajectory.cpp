@@ -319,12 +319,7 @@ JointTrajectory arc_trajectory(const RobotModel& model, const ArcPath& path, con
     q = q_new;
     // Joint velocities realising the tip's planar twist (vx, vz, and the pitch rate, which is an
     // angular velocity about -y).
-    const Eigen::MatrixXd J = model.tip_jacobian(q);
-    Eigen::MatrixXd Jp(3, J.cols());
-    Jp.row(0) = J.row(0);
-    Jp.row(1) = J.row(2);
-    Jp.row(2) = -J.row(4);
-    const Eigen::VectorXd qdot = Jp.completeOrthogonalDecomposition().solve(vel);
+    const Eigen::VectorXd qdot = model.planar_joint_velocities(q, vel);
     TrajectoryPoint pt;
     pt.time_from_start = path.start_time + t;
     pt.positions.assign(q.data(), q.data() + q.size());
