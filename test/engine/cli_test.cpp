@@ -301,8 +301,9 @@ void expect_stopped_run(const CliResult& r, const fs::path& out) {
 }
 
 TEST_F(Cli, RunStoppedByAGuardExitsWith3AndLeavesCompleteOutputs) {
-  // dt ~2.8 x critical: the instability grows over a few hundred steps.
-  const std::string path = write("unstable.yaml", stiff_lattice("1.0e-4").str());
+  // dt ~8.7 x critical: the instability grows over a few steps. (Near 3 x critical the
+  // conservative limit -- it includes the tangential mode through rotation -- may still run.)
+  const std::string path = write("unstable.yaml", stiff_lattice("3.0e-4").str());
   const fs::path out = dir_ / "out";
   const CliResult r = run_cli("run '" + path + "' --out '" + out.string() + "'");
   expect_stopped_run(r, out);
