@@ -1,6 +1,6 @@
 // A contact law composed at compile time from roles (normal, tangential, rolling), each with an
 // empty default, in the spirit of LAMMPS GRANULAR's roles and MercuryDPM's species but with no
-// virtual call and no shared blackboard: every role is a struct of static inline functions and
+// virtual call and no shared blackboard: every role is a struct of static SOIL_DEM_INLINE functions and
 // declares how many history doubles it keeps per contact. A scene picks one composition once per
 // run (see kernel_dispatch.h), so the inner loop is monomorphic and a scene without friction or
 // rolling resistance carries neither their arithmetic nor their history.
@@ -17,6 +17,14 @@
 
 #include "soil_dem/contact/pair_params.h"
 #include "soil_dem/core/types.h"
+
+// The inner loop is a handful of these small functions; they must inline into the loop whatever
+// the compiler's size heuristics say.
+#if defined(__GNUC__)
+#define SOIL_DEM_INLINE inline __attribute__((always_inline))
+#else
+#define SOIL_DEM_INLINE inline
+#endif
 
 namespace soil_dem::contact {
 
@@ -56,7 +64,7 @@ struct NormalResponse {
 // Linear spring-dashpot, plain (k constant; Cundall & Strack 1979, seeds 001-003) or size-scaled
 // (k_n = pi/2 E r, seed 000 eq. 1); one formula k = k0 + k1 r covers both.
 struct LinearNormal {
-  static inline NormalResponse respond(const PairParams& p, const ContactInput& c) {
+  static SOIL_DEM_INLINE NormalResponse respond(const PairParams& p, const ContactInput& c) {
     const double kn = p.kn_const + p.kn_per_radius * c.r_scale;
     const double kt = p.kt_const + p.kt_per_radius * c.r_scale;
     return {kn * c.overlap, kn, kt, 0.5 * kn * c.overlap * c.overlap};
@@ -66,7 +74,7 @@ struct LinearNormal {
 // Hertz normal force with Mindlin's no-slip tangential stiffness (Johnson 1985; seed 004):
 // f = 4/3 E* sqrt(R*) delta^1.5, S_n = 2 E* a, k_t = 8 G* a, a = sqrt(R* delta).
 struct HertzNormal {
-  static inline NormalResponse respond(const PairParams& p, const ContactInput& c) {
+  static SOIL_DEM_INLINE NormalResponse respond(const PairParams& p, const ContactInput& c) {
     const double a = std::sqrt(c.r_eff * c.overlap);
     const double f = (4.0 / 3.0) * p.e_star * a * c.overlap;
     return {f, 2.0 * p.e_star * a, 8.0 * p.g_star * a, 0.4 * f * c.overlap};
@@ -75,7 +83,7 @@ struct HertzNormal {
 
 // Per-pair choice, for scenes that mix laws across material pairs.
 struct MixedNormal {
-  static inline NormalResponse respond(const PairParams& p, const ContactInput& c) {
+  static SOIL_DEM_INLINE NormalResponse respond(const PairParams& p, const ContactInput& c) {
     return p.law == scene::NormalLaw::hertz ? HertzNormal::respond(p, c)
                                             : LinearNormal::respond(p, c);
   }
@@ -83,7 +91,7 @@ struct MixedNormal {
 
 // Carries a stored spring into the current tangent plane keeping its length; returns the old
 // squared length. When the out-of-plane part is below round-off the rescale is skipped.
-inline double rotate_into_plane(Vec3& xi, const Vec3& n) {
+SOIL_DEM_INLINE double rotate_into_plane(Vec3& xi, const Vec3& n) {
   const double len2_old = xi.squaredNorm();
   const double xn = xi.dot(n);
   if (xn * xn > 1e-15 * len2_old) {
@@ -106,7 +114,7 @@ struct NoTangential {
 struct CoulombTangential {
   static constexpr int kHistory = 3;
   template <bool kObserve>
-  static inline void apply(const PairParams& p, const ContactInput& c, double kt, double fn,
+  static SOIL_DEM_INLINE void apply(const PairParams& p, const ContactInput& c, double kt, double fn,
                            double cn, double* h, ContactOutput& out) {
     Vec3 xi(h[0], h[1], h[2]);
     rotate_into_plane(xi, c.n);
@@ -148,7 +156,7 @@ struct NoRolling {
 struct SpringRolling {
   static constexpr int kHistory = 3;
   template <bool kObserve>
-  static inline void apply(const PairParams& p, const ContactInput& c, double kt, double fn,
+  static SOIL_DEM_INLINE void apply(const PairParams& p, const ContactInput& c, double kt, double fn,
                            double /*cn*/, double* h, ContactOutput& out) {
     Vec3 xi(h[0], h[1], h[2]);
     rotate_into_plane(xi, c.n);
@@ -190,7 +198,7 @@ struct ContactLaw {
   // linear law; for Hertz the same form with zeta from hertz_damping_ratio, which is the Tsuji
   // et al. 1992 delta^1/4 damping with an exact restitution map).
   template <bool kObserve>
-  static inline ContactOutput evaluate(const PairParams& p, const ContactInput& c, double* h) {
+  static SOIL_DEM_INLINE ContactOutput evaluate(const PairParams& p, const ContactInput& c, double* h) {
     ContactOutput out;
     const NormalResponse nr = Normal::respond(p, c);
     const double approach = c.v_rel.dot(c.n);  // d(delta)/dt
@@ -219,7 +227,7 @@ struct ContactLaw {
     double normal = 0;      // J
     double tangential = 0;  // J, tangential and rolling springs
   };
-  static inline StoredEnergy stored_energy(const PairParams& p, const ContactInput& c,
+  static SOIL_DEM_INLINE StoredEnergy stored_energy(const PairParams& p, const ContactInput& c,
                                            const double* h) {
     const NormalResponse nr = Normal::respond(p, c);
     StoredEnergy e;

@@ -281,7 +281,7 @@ void Simulation::step() {
   long left = 0;
   long entered_bad = n;
   // First half kick and drift (velocity Verlet); a fixed particle keeps its prescribed velocity.
-#pragma omp parallel for schedule(static, detail::kChunk) reduction(max : max_disp2) \
+#pragma omp parallel for schedule(static) reduction(max : max_disp2) \
     reduction(+ : left) reduction(min : entered_bad)
   for (long i = 0; i < n; ++i) {
     if (!state_.active(i)) continue;
@@ -394,7 +394,7 @@ EnergyReport Simulation::energies() const {
   EnergyReport e;
   const long n = static_cast<long>(state_.size());
   double kt = 0, kr = 0, pg = 0;
-#pragma omp parallel for schedule(static, detail::kChunk) reduction(+ : kt, kr, pg)
+#pragma omp parallel for schedule(static) reduction(+ : kt, kr, pg)
   for (long i = 0; i < n; ++i) {
     if (!state_.moving(i)) continue;
     const double m = state_.mass[i];
@@ -438,7 +438,7 @@ Simulation::StoredEnergies Simulation::stored_energy() const {
         const auto& s = state_;
         const auto& nl = neighbors_;
         double en = 0, et = 0;
-#pragma omp parallel for schedule(static, detail::kChunk) reduction(+ : en, et)
+#pragma omp parallel for schedule(static) reduction(+ : en, et)
         for (long i = 0; i < n; ++i) {
           for (std::uint32_t k = nl.start[i]; k < nl.start[i + 1]; ++k) {
             const std::size_t j = nl.j[k];

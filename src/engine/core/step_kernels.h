@@ -9,7 +9,9 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "soil_dem/contact/contact_law.h"
@@ -30,6 +32,11 @@ struct alignas(64) ThreadAccumulator {
   double prescribed_work = 0;  // J: work done on the particles by fixed spheres that move
   double kinetic = 0;          // J after the step (for the per-step blow-up guard)
   long bad_particle = -1;
+  // Index range this thread's force buffer was written in during the pair pass; the particle
+  // pass sums a buffer only there. With contiguous static blocks a thread writes almost only
+  // inside its own block, so the reduction costs next to nothing.
+  long touched_lo = std::numeric_limits<long>::max();
+  long touched_hi = -1;
 };
 
 struct StepContext {
@@ -49,7 +56,8 @@ struct StepContext {
   bool kick;          // apply the second half kick
 };
 
-constexpr int kChunk = 256;
+// Loops over particles use contiguous static blocks (one per thread), so the pair pass and the
+// particle pass give each thread the same particles and a thread's writes stay in its cache.
 
 template <class Law, bool kObserve>
 void pair_pass(StepContext& c) {
@@ -75,10 +83,21 @@ void pair_pass(StepContext& c) {
     Vec3* __restrict f = t == 0 ? s.force.data() : (*c.force_buffers)[t].data();
     Vec3* __restrict tq = t == 0 ? s.torque.data() : (*c.torque_buffers)[t].data();
     ThreadAccumulator& acc = (*c.accumulators)[t];
-#pragma omp for schedule(static, kChunk)
-    for (long i = 0; i < n; ++i) {
+    // Contiguous blocks balanced by list entries, not by particles: a bed's free surface has
+    // fewer neighbours than its bottom. The split depends only on the list (deterministic).
+    const int nt = omp_get_num_threads();
+    const double total = static_cast<double>(start[n]);
+    auto split = [&](int k) -> long {
+      if (k >= nt) return n;
+      const auto target = static_cast<std::uint32_t>(total * k / nt);
+      return static_cast<long>(std::lower_bound(start, start + n, target) - start);
+    };
+    const long i_begin = split(t), i_end = split(t + 1);
+    for (long i = i_begin; i < i_end; ++i) {
       const std::uint32_t kb = start[i], ke = start[i + 1];
       if (kb == ke) continue;
+      acc.touched_lo = std::min(acc.touched_lo, i);
+      acc.touched_hi = std::max(acc.touched_hi, static_cast<long>(jl[ke - 1]));  // sorted by j
       const Vec3 xi = x[i];
       const double ri = r[i];
       Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
@@ -152,11 +171,13 @@ void particle_pass(StepContext& c) {
     ThreadAccumulator& acc = (*c.accumulators)[t];
     std::vector<Vec3>& wall_force = (*c.wall_forces)[t];
     std::vector<double>& wall_work = (*c.wall_works)[t];
-#pragma omp for schedule(static, kChunk)
+#pragma omp for schedule(static)
     for (long i = 0; i < n; ++i) {
       if (!s.active(i)) continue;
       Vec3 f = s.force[i], tq = s.torque[i];
       for (int b = 1; b < threads; ++b) {
+        const ThreadAccumulator& other = (*c.accumulators)[b];
+        if (i < other.touched_lo || i > other.touched_hi) continue;
         f += (*c.force_buffers)[b][i];
         tq += (*c.torque_buffers)[b][i];
         (*c.force_buffers)[b][i].setZero();
