@@ -42,6 +42,13 @@ void print_summary(const Simulation& sim, double wall, const io::OutputSet* outp
   for (const auto& w : sim.walls())
     std::printf("  wall %-12s force (%.5g, %.5g, %.5g) N\n", w.name.c_str(), w.force.x(), w.force.y(),
                 w.force.z());
+  for (std::size_t k = 0; k < sim.tools().size(); ++k) {
+    const ToolBody& t = sim.tools()[k];
+    const tool::FillResult fill = sim.tool_fill(k);
+    std::printf("  tool %-12s force (%.5g, %.5g, %.5g) N, work %.5g J, fill %ld particles %.4g kg %.4g m3\n",
+                t.name().c_str(), t.force_world.x(), t.force_world.y(), t.force_world.z(), t.work, fill.count,
+                fill.mass, fill.solid_volume);
+  }
   if (outputs)
     for (const auto& f : outputs->files()) std::printf("  wrote            %s\n", f.c_str());
 }
@@ -66,8 +73,8 @@ int run_command(const std::vector<std::string>& raw) {
     opt.threads = static_cast<int>(args.integer("threads", 0, 0));
     opt.track_dissipation = needs_dissipation(cfg.outputs);
     sim = std::make_unique<Simulation>(cfg, opt);
-    std::printf("scene %s: %zu particles, %zu walls, dt %.4g s (critical %.4g s: %s), %d threads\n",
-                cfg.name.c_str(), sim->particles().size(), sim->walls().size(), sim->dt(),
+    std::printf("scene %s: %zu particles, %zu walls, %zu tools, dt %.4g s (critical %.4g s: %s), %d threads\n",
+                cfg.name.c_str(), sim->particles().size(), sim->walls().size(), sim->tools().size(), sim->dt(),
                 sim->time_step().critical, sim->time_step().critical_source.c_str(), sim->threads());
     if (cfg.deposition.enabled) {
       const double t = sim->deposit(cfg.deposition);

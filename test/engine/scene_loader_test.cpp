@@ -1147,5 +1147,223 @@ TEST(SceneOutputs, TraceIntervalPositive) {
   EXPECT_EQ(error_of(t.str()), "scene.yaml: outputs.traces.interval: value -1 is out of range (0, inf)");
 }
 
+
+// -------------------------------------------------------------------------------------------
+// Tools
+// -------------------------------------------------------------------------------------------
+
+namespace tools {
+
+const std::string kUrdf = std::string(SOIL_DEM_SOURCE_DIR) + "/urdf/excavator_plain.urdf";
+const std::string kStl = std::string(SOIL_DEM_SOURCE_DIR) + "/urdf/meshes/bucket_plain.stl";
+
+std::string trajectory_points() {
+  return "        points:\n"
+         "          - {time_from_start: 0.0, positions: [0.1, -0.4, 0.2]}\n"
+         "          - {time_from_start: 1.0, positions: [0.0, -0.2, 0.0], velocities: [0, 0, 0]}\n"
+         "          - {time_from_start: 2.0, positions: [0.0, 0.0, -0.2], velocities: [0, 0, 0],"
+         " accelerations: [0, 0, 0]}\n";
+}
+
+std::string robot_tool(const std::string& urdf = kUrdf, const std::string& joints = "[boom_joint, stick_joint, bucket_joint]",
+                       const std::string& points = trajectory_points()) {
+  return "tools:\n"
+         "  - name: bucket\n"
+         "    material: steel\n"
+         "    robot:\n"
+         "      urdf: " + urdf + "\n"
+         "      trajectory:\n"
+         "        joints: " + joints + "\n" + points;
+}
+
+std::string with_tools(const std::string& tools) {
+  SceneText t;
+  t.extra = tools;
+  return t.str();
+}
+
+}  // namespace tools
+
+TEST(SceneTools, RobotToolParses) {
+  const SceneConfig s = parse_scene_text(tools::with_tools(tools::robot_tool()), "scene.yaml");
+  ASSERT_EQ(s.tools.size(), 1u);
+  const ToolConfig& t = s.tools[0];
+  EXPECT_EQ(t.name, "bucket");
+  EXPECT_EQ(t.material, "steel");
+  EXPECT_DOUBLE_EQ(t.sphero_radius, 0.01);
+  EXPECT_FALSE(t.strike_plane.has_value());
+  const auto& r = std::get<RobotToolConfig>(t.source);
+  EXPECT_EQ(r.urdf, tools::kUrdf);
+  EXPECT_EQ(r.bucket_link, "bucket");
+  ASSERT_TRUE(r.trajectory.has_value());
+  EXPECT_EQ(r.trajectory->joints, (std::vector<std::string>{"boom_joint", "stick_joint", "bucket_joint"}));
+  ASSERT_EQ(r.trajectory->points.size(), 3u);
+  EXPECT_DOUBLE_EQ(r.trajectory->points[1].time_from_start, 1.0);
+  EXPECT_DOUBLE_EQ(r.trajectory->points[2].positions[2], -0.2);
+  EXPECT_TRUE(r.trajectory->points[0].velocities.empty());
+  EXPECT_EQ(r.trajectory->points[2].accelerations.size(), 3u);
+}
+
+TEST(SceneTools, RelativeUrdfResolvesAgainstSceneFolder) {
+  const std::string scene_path = std::string(SOIL_DEM_SOURCE_DIR) + "/config/scenes/x.yaml";
+  const SceneConfig s =
+      parse_scene_text(tools::with_tools(tools::robot_tool("../../urdf/excavator_plain.urdf")), scene_path);
+  EXPECT_EQ(std::get<RobotToolConfig>(s.tools[0].source).urdf,
+            std::string(SOIL_DEM_SOURCE_DIR) + "/config/scenes/../../urdf/excavator_plain.urdf");
+}
+
+TEST(SceneTools, MeshToolParses) {
+  const SceneConfig s = parse_scene_text(
+      tools::with_tools("tools:\n  - {name: plate, material: steel, sphero_radius: 0.02, mesh: {file: " + tools::kStl +
+                        ", scale: [0.1, 0.1, 0.1], motion: {velocity: [1, 0, 0], angular_velocity: [0, 0, 1],"
+                        " origin: [0.1, 0.1, 0.1]}}, strike_plane: {point: [0.15, 0, 0], normal: [0, 0, -2]}}\n"),
+      "scene.yaml");
+  const ToolConfig& t = s.tools[0];
+  EXPECT_DOUBLE_EQ(t.sphero_radius, 0.02);
+  const auto& m = std::get<MeshToolConfig>(t.source);
+  EXPECT_EQ(m.file, tools::kStl);
+  EXPECT_DOUBLE_EQ(m.scale.y, 0.1);
+  EXPECT_DOUBLE_EQ(m.motion.velocity.x, 1);
+  EXPECT_DOUBLE_EQ(m.motion.angular_velocity.z, 1);
+  EXPECT_DOUBLE_EQ(m.motion.origin.z, 0.1);
+  ASSERT_TRUE(t.strike_plane.has_value());
+  EXPECT_DOUBLE_EQ(t.strike_plane->normal.z, -1);
+}
+
+TEST(SceneTools, BadUrdfPath) {
+  const std::string msg = error_of(tools::with_tools(tools::robot_tool("/no/such/excavator.urdf")));
+  EXPECT_THAT(msg, HasSubstr("scene.yaml: tools.0.robot.urdf: cannot open '/no/such/excavator.urdf'"));
+}
+
+TEST(SceneTools, MissingBucketLink) {
+  std::string text = tools::robot_tool();
+  text.replace(text.find("      trajectory:"), 0, "      bucket_link: shovel\n");
+  const std::string msg = error_of(tools::with_tools(text));
+  EXPECT_THAT(msg, HasSubstr("tools.0.robot.urdf"));
+  EXPECT_THAT(msg, HasSubstr("shovel"));
+}
+
+TEST(SceneTools, UnknownJoint) {
+  const std::string msg =
+      error_of(tools::with_tools(tools::robot_tool(tools::kUrdf, "[boom_joint, stik_joint, bucket_joint]")));
+  EXPECT_THAT(msg, HasSubstr("scene.yaml: tools.0.robot.trajectory.joints.1: unknown joint 'stik_joint'"));
+  EXPECT_THAT(msg, HasSubstr("stick_joint"));
+}
+
+TEST(SceneTools, RepeatedJoint) {
+  const std::string msg =
+      error_of(tools::with_tools(tools::robot_tool(tools::kUrdf, "[boom_joint, boom_joint, bucket_joint]")));
+  EXPECT_THAT(msg, HasSubstr("tools.0.robot.trajectory.joints.1: joint 'boom_joint' is listed twice"));
+}
+
+TEST(SceneTools, NonIncreasingTimes) {
+  const std::string points =
+      "        points:\n"
+      "          - {time_from_start: 0.0, positions: [0.1, -0.4, 0.2]}\n"
+      "          - {time_from_start: 1.0, positions: [0.0, -0.2, 0.0]}\n"
+      "          - {time_from_start: 1.0, positions: [0.0, 0.0, -0.2]}\n";
+  const std::string msg = error_of(tools::with_tools(tools::robot_tool(tools::kUrdf, "[boom_joint, stick_joint, bucket_joint]", points)));
+  EXPECT_THAT(msg, HasSubstr("tools.0.robot.trajectory.points.2.time_from_start: time_from_start 1 s must be greater"));
+}
+
+TEST(SceneTools, WrongNumberOfPositions) {
+  const std::string points =
+      "        points:\n"
+      "          - {time_from_start: 0.0, positions: [0.1, -0.4]}\n";
+  const std::string msg = error_of(tools::with_tools(tools::robot_tool(tools::kUrdf, "[boom_joint, stick_joint, bucket_joint]", points)));
+  EXPECT_THAT(msg, HasSubstr("tools.0.robot.trajectory.points.0.positions: expected a list of 3 numbers"));
+}
+
+TEST(SceneTools, NanInWaypoint) {
+  const std::string points =
+      "        points:\n"
+      "          - {time_from_start: 0.0, positions: [0.1, .nan, 0.2]}\n";
+  const std::string msg = error_of(tools::with_tools(tools::robot_tool(tools::kUrdf, "[boom_joint, stick_joint, bucket_joint]", points)));
+  EXPECT_THAT(msg, HasSubstr("tools.0.robot.trajectory.points.0.positions.1: expected a finite number"));
+}
+
+TEST(SceneTools, JointLimitViolation) {
+  const std::string points =
+      "        points:\n"
+      "          - {time_from_start: 0.0, positions: [0.1, -0.4, 0.2]}\n"
+      "          - {time_from_start: 1.0, positions: [2.0, -0.4, 0.2]}\n";
+  const std::string msg = error_of(tools::with_tools(tools::robot_tool(tools::kUrdf, "[boom_joint, stick_joint, bucket_joint]", points)));
+  EXPECT_THAT(msg, HasSubstr("tools.0.robot.trajectory"));
+  EXPECT_THAT(msg, HasSubstr("boom_joint"));
+}
+
+TEST(SceneTools, AccelerationsNeedVelocities) {
+  const std::string points =
+      "        points:\n"
+      "          - {time_from_start: 0.0, positions: [0.1, -0.4, 0.2], accelerations: [0, 0, 0]}\n";
+  const std::string msg = error_of(tools::with_tools(tools::robot_tool(tools::kUrdf, "[boom_joint, stick_joint, bucket_joint]", points)));
+  EXPECT_THAT(msg, HasSubstr("points.0.accelerations: accelerations need velocities"));
+}
+
+TEST(SceneTools, MissingPair) {
+  SceneText t;
+  t.materials += "  - {name: rubber}\n";
+  std::string tool = tools::robot_tool();
+  tool.replace(tool.find("material: steel"), 15, "material: rubber");
+  t.extra = tool;
+  EXPECT_THAT(error_of(t.str()),
+              HasSubstr("interactions: missing interaction for material pair (sand, rubber) (particles meet tools)"));
+}
+
+TEST(SceneTools, UnknownMaterial) {
+  std::string tool = tools::robot_tool();
+  tool.replace(tool.find("material: steel"), 15, "material: stel");
+  EXPECT_THAT(error_of(tools::with_tools(tool)), HasSubstr("tools.0.material: unknown material 'stel'"));
+}
+
+TEST(SceneTools, ExactlyOneSource) {
+  const std::string msg = error_of(tools::with_tools("tools:\n  - {name: b, material: steel}\n"));
+  EXPECT_THAT(msg, HasSubstr("tools.0: exactly one of 'robot', 'mesh' is required"));
+}
+
+TEST(SceneTools, SpheroRadiusPositive) {
+  const std::string msg = error_of(tools::with_tools(
+      "tools:\n  - {name: b, material: steel, sphero_radius: 0, mesh: {file: " + tools::kStl + "}}\n"));
+  EXPECT_THAT(msg, HasSubstr("tools.0.sphero_radius: value 0 is out of range (0, inf)"));
+}
+
+TEST(SceneTools, MissingMeshFile) {
+  const std::string msg =
+      error_of(tools::with_tools("tools:\n  - {name: b, material: steel, mesh: {file: /no/such.stl}}\n"));
+  EXPECT_THAT(msg, HasSubstr("tools.0.mesh.file: cannot open '/no/such.stl'"));
+}
+
+TEST(SceneTools, UnknownKey) {
+  const std::string msg = error_of(tools::with_tools(
+      "tools:\n  - {name: b, material: steel, mesh: {file: " + tools::kStl + ", motoin: {}}}\n"));
+  EXPECT_THAT(msg, HasSubstr("tools.0.mesh.motoin: unknown key"));
+}
+
+TEST(SceneTools, DuplicateName) {
+  const std::string one = "  - {name: b, material: steel, mesh: {file: " + tools::kStl + "}}\n";
+  EXPECT_THAT(error_of(tools::with_tools("tools:\n" + one + one)),
+              HasSubstr("tools.1.name: duplicate tool name 'b'"));
+}
+
+TEST(SceneTools, ArcSweepNonZero) {
+  const std::string msg = error_of(
+      tools::with_tools("tools:\n  - name: b\n    material: steel\n    robot:\n      urdf: " + tools::kUrdf +
+                        "\n      arc: {centre: [6.0, 2.7], start_angle: -1.0, sweep: 0}\n"));
+  EXPECT_THAT(msg, HasSubstr("tools.0.robot.arc.sweep: sweep must not be 0"));
+}
+
+TEST(SceneTools, ArcParses) {
+  const SceneConfig s = parse_scene_text(
+      tools::with_tools("tools:\n  - name: b\n    material: steel\n    robot:\n      urdf: " + tools::kUrdf +
+                        "\n      arc: {centre: [6.0, 2.7], radius: 3.2, start_angle: -1.0, sweep: -1.14,"
+                        " tip_speed: 0.41, pitch_offset: -0.35}\n"),
+      "scene.yaml");
+  const auto& r = std::get<RobotToolConfig>(s.tools[0].source);
+  ASSERT_TRUE(r.arc.has_value());
+  EXPECT_DOUBLE_EQ(r.arc->centre_z, 2.7);
+  EXPECT_DOUBLE_EQ(r.arc->sweep, -1.14);
+  EXPECT_TRUE(r.arc->pitch_follows_arc);
+}
+
 }  // namespace
 }  // namespace soil_dem::scene

@@ -7,6 +7,7 @@
 
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,7 @@
 #include "soil_dem/neighbor/neighbor_list.h"
 #include "soil_dem/scene/scene_config.h"
 #include "soil_dem/state/particle_state.h"
+#include "soil_dem/tool/fill.h"
 #include "soil_dem/tool/tool_body.h"
 
 namespace soil_dem {
@@ -107,9 +109,14 @@ class Simulation {
 
   // Adds a kinematically driven tool; its driver is asked for the tool state at each step's end
   // time (and now, for its initial pose). Add tools before the first step: the energy counters
-  // restart then. Returns the tool's index.
-  std::size_t add_tool(ToolBody tool, ToolDriver driver);
+  // restart then. Returns the tool's index. `cavity` (body frame) serves tool_fill(); without it
+  // the fill is 0. The scene's `tools:` are added by the constructor (tool/tool_setup.h).
+  // During deposit() the tools hold their pose (zero twist) and their drivers are not asked.
+  std::size_t add_tool(ToolBody tool, ToolDriver driver,
+                       std::optional<tool::CavityTest> cavity = std::nullopt);
   const std::vector<ToolBody>& tools() const { return tools_; }
+  // Particles inside tool k's cavity now (count, mass, solid volume).
+  tool::FillResult tool_fill(std::size_t k) const;
   long removed_particles() const { return removed_; }
 
   EnergyReport energies() const;
@@ -140,6 +147,8 @@ class Simulation {
   std::vector<WallController> controllers_;
   std::vector<ToolBody> tools_;
   std::vector<ToolDriver> tool_drivers_;
+  std::vector<std::optional<tool::CavityTest>> tool_cavities_;
+  bool hold_tools_ = false;  // deposition: tools keep their pose
   NeighborList neighbors_;
   TimeStepReport dt_report_;
   Vec3 gravity_ = Vec3::Zero();

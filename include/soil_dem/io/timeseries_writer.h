@@ -44,6 +44,7 @@ class TimeSeriesWriter {
   std::string path_;
   std::FILE* file_ = nullptr;
   std::size_t wall_count_ = 0;
+  std::size_t tool_count_ = 0;
   bool needs_energies_ = false;
   bool needs_contacts_ = false;
   long rows_ = 0;

@@ -138,6 +138,62 @@ struct WallConfig {
   WallMotion motion;
 };
 
+// A kinematically driven tool (the excavator bucket, or any rigid mesh): docs/scene-format.md,
+// "tools". Paths are resolved against the scene file's folder by the loader.
+struct TrajectoryPointConfig {
+  double time_from_start = 0;         // s, >= 0, strictly increasing along the list
+  std::vector<double> positions;      // rad (or m), one per joint
+  std::vector<double> velocities;     // rad/s, empty or one per joint
+  std::vector<double> accelerations;  // rad/s^2, empty or one per joint (needs velocities)
+};
+struct JointTrajectoryConfig {
+  std::vector<std::string> joints;
+  std::vector<TrajectoryPointConfig> points;
+};
+// Cartesian arc of the bucket tip in the arm plane (tool::ArcPath).
+struct ArcConfig {
+  double centre_x = 0, centre_z = 0;  // m
+  double radius = 3.20;               // m, > 0
+  double start_angle = 0;             // rad
+  double sweep = -3.14159265358979323846;  // rad, != 0
+  double tip_speed = 0.41;            // m/s, > 0
+  bool pitch_follows_arc = true;      // pitch: follow_arc (true) or fixed
+  double pitch_offset = 0;            // rad
+  double sample_interval = 0.05;      // s, > 0
+  double start_time = 0;              // s, >= 0
+  std::vector<std::string> seed_joints;  // optional IK seed (default: the mid configuration)
+  std::vector<double> seed_positions;    // rad
+};
+struct RobotToolConfig {
+  std::string urdf;                   // resolved path
+  std::string bucket_link = "bucket";
+  std::optional<JointTrajectoryConfig> trajectory;  // exactly one of trajectory / arc
+  std::optional<ArcConfig> arc;
+};
+struct RigidMotionConfig {
+  Vec3Config velocity;          // m/s, of the body origin
+  Vec3Config angular_velocity;  // rad/s, world frame, about the body origin
+  Vec3Config origin;            // m, body origin at t = 0 (world)
+};
+struct MeshToolConfig {
+  std::string file;  // resolved path
+  Vec3Config scale{1, 1, 1};
+  RigidMotionConfig motion;
+};
+struct StrikePlaneConfig {
+  Vec3Config point;   // m, body frame
+  Vec3Config normal;  // unit, body frame, pointing out of the cavity (out of the mouth)
+};
+struct ToolConfig {
+  std::string name;
+  std::string material;
+  double sphero_radius = 0.01;  // m, > 0
+  std::variant<RobotToolConfig, MeshToolConfig> source;
+  // Closes the cavity for the fill measurement; robot tools default to the bucket of urdf/
+  // (docs/bucket.md), mesh tools have no fill without it.
+  std::optional<StrikePlaneConfig> strike_plane;
+};
+
 struct DepositionConfig {
   bool enabled = false;
   double kinetic_energy_per_particle = 1e-9;  // J, > 0: settle until mean KE falls below
@@ -183,7 +239,12 @@ enum class SeriesQuantity {
   coordination_number,          // 2 * contacts / particles
   wall_forces,                  // N, three columns (x, y, z) per wall
   max_overlap_ratio,            // -, max delta / R*
-  particle_count
+  particle_count,
+  tool_forces,                  // N, fx fy fz per tool, world frame
+  tool_torques,                 // N m, about the tool (bucket) origin, world frame
+  tool_forces_body,             // N, fx fy fz per tool, tool (bucket) frame
+  tool_work,                    // J, cumulative work of each tool on the soil
+  tool_fill                     // count, mass kg, solid volume m^3 inside each tool's cavity
 };
 
 struct TimeSeriesOutput {
@@ -218,6 +279,7 @@ struct SceneConfig {
   std::vector<InteractionConfig> interactions;
   std::vector<ParticleSource> particles;
   std::vector<WallConfig> walls;
+  std::vector<ToolConfig> tools;
   DomainConfig domain;
   SimulationConfig simulation;
   DepositionConfig deposition;

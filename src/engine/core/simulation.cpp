@@ -9,6 +9,7 @@
 #include <variant>
 
 #include "soil_dem/generate/particle_generation.h"
+#include "soil_dem/tool/tool_setup.h"
 #include "step_kernels.h"
 
 namespace soil_dem {
@@ -85,6 +86,17 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   generate_particles(scene_, state_);
   walls_ = build_walls(scene_);
   controllers_.resize(walls_.size());
+  for (const auto& tc : scene_.tools) {
+    MaterialId material = 0;
+    while (material < scene_.materials.size() && scene_.materials[material].name != tc.material) ++material;
+    if (material == scene_.materials.size())
+      throw Error(scene_.source + ": tool '" + tc.name + "': unknown material '" + tc.material + "'");
+    tool::BuiltTool built = tool::build_tool(tc, material);
+    built.body.set_state(built.driver(0.0));
+    tools_.push_back(std::move(built.body));
+    tool_drivers_.push_back(std::move(built.driver));
+    tool_cavities_.push_back(std::move(built.cavity));
+  }
   gravity_ = to_vec(scene_.simulation.gravity);
   impl_->domain_min = to_vec(scene_.domain.min);
   impl_->domain_max = to_vec(scene_.domain.max);
@@ -139,13 +151,20 @@ void Simulation::reset_energy_counters() {
 
 Simulation::~Simulation() = default;
 
-std::size_t Simulation::add_tool(ToolBody tool, ToolDriver driver) {
+tool::FillResult Simulation::tool_fill(std::size_t k) const {
+  if (k >= tools_.size()) throw Error("tool_fill: no tool " + std::to_string(k));
+  if (!tool_cavities_[k]) return {};
+  return tool::fill_inside(*tool_cavities_[k], tools_[k].state().T_world_body, state_);
+}
+
+std::size_t Simulation::add_tool(ToolBody tool, ToolDriver driver, std::optional<tool::CavityTest> cavity) {
   if (tool.material() >= pairs_.materials())
     throw Error("tool '" + tool.name() + "': material id " + std::to_string(tool.material()) +
                 " is not defined");
   tool.set_state(driver(time_));
   tools_.push_back(std::move(tool));
   tool_drivers_.push_back(std::move(driver));
+  tool_cavities_.push_back(std::move(cavity));
   // Re-evaluate the forces of the current state with the tool in it (no time passes), so the
   // first step starts from consistent forces and the energy counters include the tool contacts.
   rebuild_neighbors();
@@ -316,7 +335,13 @@ void Simulation::step() {
   }
   for (std::size_t k = 0; k < tools_.size(); ++k) {
     ToolBody& tool = tools_[k];
-    const ToolState next = tool_drivers_[k](time_ + dt_);
+    ToolState next = tool.state();
+    if (hold_tools_) {
+      next.v_world.setZero();
+      next.w_world.setZero();
+    } else {
+      next = tool_drivers_[k](time_ + dt_);
+    }
     const Eigen::Isometry3d& prev = tool.state().T_world_body;
     // A bound on how far any point of the tool moved: origin shift plus rotation angle times
     // the bounding radius about the origin.
@@ -376,6 +401,11 @@ double Simulation::deposit(const scene::DepositionConfig& cfg) {
   long moving = 0;
   for (std::size_t i = 0; i < state_.size(); ++i) moving += state_.moving(i) ? 1 : 0;
   const double t0 = time_;
+  hold_tools_ = true;
+  struct Release {
+    bool& flag;
+    ~Release() { flag = false; }
+  } release{hold_tools_};
   while (time_ - t0 < cfg.max_time) {
     run_until(time_ + cfg.check_interval);
     long now_moving = 0;
@@ -384,8 +414,20 @@ double Simulation::deposit(const scene::DepositionConfig& cfg) {
     if (energies().kinetic() / moving < cfg.kinetic_energy_per_particle) break;
   }
   const double settled = time_ - t0;
+  hold_tools_ = false;
   time_ = 0;
   steps_ = 0;
+  // The tools waited in place; from now on they follow their drivers from time 0 again.
+  for (std::size_t k = 0; k < tools_.size(); ++k) {
+    const ToolState s0 = tool_drivers_[k](0.0);
+    ToolBody& tool = tools_[k];
+    const Eigen::AngleAxisd rot(tool.state().T_world_body.linear().transpose() * s0.T_world_body.linear());
+    tool.displacement_bound += (s0.T_world_body.translation() - tool.state().T_world_body.translation()).norm() +
+                               std::abs(rot.angle()) * (tool.bounding_centre().norm() + tool.bounding_radius());
+    tool.set_state(s0);
+    tool.work = 0;
+  }
+  force_rebuild_ = true;
   reset_energy_counters();
   return settled;
 }

@@ -112,6 +112,15 @@ TimeStepReport compute_time_step(const scene::SceneConfig& scene, const Particle
       consider_pair(a, w.material, true);
       if (pairs(a, w.material).law != scene::NormalLaw::linear) e_based[a] = true;
     }
+    // Tools touch particles like walls do (a rigid body of infinite mass).
+    for (const auto& t : scene.tools) {
+      MaterialId m = 0;
+      while (m < nm && scene.materials[m].name != t.material) ++m;
+      if (m == nm || seen[m]) continue;
+      seen[m] = true;
+      consider_pair(a, m, true);
+      if (pairs(a, m).law != scene::NormalLaw::linear) e_based[a] = true;
+    }
   }
   for (MaterialId a = 0; a < nm; ++a) {
     if (!smallest[a].present || !e_based[a]) continue;

@@ -77,6 +77,27 @@ std::vector<std::string> TimeSeriesWriter::column_names(const std::vector<Series
         break;
       case SeriesQuantity::max_overlap_ratio: names.push_back("max_overlap_ratio"); break;
       case SeriesQuantity::particle_count: names.push_back("particle_count"); break;
+      case SeriesQuantity::tool_forces:
+        for (const ToolBody& t : sim.tools())
+          for (const char* c : {"fx_N", "fy_N", "fz_N"}) names.push_back("tool." + t.name() + "." + c);
+        break;
+      case SeriesQuantity::tool_torques:
+        for (const ToolBody& t : sim.tools())
+          for (const char* c : {"tx_Nm", "ty_Nm", "tz_Nm"}) names.push_back("tool." + t.name() + "." + c);
+        break;
+      case SeriesQuantity::tool_forces_body:
+        for (const ToolBody& t : sim.tools())
+          for (const char* c : {"body_fx_N", "body_fy_N", "body_fz_N"})
+            names.push_back("tool." + t.name() + "." + c);
+        break;
+      case SeriesQuantity::tool_work:
+        for (const ToolBody& t : sim.tools()) names.push_back("tool." + t.name() + ".work_J");
+        break;
+      case SeriesQuantity::tool_fill:
+        for (const ToolBody& t : sim.tools())
+          for (const char* c : {"fill_count", "fill_mass_kg", "fill_solid_volume_m3"})
+            names.push_back("tool." + t.name() + "." + c);
+        break;
     }
   }
   return names;
@@ -84,7 +105,7 @@ std::vector<std::string> TimeSeriesWriter::column_names(const std::vector<Series
 
 TimeSeriesWriter::TimeSeriesWriter(const scene::TimeSeriesOutput& cfg, const std::string& path,
                                    const Simulation& sim)
-    : quantities_(cfg.quantities), path_(path), wall_count_(sim.walls().size()) {
+    : quantities_(cfg.quantities), path_(path), wall_count_(sim.walls().size()), tool_count_(sim.tools().size()) {
   if (quantities_.empty()) throw Error(path_ + ": timeseries output has no quantities");
   for (const SeriesQuantity q : quantities_) {
     needs_energies_ = needs_energies_ || is_energy(q);
@@ -119,6 +140,9 @@ void TimeSeriesWriter::write(const Simulation& sim) {
   if (!file_) throw Error(path_ + ": timeseries file is closed");
   if (sim.walls().size() != wall_count_) {
     throw Error(path_ + ": the number of walls changed during the run (columns are fixed)");
+  }
+  if (sim.tools().size() != tool_count_) {
+    throw Error(path_ + ": the number of tools changed during the run (columns are fixed)");
   }
   EnergyReport e;
   ContactStats c;
@@ -165,6 +189,36 @@ void TimeSeriesWriter::write(const Simulation& sim) {
         append_long(line, n);
         break;
       }
+      case SeriesQuantity::tool_forces:
+      case SeriesQuantity::tool_torques:
+      case SeriesQuantity::tool_forces_body:
+        for (const ToolBody& t : sim.tools()) {
+          const Vec3 v = q == SeriesQuantity::tool_forces    ? t.force_world
+                         : q == SeriesQuantity::tool_torques ? t.torque_world
+                                                             : Vec3(t.state().T_world_body.linear().transpose() * t.force_world);
+          for (int k = 0; k < 3; ++k) {
+            sep();
+            append_double(line, v[k]);
+          }
+        }
+        break;
+      case SeriesQuantity::tool_work:
+        for (const ToolBody& t : sim.tools()) {
+          sep();
+          append_double(line, t.work);
+        }
+        break;
+      case SeriesQuantity::tool_fill:
+        for (std::size_t k = 0; k < sim.tools().size(); ++k) {
+          const tool::FillResult f = sim.tool_fill(k);
+          sep();
+          append_long(line, f.count);
+          sep();
+          append_double(line, f.mass);
+          sep();
+          append_double(line, f.solid_volume);
+        }
+        break;
     }
   }
   line += '\n';

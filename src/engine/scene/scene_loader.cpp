@@ -26,6 +26,8 @@
 #include <utility>
 
 #include "soil_dem/core/types.h"
+#include "soil_dem/tool/robot_model.h"
+#include "soil_dem/tool/trajectory.h"
 
 namespace soil_dem::scene {
 namespace {
@@ -477,6 +479,8 @@ struct ParseState {
   std::vector<std::string> materials;            // defined names, in order
   std::vector<std::string> particle_materials;   // first-use order, unique
   std::vector<std::string> wall_materials;       // first-use order, unique
+  std::vector<std::string> tool_materials;       // first-use order, unique
+  std::string base_dir;                          // folder of the scene file ("" = current)
   std::vector<SphereRef> explicit_spheres;
 };
 
@@ -881,6 +885,213 @@ std::vector<WallConfig> read_walls(const Value& v, ParseState& state) {
   return out;
 }
 
+// ---- tools ----------------------------------------------------------------------------------
+
+std::string resolve_path(const std::string& base_dir, const std::string& path) {
+  if (path.empty() || path[0] == '/' || base_dir.empty()) return path;
+  return base_dir + "/" + path;
+}
+
+// A file name relative to the scene file, which must be readable.
+std::string read_existing_file(const Value& v, const ParseState& state) {
+  const std::string given = v.string();
+  if (given.empty()) v.fail("file name must not be empty");
+  const std::string path = resolve_path(state.base_dir, given);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) v.fail("cannot open '" + path + "': " + std::strerror(errno));
+  return path;
+}
+
+std::vector<double> read_numbers(const Value& v, std::size_t n, const std::string& what) {
+  std::vector<double> out;
+  for (const Value& item : v.list_of_size(n, "a list of " + std::to_string(n) + " " + what)) {
+    out.push_back(item.number());
+  }
+  return out;
+}
+
+JointTrajectoryConfig read_joint_trajectory(const Value& v) {
+  MapReader m(v);
+  JointTrajectoryConfig t;
+  const Value joints = m.get("joints");
+  for (const Value& item : joints.non_empty_list()) {
+    const std::string name = item.name();
+    if (std::find(t.joints.begin(), t.joints.end(), name) != t.joints.end()) {
+      item.fail("joint '" + name + "' is listed twice");
+    }
+    t.joints.push_back(name);
+  }
+  const std::size_t n = t.joints.size();
+  const std::string numbers = n == 1 ? "number (one per joint)" : "numbers (one per joint)";
+  for (const Value& item : m.get("points").non_empty_list()) {
+    MapReader pm(item);
+    TrajectoryPointConfig p;
+    const Value time = pm.get("time_from_start");
+    p.time_from_start = time.number(Range::at_least(0));
+    if (!t.points.empty() && !(p.time_from_start > t.points.back().time_from_start)) {
+      time.fail("time_from_start " + format_number(p.time_from_start) +
+                " s must be greater than the previous waypoint's " +
+                format_number(t.points.back().time_from_start) + " s (times must increase strictly)");
+    }
+    p.positions = read_numbers(pm.get("positions"), n, numbers);
+    if (const auto x = pm.find("velocities")) p.velocities = read_numbers(*x, n, numbers);
+    if (const auto x = pm.find("accelerations")) {
+      if (p.velocities.empty()) x->fail("accelerations need velocities at the same waypoint");
+      p.accelerations = read_numbers(*x, n, numbers);
+    }
+    pm.finish();
+    t.points.push_back(std::move(p));
+  }
+  m.finish();
+  return t;
+}
+
+ArcConfig read_arc(const Value& v) {
+  MapReader m(v);
+  ArcConfig a;
+  const Value centre = m.get("centre");
+  const auto c = centre.list_of_size(2, "a list of 2 numbers [x, z]");
+  a.centre_x = c[0].number();
+  a.centre_z = c[1].number();
+  a.radius = m.number_or("radius", a.radius, Range::greater(0));
+  a.start_angle = m.number("start_angle", Range::any());
+  a.sweep = m.number_or("sweep", a.sweep, Range::any());
+  if (a.sweep == 0) m.get("sweep").fail("sweep must not be 0");
+  a.tip_speed = m.number_or("tip_speed", a.tip_speed, Range::greater(0));
+  if (const auto p = m.find("pitch")) {
+    a.pitch_follows_arc = p->choice<bool>({{"follow_arc", true}, {"fixed", false}});
+  }
+  a.pitch_offset = m.number_or("pitch_offset", a.pitch_offset, Range::any());
+  a.sample_interval = m.number_or("sample_interval", a.sample_interval, Range::greater(0));
+  a.start_time = m.number_or("start_time", a.start_time, Range::at_least(0));
+  if (const auto seed = m.find("seed")) {
+    MapReader sm(*seed);
+    for (const Value& item : sm.get("joints").non_empty_list()) a.seed_joints.push_back(item.name());
+    a.seed_positions = read_numbers(sm.get("positions"), a.seed_joints.size(), "numbers (one per joint)");
+    sm.finish();
+  }
+  m.finish();
+  return a;
+}
+
+// Loads the URDF (without meshes) to check the bucket link and the joints by name; builds the
+// trajectory once to check it against the joint limits.
+void check_robot(const RobotToolConfig& r, const Value& urdf_value,
+                 const std::optional<Value>& traj_value) {
+  tool::RobotModelOptions opt;
+  opt.bucket_link = r.bucket_link;
+  opt.load_collision_mesh = false;
+  std::optional<tool::RobotModel> model;
+  try {
+    model.emplace(tool::RobotModel::from_file(r.urdf, opt));
+  } catch (const Error& e) {
+    urdf_value.fail(e.what());
+  }
+  if (!r.trajectory) return;
+  const JointTrajectoryConfig& t = *r.trajectory;
+  const std::vector<std::string> known = model->joint_names();
+  const Value joints = MapReader(*traj_value).get("joints");
+  const auto items = joints.list();
+  for (std::size_t j = 0; j < t.joints.size(); ++j) {
+    if (std::find(known.begin(), known.end(), t.joints[j]) == known.end()) {
+      items[j].fail("unknown joint '" + t.joints[j] + "' (joints of " + r.urdf + " from '" +
+                    model->base_link() + "' to '" + model->bucket_link() + "': " + join_plain(known) + ")");
+    }
+  }
+  tool::JointTrajectory jt;
+  jt.joint_names = t.joints;
+  for (const auto& p : t.points) jt.points.push_back({p.time_from_start, p.positions, p.velocities, p.accelerations});
+  tool::JointState start;
+  start.position = model->mid_configuration();
+  for (std::size_t j = 0; j < t.joints.size(); ++j) {
+    start.position[model->joint_index(t.joints[j])] = t.points.front().positions[j];
+  }
+  try {
+    tool::Trajectory check(jt, model->joints(), start);
+  } catch (const Error& e) {
+    traj_value->fail(e.what());
+  }
+}
+
+RobotToolConfig read_robot_tool(const Value& v, const ParseState& state) {
+  MapReader m(v);
+  RobotToolConfig r;
+  const Value urdf = m.get("urdf");
+  r.urdf = read_existing_file(urdf, state);
+  if (const auto b = m.find("bucket_link")) r.bucket_link = b->name();
+  const std::string kind = m.one_of({"trajectory", "arc"});
+  std::optional<Value> traj;
+  if (kind == "trajectory") {
+    traj = m.find("trajectory");
+    r.trajectory = read_joint_trajectory(*traj);
+  } else {
+    r.arc = read_arc(*m.find("arc"));
+  }
+  m.finish();
+  check_robot(r, urdf, traj);
+  return r;
+}
+
+MeshToolConfig read_mesh_tool(const Value& v, const ParseState& state) {
+  MapReader m(v);
+  MeshToolConfig t;
+  t.file = read_existing_file(m.get("file"), state);
+  if (const auto sc = m.find("scale")) {
+    t.scale = sc->vec3();
+    if (!(t.scale.x != 0 && t.scale.y != 0 && t.scale.z != 0)) sc->fail("scale components must be non-zero");
+  }
+  if (const auto mo = m.find("motion")) {
+    MapReader mm(*mo);
+    t.motion.velocity = mm.vec3_or("velocity", {});
+    t.motion.angular_velocity = mm.vec3_or("angular_velocity", {});
+    t.motion.origin = mm.vec3_or("origin", {});
+    mm.finish();
+  }
+  m.finish();
+  return t;
+}
+
+ToolConfig read_tool(const Value& v, ParseState& state) {
+  MapReader m(v);
+  ToolConfig t;
+  t.name = m.get("name").name();
+  t.material = read_material_ref(m.get("material"), state);
+  t.sphero_radius = m.number_or("sphero_radius", t.sphero_radius, Range::greater(0));
+  const std::string kind = m.one_of({"robot", "mesh"});
+  if (kind == "robot") {
+    t.source = read_robot_tool(*m.find("robot"), state);
+  } else {
+    t.source = read_mesh_tool(*m.find("mesh"), state);
+  }
+  if (const auto sp = m.find("strike_plane")) {
+    MapReader sm(*sp);
+    StrikePlaneConfig c;
+    c.point = sm.get("point").vec3();
+    c.normal = read_direction(sm.get("normal"));
+    sm.finish();
+    t.strike_plane = c;
+  }
+  m.finish();
+  add_unique(state.tool_materials, t.material);
+  return t;
+}
+
+std::vector<ToolConfig> read_tools(const Value& v, ParseState& state) {
+  std::vector<ToolConfig> out;
+  for (const Value& item : v.list()) {
+    ToolConfig t = read_tool(item, state);
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      if (out[i].name == t.name) {
+        throw_error(item.source(), join_path(item.path(), "name"),
+                    "duplicate tool name '" + t.name + "' (already used by " +
+                        join_path(v.path(), std::to_string(i)) + ")");
+      }
+    }
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
 DomainConfig read_domain(const Value& v) {
   MapReader m(v);
   DomainConfig d;
@@ -951,7 +1162,12 @@ const std::vector<std::pair<std::string, SeriesQuantity>> kQuantities = {
     {"coordination_number", SeriesQuantity::coordination_number},
     {"wall_forces", SeriesQuantity::wall_forces},
     {"max_overlap_ratio", SeriesQuantity::max_overlap_ratio},
-    {"particle_count", SeriesQuantity::particle_count}};
+    {"particle_count", SeriesQuantity::particle_count},
+    {"tool_forces", SeriesQuantity::tool_forces},
+    {"tool_torques", SeriesQuantity::tool_torques},
+    {"tool_forces_body", SeriesQuantity::tool_forces_body},
+    {"tool_work", SeriesQuantity::tool_work},
+    {"tool_fill", SeriesQuantity::tool_fill}};
 
 std::string read_file_name(MapReader& m, const std::string& fallback) {
   const auto v = m.find("file");
@@ -1033,6 +1249,7 @@ void check_pairs_covered(const SceneConfig& scene, const ParseState& state) {
   }
   for (const auto& a : p) {
     for (const auto& w : state.wall_materials) require(a, w, "particles meet walls");
+    for (const auto& t : state.tool_materials) require(a, t, "particles meet tools");
   }
 }
 
@@ -1115,6 +1332,10 @@ SceneConfig read_scene(const Value& root) {
   }
   MapReader m(root);
   ParseState state;
+  {
+    const auto slash = root.source().find_last_of('/');
+    if (slash != std::string::npos) state.base_dir = slash == 0 ? "/" : root.source().substr(0, slash);
+  }
   SceneConfig scene;
   scene.source = root.source();
   const auto name = m.find("name");
@@ -1127,6 +1348,7 @@ SceneConfig read_scene(const Value& root) {
     for (const Value& item : particles->list()) scene.particles.push_back(read_particle_source(item, state));
   }
   if (const auto v = m.find("walls")) scene.walls = read_walls(*v, state);
+  if (const auto v = m.find("tools")) scene.tools = read_tools(*v, state);
   scene.simulation = read_simulation(m.get("simulation"));
   if (const auto v = m.find("deposition")) scene.deposition = read_deposition(*v);
   if (const auto v = m.find("outputs")) scene.outputs = read_outputs(*v);

@@ -1,0 +1,201 @@
+// Fill of the bucket cavity (tool/fill.h) and the weight a still bucket carries.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "soil_dem/core/simulation.h"
+#include "soil_dem/tool/fill.h"
+#include "soil_dem/tool/mesh.h"
+#include "soil_dem/tool/tool_setup.h"
+
+namespace soil_dem {
+namespace {
+
+const std::string kStl = std::string(SOIL_DEM_SOURCE_DIR) + "/urdf/meshes/bucket_plain.stl";
+const std::string kTeethStl = std::string(SOIL_DEM_SOURCE_DIR) + "/urdf/meshes/bucket_teeth.stl";
+
+// Strike coordinates of scripts/generate_bucket.py (s along the strike line from the lip, n the
+// depth below it, y across) -> bucket frame, as sn_to_bucket() there.
+Vec3 sn_to_bucket(double s, double n, double y) {
+  const double a = tool::kBucketPivotAngle;
+  const double px = tool::kBucketTipRadius * std::cos(a), pn = tool::kBucketTipRadius * std::sin(a);
+  const double dx = s - px, dn = n - pn;
+  // ex = (-cos a, -sin a), ez = (-sin a, cos a) in (s, n).
+  return Vec3(-dx * std::cos(a) - dn * std::sin(a), y, -dx * std::sin(a) + dn * std::cos(a));
+}
+
+Eigen::Isometry3d some_pose() {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(-1.1, Vec3::UnitY()) * Eigen::AngleAxisd(0.3, Vec3::UnitZ())).toRotationMatrix();
+  T.translation() = Vec3(6.2, 0.4, -0.3);
+  return T;
+}
+
+TEST(ToolFill, StrikePlaneClosesTheBucketRim) {
+  for (const std::string& file : {kStl, kTeethStl}) {
+    const tool::TriangleMesh mesh = tool::load_mesh_file(file);
+    const tool::CavityTest cavity(mesh, tool::bucket_strike_point(), tool::bucket_strike_normal());
+    EXPECT_EQ(cavity.cap_triangles(), 92u) << file;  // the 92 open edges of docs/bucket.md
+    // The generator's back edge lies in the plane.
+    EXPECT_NEAR(tool::bucket_strike_normal().dot(Vec3(0.2284, 0, -0.2703) - tool::bucket_strike_point()), 0, 1e-4);
+    EXPECT_NEAR(cavity.winding_number(sn_to_bucket(0.8, 0.4, 0.0)), 1.0, 1e-9) << file;
+    EXPECT_NEAR(cavity.winding_number(sn_to_bucket(0.8, -0.4, 0.0)), 0.0, 1e-9) << file;
+  }
+}
+
+// The fast inside test (ray parity) agrees with the generalized winding number everywhere.
+TEST(ToolFill, RayParityMatchesWindingNumber) {
+  for (const std::string& file : {kStl, kTeethStl}) {
+    const tool::TriangleMesh mesh = tool::load_mesh_file(file);
+    const tool::CavityTest cavity(mesh, tool::bucket_strike_point(), tool::bucket_strike_normal());
+    const Vec3 lo = mesh.bbox_min() - Vec3::Constant(0.05), hi = mesh.bbox_max() + Vec3::Constant(0.05);
+    std::uint64_t state = 12345;
+    auto uniform = [&] {
+      state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+      return static_cast<double>(state >> 11) / 9007199254740992.0;
+    };
+    int inside = 0;
+    for (int k = 0; k < 3000; ++k) {
+      Vec3 p;
+      for (int a = 0; a < 3; ++a) p[a] = lo[a] + (hi[a] - lo[a]) * uniform();
+      if (k % 3 == 0) p.y() = std::round(p.y() * 20) / 20;  // on the mesh's vertex lines
+      const bool by_winding = tool::bucket_strike_normal().dot(p - tool::bucket_strike_point()) < 0 &&
+                              std::abs(cavity.winding_number(p)) > 0.5;
+      EXPECT_EQ(cavity.inside(p), by_winding) << file << " p " << p.transpose();
+      inside += by_winding ? 1 : 0;
+    }
+    EXPECT_GT(inside, 500) << file;
+  }
+}
+
+TEST(ToolFill, ExplicitParticlesCountedExactly) {
+  const tool::TriangleMesh mesh = tool::load_mesh_file(kStl);
+  const Eigen::Isometry3d T = some_pose();
+  ParticleState s;
+  long id = 0;
+  long count = 0;
+  double mass = 0, volume = 0;
+  auto add = [&](double sc, double n, double y, bool inside, std::uint8_t flag = 0) {
+    const double r = 0.01 + 0.002 * (id % 5);
+    const double rho = 2000 + 100 * (id % 3);
+    s.add(T * sn_to_bucket(sc, n, y), r, rho, 0, id++, Vec3::Zero(), Vec3::Zero(), flag);
+    if (inside && flag == 0) {
+      ++count;
+      mass += s.mass.back();
+      volume += 4.0 / 3.0 * M_PI * r * r * r;
+    }
+  };
+  // Inside: a grid in the cavity, including centres on vertex lines of the mesh (y = 0, +-0.25).
+  for (double sc : {0.6, 0.8, 1.0, 1.2})
+    for (double n : {0.05, 0.2, 0.4, 0.6})
+      for (double y : {-0.45, -0.25, 0.0, 0.25, 0.45}) add(sc, n, y, true);
+  for (double y : {-0.45, -0.25, 0.0, 0.25, 0.45}) add(0.8, 0.75, y, true);  // just above the bottom
+  add(0.3, 0.1, 0.0, true);    // near the lip, above the bottom plate
+  add(1.28, 0.05, 0.1, true);  // near the back edge
+  // Outside: above the strike plane, beyond the side plates, under the bottom plate, behind the
+  // back wall, past the top plate, far away.
+  for (double y : {-0.3, 0.3}) add(0.8, -0.05, y, false);
+  add(0.8, -0.6, 0.0, false);
+  add(0.8, 0.4, 0.55, false);
+  add(0.8, 0.4, -0.6, false);
+  add(0.2, 0.5, 0.0, false);
+  add(1.4, 0.3, 0.0, false);
+  add(0.8, 0.9, 0.0, false);
+  add(1.2, 0.75, 0.0, false);  // cut off by the rounded corner (radius 0.30 m) at the back wall
+  add(-0.5, 0.2, 0.0, false);
+  add(0.9, 0.3, 0.0, true, kFixed);  // fixed particles are not soil in the bucket
+  const tool::FillResult f =
+      tool::fill_inside(mesh, tool::bucket_strike_point(), tool::bucket_strike_normal(), T, s);
+  EXPECT_EQ(f.count, count);
+  EXPECT_EQ(count, 4 * 4 * 5 + 5 + 2);
+  EXPECT_NEAR(f.mass, mass, 1e-12 * mass);
+  EXPECT_NEAR(f.solid_volume, volume, 1e-12 * volume);
+}
+
+// A small (0.1 scale) plain bucket, mouth up, held still, filled with settled spheres: the soil
+// pushes it down with the weight of the fill.
+TEST(ToolFill, StillBucketCarriesTheFillWeight) {
+  const double scale = 0.1, r = 0.005, sphero = 0.001;
+  tool::TriangleMesh mesh = tool::load_mesh_file(kStl);
+  mesh.scale(Vec3::Constant(scale));
+  const Vec3 plane_point = scale * tool::bucket_strike_point();
+  const Vec3 plane_normal = tool::bucket_strike_normal();
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond::FromTwoVectors(plane_normal, Vec3::UnitZ()).toRotationMatrix();
+  const tool::CavityTest cavity(mesh, plane_point, plane_normal);
+
+  scene::SceneConfig sc;
+  sc.source = "tool_fill_test";
+  sc.materials.push_back({"gravel", 2600.0, 1e7, 0.3});
+  sc.materials.push_back({"steel", 7800.0, 2e11, 0.3});
+  for (const char* other : {"gravel", "steel"}) {
+    scene::InteractionConfig ic;
+    ic.material_a = "gravel";
+    ic.material_b = other;
+    ic.normal = scene::NormalLaw::linear;
+    ic.normal_stiffness = 2e4;
+    ic.tangential_stiffness = 0.6e4;
+    ic.friction = 0.4;
+    ic.restitution = 0.2;
+    sc.interactions.push_back(ic);
+  }
+  sc.domain.min = {-1, -1, -1};
+  sc.domain.max = {1, 1, 1};
+  sc.simulation.gravity = {0, 0, -9.81};
+  sc.simulation.time_step.fraction_of_critical = 0.2;
+  sc.simulation.global_damping = 0.3;
+  sc.simulation.duration = 1;
+  // Spheres on a grid inside the cavity, clear of the dilated mesh, in its deeper part.
+  ToolBody probe("probe", mesh, sphero, 1);
+  std::vector<ToolBody::Candidate> hits;
+  scene::ExplicitParticles ex;
+  ex.material = "gravel";
+  const Vec3 lo = mesh.bbox_min(), hi = mesh.bbox_max();
+  const double h = 2 * r + 0.001;
+  for (double x = lo.x(); x <= hi.x(); x += h)
+    for (double y = lo.y(); y <= hi.y(); y += h)
+      for (double z = lo.z(); z <= hi.z(); z += h) {
+        const Vec3 p(x, y, z);
+        if (!cavity.inside(p)) continue;
+        if (plane_normal.dot(p - plane_point) > -0.03) continue;  // keep 3 cm below the rim
+        probe.sphere_contacts(p, r + 0.001, hits);
+        if (!hits.empty()) continue;
+        const Vec3 w = T * p;
+        scene::ExplicitSphere sp;
+        sp.position = {w.x(), w.y(), w.z()};
+        sp.radius = r;
+        ex.spheres.push_back(sp);
+      }
+  ASSERT_GT(ex.spheres.size(), 100u);
+  sc.particles.push_back(ex);
+  RunOptions opt;
+  opt.threads = 1;
+  Simulation sim(sc, opt);
+  sim.add_tool(ToolBody("bucket", mesh, sphero, 1),
+               [T](double) {
+                 ToolState st;
+                 st.T_world_body = T;
+                 return st;
+               },
+               cavity);
+  const long n = static_cast<long>(sim.particles().size());
+  EXPECT_EQ(sim.tool_fill(0).count, n);
+  double ke = 1;
+  while (sim.time() < 1.5) {
+    sim.run_until(sim.time() + 0.05);
+    ke = sim.energies().kinetic();
+    if (sim.time() > 0.3 && ke < 1e-7 * n) break;
+  }
+  EXPECT_LT(ke, 1e-6 * n);
+  const tool::FillResult f = sim.tool_fill(0);
+  EXPECT_EQ(f.count, n);
+  EXPECT_EQ(sim.removed_particles(), 0);
+  const double weight = f.mass * 9.81;
+  const Vec3 F = sim.tools()[0].force_world;
+  EXPECT_NEAR(-F.z(), weight, 0.02 * weight) << "F = " << F.transpose() << ", fill " << f.count;
+  EXPECT_LT(std::hypot(F.x(), F.y()), 0.02 * weight);
+}
+
+}  // namespace
+}  // namespace soil_dem
