@@ -470,45 +470,73 @@ EnergyReport Simulation::energies() const {
   return e;
 }
 
+namespace {
+
+// A touching contact of particle i as the diagnostics see it: geometry filled in, velocities
+// left to the caller. `other` is the partner particle, or -1 - wall index.
+struct TouchingContact {
+  long other;
+  ContactInput in;      // n, overlap, r_eff, r_scale, m_eff
+  double arm_i, arm_j;  // lever arms (arm_j = 0 for walls)
+  const double* history;
+};
+
+// Calls fn(TouchingContact) for every pair contact owned by i and every wall contact of i.
+template <class Fn>
+void for_each_touching(const ParticleState& s, const NeighborList& nl, const std::vector<Wall>& walls,
+                       int stride, std::size_t i, Fn&& fn) {
+  for (std::uint32_t k = nl.start[i]; k < nl.start[i + 1]; ++k) {
+    const std::size_t j = nl.j[k];
+    const Vec3 d = s.position[j] - s.position[i];
+    const double rsum = s.radius[i] + s.radius[j];
+    const double dist = d.norm();
+    if (dist >= rsum) continue;
+    TouchingContact c;
+    c.other = static_cast<long>(j);
+    c.in.n = dist > 0 ? Vec3(d / dist) : Vec3::UnitX();
+    c.in.overlap = rsum - dist;
+    c.in.r_eff = s.radius[i] * s.radius[j] / rsum;
+    c.in.r_scale = 2 * c.in.r_eff;
+    c.in.m_eff = 1.0 / (s.inv_mass[i] + s.inv_mass[j]);
+    c.arm_i = s.radius[i] - 0.5 * c.in.overlap;
+    c.arm_j = s.radius[j] - 0.5 * c.in.overlap;
+    c.history = nl.history.data() + std::size_t(k) * stride;
+    fn(c);
+  }
+  if (!s.moving(i)) return;
+  for (std::uint32_t e = nl.wall_start[i]; e < nl.wall_start[i + 1]; ++e) {
+    TouchingContact c;
+    const double gap = walls[nl.wall[e]].gap(s.position[i], s.radius[i], c.in.n);
+    if (gap >= 0) continue;
+    c.other = -1 - static_cast<long>(nl.wall[e]);
+    c.in.overlap = -gap;
+    c.in.r_eff = c.in.r_scale = s.radius[i];
+    c.in.m_eff = s.mass[i];
+    c.arm_i = s.radius[i] - 0.5 * c.in.overlap;
+    c.arm_j = 0;
+    c.history = nl.wall_history.data() + std::size_t(e) * stride;
+    fn(c);
+  }
+}
+
+}  // namespace
+
 Simulation::StoredEnergies Simulation::stored_energy() const {
   StoredEnergies total;
   const long n = static_cast<long>(state_.size());
   std::visit(
       [&](const auto& law) {
         using Law = std::decay_t<decltype(law)>;
-        const int stride = Law::kHistory;
         const auto& s = state_;
-        const auto& nl = neighbors_;
         double en = 0, et = 0;
 #pragma omp parallel for schedule(static) reduction(+ : en, et)
         for (long i = 0; i < n; ++i) {
-          for (std::uint32_t k = nl.start[i]; k < nl.start[i + 1]; ++k) {
-            const std::size_t j = nl.j[k];
-            const double rsum = s.radius[i] + s.radius[j];
-            const double dist = (s.position[j] - s.position[i]).norm();
-            if (dist >= rsum) continue;
-            ContactInput in{};
-            in.overlap = rsum - dist;
-            in.r_eff = s.radius[i] * s.radius[j] / rsum;
-            in.r_scale = 2 * in.r_eff;
-            const auto e = Law::stored_energy(pairs_(s.material[i], s.material[j]), in,
-                                              nl.history.data() + std::size_t(k) * stride);
+          for_each_touching(s, neighbors_, walls_, Law::kHistory, i, [&](const TouchingContact& c) {
+            const MaterialId other = c.other >= 0 ? s.material[c.other] : walls_[-1 - c.other].material;
+            const auto e = Law::stored_energy(pairs_(s.material[i], other), c.in, c.history);
             en += e.normal;
             et += e.tangential;
-          }
-          if (!s.moving(i)) continue;
-          for (std::uint32_t e2 = nl.wall_start[i]; e2 < nl.wall_start[i + 1]; ++e2) {
-            const Wall& wall = walls_[nl.wall[e2]];
-            ContactInput in{};
-            const double gap = wall.gap(s.position[i], s.radius[i], in.n);
-            if (gap >= 0) continue;
-            in.overlap = -gap;
-            in.r_eff = in.r_scale = s.radius[i];
-            const auto e = Law::stored_energy(pairs_(s.material[i], wall.material), in,
-                                              nl.wall_history.data() + std::size_t(e2) * stride);
-            en += e.normal;
-            et += e.tangential;
-          }
+          });
         }
         for (const auto& tool : tools_) {
           for (std::size_t k = 0; k < tool.contacts.size(); ++k) {
@@ -517,7 +545,7 @@ Simulation::StoredEnergies Simulation::stored_energy() const {
             in.overlap = tc.overlap;
             in.r_eff = in.r_scale = s.radius[tc.particle];
             const auto e = Law::stored_energy(pairs_(s.material[tc.particle], tool.material()), in,
-                                              tool.contact_history.data() + k * stride);
+                                              tool.contact_history.data() + k * Law::kHistory);
             en += e.normal;
             et += e.tangential;
           }
@@ -531,28 +559,13 @@ Simulation::StoredEnergies Simulation::stored_energy() const {
 
 ContactStats Simulation::contact_stats() const {
   ContactStats cs;
-  const auto& s = state_;
-  const auto& nl = neighbors_;
   long moving = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    moving += s.moving(i) ? 1 : 0;
-    for (std::uint32_t k = nl.start[i]; k < nl.start[i + 1]; ++k) {
-      const std::size_t j = nl.j[k];
-      const double rsum = s.radius[i] + s.radius[j];
-      const double dist = (s.position[j] - s.position[i]).norm();
-      if (dist >= rsum) continue;
-      ++cs.contacts;
-      cs.max_overlap_ratio =
-          std::max(cs.max_overlap_ratio, (rsum - dist) / (s.radius[i] * s.radius[j] / rsum));
-    }
-    if (!s.moving(i)) continue;
-    for (std::uint32_t e = nl.wall_start[i]; e < nl.wall_start[i + 1]; ++e) {
-      Vec3 n;
-      const double gap = walls_[nl.wall[e]].gap(s.position[i], s.radius[i], n);
-      if (gap >= 0) continue;
-      ++cs.wall_contacts;
-      cs.max_overlap_ratio = std::max(cs.max_overlap_ratio, -gap / s.radius[i]);
-    }
+  for (std::size_t i = 0; i < state_.size(); ++i) {
+    moving += state_.moving(i) ? 1 : 0;
+    for_each_touching(state_, neighbors_, walls_, 0, i, [&](const TouchingContact& c) {
+      ++(c.other >= 0 ? cs.contacts : cs.wall_contacts);
+      cs.max_overlap_ratio = std::max(cs.max_overlap_ratio, c.in.overlap / c.in.r_eff);
+    });
   }
   cs.coordination = moving > 0 ? 2.0 * cs.contacts / moving : 0.0;
   return cs;
@@ -565,51 +578,25 @@ std::vector<ContactRecord> Simulation::contacts() const {
         using Law = std::decay_t<decltype(law)>;
         const int stride = Law::kHistory;
         const auto& s = state_;
-        const auto& nl = neighbors_;
         std::vector<double> h(std::max(stride, 1));
         for (std::size_t i = 0; i < s.size(); ++i) {
-          for (std::uint32_t k = nl.start[i]; k < nl.start[i + 1]; ++k) {
-            const std::size_t j = nl.j[k];
-            const Vec3 d = s.position[j] - s.position[i];
-            const double rsum = s.radius[i] + s.radius[j];
-            const double dist = d.norm();
-            if (dist >= rsum) continue;
-            ContactInput in;
-            in.n = d / dist;
-            in.overlap = rsum - dist;
-            in.r_eff = s.radius[i] * s.radius[j] / rsum;
-            in.r_scale = 2 * in.r_eff;
-            in.m_eff = 1.0 / (s.inv_mass[i] + s.inv_mass[j]);
-            const double ai = s.radius[i] - 0.5 * in.overlap, aj = s.radius[j] - 0.5 * in.overlap;
-            in.v_rel = s.velocity[i] - s.velocity[j] +
-                       (ai * s.angular_velocity[i] + aj * s.angular_velocity[j]).cross(in.n);
-            in.w_rel = s.angular_velocity[i] - s.angular_velocity[j];
-            const double isum = s.inv_inertia[i] + s.inv_inertia[j];
+          for_each_touching(s, neighbors_, walls_, stride, i, [&](const TouchingContact& c) {
+            ContactInput in = c.in;
+            const bool wall = c.other < 0;
+            const Vec3 v_other = wall ? walls_[-1 - c.other].velocity : s.velocity[c.other];
+            const Vec3 w_other = wall ? Vec3::Zero() : s.angular_velocity[c.other];
+            in.v_rel = s.velocity[i] - v_other +
+                       (c.arm_i * s.angular_velocity[i] + c.arm_j * w_other).cross(in.n);
+            in.w_rel = s.angular_velocity[i] - w_other;
+            const double isum = s.inv_inertia[i] + (wall ? 0.0 : s.inv_inertia[c.other]);
             in.inertia_eff = isum > 0 ? 1.0 / isum : 0.0;
             in.dt = 0;  // evaluate with the stored history; nothing advances
-            std::copy_n(nl.history.data() + k * stride, stride, h.data());
-            const auto res = Law::template evaluate<false>(pairs_(s.material[i], s.material[j]), in, h.data());
-            out.push_back({s.id[i], s.id[j], s.position[i] + ai * in.n, res.force_i, in.overlap});
-          }
-          if (!s.moving(i)) continue;
-          for (std::uint32_t e = nl.wall_start[i]; e < nl.wall_start[i + 1]; ++e) {
-            const Wall& wall = walls_[nl.wall[e]];
-            ContactInput in;
-            const double gap = wall.gap(s.position[i], s.radius[i], in.n);
-            if (gap >= 0) continue;
-            in.overlap = -gap;
-            in.r_eff = in.r_scale = s.radius[i];
-            in.m_eff = s.mass[i];
-            const double arm = s.radius[i] - 0.5 * in.overlap;
-            in.v_rel = s.velocity[i] - wall.velocity + arm * s.angular_velocity[i].cross(in.n);
-            in.w_rel = s.angular_velocity[i];
-            in.inertia_eff = s.inv_inertia[i] > 0 ? 1.0 / s.inv_inertia[i] : 0.0;
-            in.dt = 0;
-            std::copy_n(nl.wall_history.data() + e * stride, stride, h.data());
-            const auto res = Law::template evaluate<false>(pairs_(s.material[i], wall.material), in, h.data());
-            out.push_back({s.id[i], -1 - static_cast<std::int64_t>(nl.wall[e]),
-                           s.position[i] + arm * in.n, res.force_i, in.overlap});
-          }
+            std::copy_n(c.history, stride, h.data());
+            const MaterialId other = wall ? walls_[-1 - c.other].material : s.material[c.other];
+            const auto res = Law::template evaluate<false>(pairs_(s.material[i], other), in, h.data());
+            out.push_back({s.id[i], wall ? c.other : s.id[c.other], s.position[i] + c.arm_i * in.n,
+                           res.force_i, in.overlap});
+          });
         }
       },
       impl_->law);
