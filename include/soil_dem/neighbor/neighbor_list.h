@@ -24,6 +24,7 @@ struct NeighborList {
   std::vector<double> wall_history;
 
   int history_stride = 0;
+  int threads = 1;                   // OpenMP threads used to build
   double skin = 0;                   // m
   std::vector<Vec3> position_at_build;
   long builds = 0;

@@ -10,6 +10,7 @@
 
 #include "soil_dem/generate/particle_generation.h"
 #include "soil_dem/tool/tool_setup.h"
+#include "soil_dem/core/parallel.h"
 #include "step_kernels.h"
 
 namespace soil_dem {
@@ -81,7 +82,6 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   threads_ = options.threads > 0 ? options.threads
              : scene.simulation.threads > 0 ? scene.simulation.threads
                                             : omp_get_max_threads();
-  omp_set_num_threads(threads_);
   pairs_ = build_pair_table(scene_);
   generate_particles(scene_, state_);
   walls_ = build_walls(scene_);
@@ -121,6 +121,7 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
 
   impl_->law = select_law(scene_);
   neighbors_.history_stride = history_size(impl_->law);
+  neighbors_.threads = threads_;
   double r_min = std::numeric_limits<double>::infinity();
   for (double r : state_.radius) r_min = std::min(r_min, r);
   neighbors_.skin = scene_.simulation.skin > 0 ? scene_.simulation.skin : 0.2 * r_min;
@@ -220,6 +221,7 @@ void Simulation::compute_forces(double history_dt) {
   c.dt = dt_;
   c.history_dt = history_dt;
   c.kick = history_dt > 0;
+  c.threads = threads_;
   for (auto& a : impl_->accumulators) a = {};
   for (auto& wf : impl_->wall_forces) std::fill(wf.begin(), wf.end(), Vec3::Zero());
   for (auto& ww : impl_->wall_works) std::fill(ww.begin(), ww.end(), 0.0);
@@ -300,7 +302,7 @@ void Simulation::step() {
   long left = 0;
   long entered_bad = n;
   // First half kick and drift (velocity Verlet); a fixed particle keeps its prescribed velocity.
-#pragma omp parallel for schedule(static) reduction(max : max_disp2) \
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(max : max_disp2) \
     reduction(+ : left) reduction(min : entered_bad)
   for (long i = 0; i < n; ++i) {
     if (!state_.active(i)) continue;
@@ -435,16 +437,15 @@ double Simulation::deposit(const scene::DepositionConfig& cfg) {
 EnergyReport Simulation::energies() const {
   EnergyReport e;
   const long n = static_cast<long>(state_.size());
-  double kt = 0, kr = 0, pg = 0;
-#pragma omp parallel for schedule(static) reduction(+ : kt, kr, pg)
-  for (long i = 0; i < n; ++i) {
-    if (!state_.moving(i)) continue;
+  const auto sums = ordered_sum<3>(n, threads_, [&](long i, std::array<double, 3>& acc) {
+    if (!state_.moving(i)) return;
     const double m = state_.mass[i];
-    kt += 0.5 * m * state_.velocity[i].squaredNorm();
+    acc[0] += 0.5 * m * state_.velocity[i].squaredNorm();
     if (state_.inv_inertia[i] > 0)
-      kr += 0.5 * state_.angular_velocity[i].squaredNorm() / state_.inv_inertia[i];
-    pg -= m * gravity_.dot(state_.position[i] - energy_reference_);
-  }
+      acc[1] += 0.5 * state_.angular_velocity[i].squaredNorm() / state_.inv_inertia[i];
+    acc[2] -= m * gravity_.dot(state_.position[i] - energy_reference_);
+  });
+  const double kt = sums[0], kr = sums[1], pg = sums[2];
   e.kinetic_translational = kt;
   e.kinetic_rotational = kr;
   e.gravitational = pg;
@@ -528,16 +529,15 @@ Simulation::StoredEnergies Simulation::stored_energy() const {
       [&](const auto& law) {
         using Law = std::decay_t<decltype(law)>;
         const auto& s = state_;
-        double en = 0, et = 0;
-#pragma omp parallel for schedule(static) reduction(+ : en, et)
-        for (long i = 0; i < n; ++i) {
+        const auto sums = ordered_sum<2>(n, threads_, [&](long i, std::array<double, 2>& acc) {
           for_each_touching(s, neighbors_, walls_, Law::kHistory, i, [&](const TouchingContact& c) {
             const MaterialId other = c.other >= 0 ? s.material[c.other] : walls_[-1 - c.other].material;
             const auto e = Law::stored_energy(pairs_(s.material[i], other), c.in, c.history);
-            en += e.normal;
-            et += e.tangential;
+            acc[0] += e.normal;
+            acc[1] += e.tangential;
           });
-        }
+        });
+        double en = sums[0], et = sums[1];
         for (const auto& tool : tools_) {
           for (std::size_t k = 0; k < tool.contacts.size(); ++k) {
             const ToolContact& tc = tool.contacts[k];

@@ -54,6 +54,7 @@ struct StepContext {
   double dt;          // s, integration step
   double history_dt;  // s, history advance (0 for a force evaluation without time passing)
   bool kick;          // apply the second half kick
+  int threads;        // OpenMP threads of this simulation (not the process-wide default)
 };
 
 // Loops over particles use contiguous static blocks (one per thread), so the pair pass and the
@@ -77,7 +78,7 @@ void pair_pass(StepContext& c) {
   const ParticleIndex* __restrict jl = nl.j.data();
   double* __restrict hist = nl.history.data();
 
-#pragma omp parallel
+#pragma omp parallel num_threads(c.threads)
   {
     const int t = omp_get_thread_num();
     Vec3* __restrict f = t == 0 ? s.force.data() : (*c.force_buffers)[t].data();
@@ -165,7 +166,7 @@ void particle_pass(StepContext& c) {
   const int threads = static_cast<int>(c.force_buffers->size());
   const double half_dt = 0.5 * c.dt;
 
-#pragma omp parallel
+#pragma omp parallel num_threads(c.threads)
   {
     const int t = omp_get_thread_num();
     ThreadAccumulator& acc = (*c.accumulators)[t];
@@ -289,6 +290,9 @@ void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
   std::vector<bool> taken;
   std::size_t old_pos = 0;
   ThreadAccumulator& acc = (*c.accumulators)[0];
+  SurfaceLoad& load = tool.surface_load;
+  const double load_dt = c.history_dt;
+  load.elapsed += load_dt;
   for (const ParticleIndex i : tool.candidates) {
     if (!s.moving(i)) continue;
     const Vec3 xb = T_inv * Vec3(s.position[i]);
@@ -365,6 +369,16 @@ void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
       tc.sliding = Law::kHasTangential &&
                    out.tangential.squaredNorm() >= 0.999999 * std::pow(table(s.material[i], tool.material()).friction * std::max(out.normal_force, 0.0), 2) &&
                    out.tangential.squaredNorm() > 0;
+      if (load_dt > 0 && k.triangle < load.normal_impulse.size()) {
+        const double ft = out.tangential.norm();
+        load.normal_impulse[k.triangle] += -out.force_i.dot(in.n) * load_dt;
+        load.tangential_impulse[k.triangle] += ft * load_dt;
+        if (tc.sliding) {
+          const Vec3 vt = in.v_rel - in.v_rel.dot(in.n) * in.n;
+          load.friction_work[k.triangle] += ft * vt.norm() * load_dt;
+          load.time_at_limit[k.triangle] += load_dt;
+        }
+      }
       tool.contacts.push_back(tc);
     }
   }

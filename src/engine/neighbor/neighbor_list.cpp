@@ -86,13 +86,13 @@ CellGrid make_grid(const ParticleState& p, double skin) {
 
 // Copies history of entries present in both old and new lists (both sorted by key).
 template <class Key>
-void carry_history(const std::vector<std::uint32_t>& old_start, const std::vector<Key>& old_key,
+void carry_history(int threads, const std::vector<std::uint32_t>& old_start, const std::vector<Key>& old_key,
                    const std::vector<double>& old_hist, const std::vector<std::uint32_t>& new_start,
                    const std::vector<Key>& new_key, std::vector<double>& new_hist, int stride) {
   new_hist.assign(new_key.size() * stride, 0.0);
   if (stride == 0 || old_key.empty() || old_start.size() != new_start.size()) return;
   const long n = static_cast<long>(new_start.size()) - 1;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads)
   for (long i = 0; i < n; ++i) {
     std::uint32_t a = old_start[i], ae = old_start[i + 1];
     for (std::uint32_t b = new_start[i]; b < new_start[i + 1]; ++b) {
@@ -111,13 +111,13 @@ void NeighborList::build(const ParticleState& p, const std::vector<Wall>& walls)
 
   std::vector<std::uint32_t> new_start(n + 1, 0);
   std::vector<ParticleIndex> new_j;
-  const int threads = omp_get_max_threads();
+  const int threads = std::max(1, this->threads);
   std::vector<std::vector<ParticleIndex>> chunk(threads);
   std::vector<std::vector<std::uint32_t>> chunk_counts(threads);
 
   // Static schedule gives each thread a contiguous range of i, so concatenating the per-thread
   // results in thread order yields entries sorted by i whatever the thread count.
-#pragma omp parallel
+#pragma omp parallel num_threads(threads)
   {
     const int t = omp_get_thread_num();
     auto& out = chunk[t];
@@ -183,8 +183,8 @@ void NeighborList::build(const ParticleState& p, const std::vector<Wall>& walls)
   }
 
   std::vector<double> new_hist, new_wall_hist;
-  carry_history(start, j, history, new_start, new_j, new_hist, history_stride);
-  carry_history(wall_start, wall, wall_history, new_wall_start, new_wall, new_wall_hist,
+  carry_history(threads, start, j, history, new_start, new_j, new_hist, history_stride);
+  carry_history(threads, wall_start, wall, wall_history, new_wall_start, new_wall, new_wall_hist,
                 history_stride);
   start.swap(new_start);
   j.swap(new_j);

@@ -1,5 +1,7 @@
 #include "soil_dem/tool/fill.h"
 
+#include "soil_dem/core/parallel.h"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -169,16 +171,16 @@ FillResult fill_inside(const CavityTest& cavity, const Eigen::Isometry3d& T_worl
   FillResult r;
   const Eigen::Isometry3d T_inv = T_world_body.inverse();
   const long n = static_cast<long>(s.size());
-  long count = 0;
-  double mass = 0, volume = 0;
-#pragma omp parallel for schedule(dynamic, 64) reduction(+ : count, mass, volume)
-  for (long i = 0; i < n; ++i) {
-    if (!s.moving(i)) continue;
-    if (!cavity.inside(T_inv * Vec3(s.position[i]))) continue;
-    ++count;
-    mass += s.mass[i];
-    volume += 4.0 / 3.0 * M_PI * s.radius[i] * s.radius[i] * s.radius[i];
-  }
+  // Ordered sum: the fill is an output and must be bit-identical run to run.
+  const auto sums = ordered_sum<3>(n, omp_get_max_threads(), [&](long i, std::array<double, 3>& acc) {
+    if (!s.moving(i)) return;
+    if (!cavity.inside(T_inv * Vec3(s.position[i]))) return;
+    acc[0] += 1.0;
+    acc[1] += s.mass[i];
+    acc[2] += 4.0 / 3.0 * M_PI * s.radius[i] * s.radius[i] * s.radius[i];
+  });
+  const long count = static_cast<long>(sums[0]);
+  const double mass = sums[1], volume = sums[2];
   r.count = count;
   r.mass = mass;
   r.solid_volume = volume;
