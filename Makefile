@@ -33,8 +33,10 @@ test: build
 	  /usr/bin/python3 scripts/test_summary.py $(BUILD_DIR)/test_results --ctest-rc $$rc \
 	    --ctest-failed-log $(BUILD_DIR)/Testing/Temporary/LastTestsFailed.log
 
+# The small dig (config/scenes/small_dig.yaml, under a minute): prints the draft force, final
+# fill and energy per excavated volume of the bucket; plot it with scripts/plot_run.py out/demo.
 demo: build
-	$(BUILD_DIR)/bin/soil_dem run config/scenes/settle.yaml --out out/demo
+	$(BUILD_DIR)/bin/soil_dem run config/scenes/small_dig.yaml --out out/demo
 
 bench: build
 	bash bench/compare_peers.sh

@@ -14,7 +14,7 @@ PACKAGES=(
   libhdf5-dev libeigen3-dev libyaml-cpp-dev libkdl-parser-dev libassimp-dev
   liburdfdom-dev liborocos-kdl-dev libconsole-bridge-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  python3-h5py python3-numpy python3-yaml
+  python3-h5py python3-numpy python3-yaml python3-matplotlib
   time
 )
 

@@ -10,7 +10,8 @@
 # deposition (the bucket waits in the air meanwhile). The lip cuts about 0.1 m deep. The world frame is the excavator's base frame: ground at
 # z = 0, the machine at x = 0, the arm digging in the x-z plane.
 #
-#   soil_dem run config/scenes/small_dig.yaml
+#   soil_dem run config/scenes/small_dig.yaml      (make demo: --out out/demo)
+#   /usr/bin/python3 scripts/plot_run.py out/demo  (PNG plots of the timeseries)
 name: small_dig
 materials:
   - {name: gravel, density: 2650, youngs_modulus: 5.0e7, poisson_ratio: 0.25}
@@ -62,3 +63,5 @@ outputs:
     interval: 0.02
     quantities: [time, kinetic_energy, particle_count, tool_forces, tool_torques, tool_forces_body,
                  tool_work, tool_fill]
+  # Coarse particle snapshots (23 frames, a few MB) (scripts/read_frames.py).
+  frames: {file: frames.h5, interval: 0.25, compression: 4}

@@ -3,7 +3,10 @@
 #include <cstdio>
 #include <memory>
 
+#include <cmath>
+
 #include "commands.h"
+#include "dig_report.h"
 #include "options.h"
 #include "progress.h"
 #include "soil_dem/core/simulation.h"
@@ -25,7 +28,7 @@ bool needs_dissipation(const scene::OutputConfig& out) {
   return false;
 }
 
-void print_summary(const Simulation& sim, double wall, const io::OutputSet* outputs) {
+void print_summary(const Simulation& sim, double wall, const io::OutputSet* outputs, const DigReport& dig) {
   const EnergyReport e = sim.energies();
   const ContactStats cs = sim.contact_stats();
   const double pss = wall > 0 ? static_cast<double>(sim.particles().size()) * sim.step_count() / wall : 0;
@@ -48,6 +51,21 @@ void print_summary(const Simulation& sim, double wall, const io::OutputSet* outp
     std::printf("  tool %-12s force (%.5g, %.5g, %.5g) N, work %.5g J, fill %ld particles %.4g kg %.4g m3\n",
                 t.name().c_str(), t.force_world.x(), t.force_world.y(), t.force_world.z(), t.work, fill.count,
                 fill.mass, fill.solid_volume);
+    if (k < dig.tool_count()) {
+      const DraftStats& d = dig.draft(k);
+      std::printf("    draft force    peak %.5g N at t = %.4g s, mean %.5g N over %ld of %ld steps in contact"
+                  " (horizontal force magnitude)\n",
+                  d.peak_N, d.peak_time_s, d.mean_N(), d.contact_steps, d.steps);
+    }
+    std::printf("    final fill     %ld particles, %.5g kg, solid volume %.5g m3"
+                " (bulk volume = solid / (1 - bed porosity); the bed porosity is not measured)\n",
+                fill.count, fill.mass, fill.solid_volume);
+    const double epv = energy_per_volume(t.work, fill.solid_volume);
+    if (std::isfinite(epv))
+      std::printf("    energy         work %.5g J, per excavated solid volume %.5g J/m3 (%.4g kJ/m3)\n", t.work,
+                  epv, epv * 1e-3);
+    else
+      std::printf("    energy         work %.5g J, per excavated solid volume: n/a (empty fill)\n", t.work);
   }
   if (outputs)
     for (const auto& f : outputs->files()) std::printf("  wrote            %s\n", f.c_str());
@@ -85,14 +103,17 @@ int run_command(const std::vector<std::string>& raw) {
     outputs = std::make_unique<io::OutputSet>(cfg.outputs, out_dir, *sim);
     outputs->on_step(*sim);
     Progress progress(cfg.simulation.duration, stderr);
+    DigReport dig(sim->tools().size());
     while (sim->time() < cfg.simulation.duration - 0.5 * sim->dt()) {
       sim->step();
+      for (std::size_t k = 0; k < sim->tools().size(); ++k)
+        dig.sample(k, sim->tools()[k].force_world, sim->tools()[k].contacts.size(), sim->time());
       outputs->on_step(*sim);
       progress.update(sim->time(), sim->step_count());
     }
     outputs->finish(*sim);
     progress.done(sim->time(), sim->step_count());
-    print_summary(*sim, progress.wall_seconds(), outputs.get());
+    print_summary(*sim, progress.wall_seconds(), outputs.get(), dig);
     return 0;
   } catch (const SimulationError& e) {
     // The outputs keep what was written before the guard fired; the bad state is not written.

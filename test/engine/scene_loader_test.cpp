@@ -1230,6 +1230,24 @@ TEST(SceneTools, MeshToolParses) {
   EXPECT_DOUBLE_EQ(t.strike_plane->normal.z, -1);
 }
 
+TEST(SceneTools, WearDefaultsAndKeys) {
+  const SceneConfig d = parse_scene_text(tools::with_tools(tools::robot_tool()), "scene.yaml");
+  EXPECT_DOUBLE_EQ(d.tools[0].wear.coefficient, 1e-4);
+  EXPECT_DOUBLE_EQ(d.tools[0].wear.hardness, 2e9);
+  const SceneConfig s = parse_scene_text(
+      tools::with_tools("tools:\n  - {name: plate, material: steel, mesh: {file: " + tools::kStl +
+                        "}, wear: {coefficient: 3e-4, hardness: 1.5e9}}\n"),
+      "scene.yaml");
+  EXPECT_DOUBLE_EQ(s.tools[0].wear.coefficient, 3e-4);
+  EXPECT_DOUBLE_EQ(s.tools[0].wear.hardness, 1.5e9);
+  const std::string msg = error_of(tools::with_tools("tools:\n  - {name: plate, material: steel, mesh: {file: " +
+                                                     tools::kStl + "}, wear: {hardness: 0}}\n"));
+  EXPECT_THAT(msg, HasSubstr("hardness"));
+  const std::string msg2 = error_of(tools::with_tools("tools:\n  - {name: plate, material: steel, mesh: {file: " +
+                                                      tools::kStl + "}, wear: {coefficent: 1}}\n"));
+  EXPECT_THAT(msg2, HasSubstr("coefficent"));
+}
+
 TEST(SceneTools, BadUrdfPath) {
   const std::string msg = error_of(tools::with_tools(tools::robot_tool("/no/such/excavator.urdf")));
   EXPECT_THAT(msg, HasSubstr("scene.yaml: tools.0.robot.urdf: cannot open '/no/such/excavator.urdf'"));

@@ -39,7 +39,9 @@ class OutputSet {
   // then closes the files. Idempotent.
   void finish(const Simulation& sim);
 
-  // Paths of the files this set writes (timeseries, traces, frames, in that order, if present).
+  // Paths of the files this set writes (timeseries, traces, frames, in that order, if present);
+  // after finish(), with tools and frames, also each tool's <tool>_surface.ply (the surface loads
+  // also go into the frames file, /tools/<tool>/surface: see io/surface_writer.h).
   std::vector<std::string> files() const;
   bool finished() const { return finished_; }
 

@@ -184,6 +184,11 @@ struct StrikePlaneConfig {
   Vec3Config point;   // m, body frame
   Vec3Config normal;  // unit, body frame, pointing out of the cavity (out of the mouth)
 };
+// Archard wear of the tool surface (seed 002 section 4.5): volume = coefficient x work / hardness.
+struct WearConfig {
+  double coefficient = 1e-4;  // -, > 0
+  double hardness = 2e9;      // Pa, > 0
+};
 struct ToolConfig {
   std::string name;
   std::string material;
@@ -192,6 +197,7 @@ struct ToolConfig {
   // Closes the cavity for the fill measurement; robot tools default to the bucket of urdf/
   // (docs/bucket.md), mesh tools have no fill without it.
   std::optional<StrikePlaneConfig> strike_plane;
+  WearConfig wear;
 };
 
 struct DepositionConfig {

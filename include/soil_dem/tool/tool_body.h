@@ -46,6 +46,29 @@ struct ToolContact {
   bool sliding = false;
 };
 
+// Archard abrasive wear of the tool surface (seed 002 section 4.5): volume = k W / H.
+struct WearParams {
+  double coefficient = 1e-4;  // k, dimensionless wear coefficient
+  double hardness = 2e9;      // H, Pa
+};
+
+// Loads on each triangle of the tool mesh, accumulated over the run (every step that advances
+// time). Vectors are indexed by triangle. A contact is booked on ToolContact::triangle.
+struct SurfaceLoad {
+  std::vector<double> normal_impulse;      // N s, normal force (compression positive) times dt
+  std::vector<double> tangential_impulse;  // N s, |tangential force| times dt
+  std::vector<double> friction_work;       // J, |F_t| |v_t| dt while at the Coulomb limit
+  std::vector<double> time_at_limit;       // s, summed over contacts at the Coulomb limit
+  double elapsed = 0;                      // s, time over which the loads were accumulated
+
+  void reset(std::size_t triangles);
+  // Time-averaged stresses, Pa: impulse / (triangle area x elapsed); 0 before any time passed.
+  std::vector<double> normal_stress(const tool::TriangleMesh& mesh) const;
+  std::vector<double> tangential_stress(const tool::TriangleMesh& mesh) const;
+  // m^3, Archard: k W / H per triangle.
+  std::vector<double> wear_volume(const WearParams& wear) const;
+};
+
 class ToolBody {
  public:
   ToolBody(std::string name, tool::TriangleMesh mesh_body, double sphero_radius, MaterialId material);
@@ -86,6 +109,8 @@ class ToolBody {
   double work = 0;                   // J, cumulative work of the tool on the particles
   std::vector<ToolContact> contacts; // sorted by particle
   std::vector<double> contact_history;  // history_stride doubles per contact
+  SurfaceLoad surface_load;             // per-triangle loads over the run
+  WearParams wear;
 
   // Bookkeeping for the neighbour-list skin.
   double displacement_bound = 0;     // m, largest motion of any tool point since the last build

@@ -115,7 +115,8 @@ struct Hdf5FrameWriter::Impl {
     Handle attr(check(H5Acreate2(loc, name.c_str(), file_type, space, H5P_DEFAULT, H5P_DEFAULT),
                       "H5Acreate2 '" + name + "'"),
                 H5Aclose);
-    check(H5Awrite(attr, mem_type, data), "H5Awrite", name);
+    // An empty array (e.g. wall_names of a scene without walls) has nothing to write.
+    if (scalar || n > 0) check(H5Awrite(attr, mem_type, data), "H5Awrite", name);
     check(attr.close(), "H5Aclose", name);
   }
   void attr_double(hid_t loc, const std::string& name, double v) const {

@@ -6,6 +6,8 @@
 
 #include "soil_dem/core/simulation.h"
 #include "soil_dem/io/hdf5_writer.h"
+#include "soil_dem/io/ply_writer.h"
+#include "soil_dem/io/surface_writer.h"
 #include "soil_dem/io/timeseries_writer.h"
 #include "soil_dem/io/trace_writer.h"
 
@@ -106,6 +108,13 @@ void OutputSet::finish(const Simulation& sim) {
   if (frames_) {
     if (frames_slot_.last_step != step) frames_->write(sim);
     frames_->close();
+    // Tool surface loads of the whole run: into the frames file and <tool>_surface.ply beside it.
+    for (const ToolBody& tool : sim.tools()) {
+      write_tool_surface_hdf5(frames_->path(), tool);
+      const std::string ply = (fs::path(frames_->path()).parent_path() / (tool.name() + "_surface.ply")).string();
+      write_tool_surface_ply(ply, tool);
+      files_.push_back(ply);
+    }
   }
 }
 

@@ -1071,6 +1071,12 @@ ToolConfig read_tool(const Value& v, ParseState& state) {
     sm.finish();
     t.strike_plane = c;
   }
+  if (const auto we = m.find("wear")) {
+    MapReader wm(*we);
+    t.wear.coefficient = wm.number_or("coefficient", t.wear.coefficient, Range::greater(0));
+    t.wear.hardness = wm.number_or("hardness", t.wear.hardness, Range::greater(0));
+    wm.finish();
+  }
   m.finish();
   add_unique(state.tool_materials, t.material);
   return t;

@@ -27,6 +27,39 @@ ClosestPoint closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3&
   return {Vec3(a + ab * (vb * denom) + ac * (vc * denom)), MeshFeature::face};
 }
 
+void SurfaceLoad::reset(std::size_t triangles) {
+  normal_impulse.assign(triangles, 0.0);
+  tangential_impulse.assign(triangles, 0.0);
+  friction_work.assign(triangles, 0.0);
+  time_at_limit.assign(triangles, 0.0);
+  elapsed = 0;
+}
+
+namespace {
+std::vector<double> stress_of(const std::vector<double>& impulse, const tool::TriangleMesh& mesh,
+                              double elapsed) {
+  std::vector<double> out(impulse.size(), 0.0);
+  if (!(elapsed > 0)) return out;
+  for (std::size_t t = 0; t < impulse.size() && t < mesh.num_triangles(); ++t) {
+    const double a = mesh.area(t);
+    if (a > 0) out[t] = impulse[t] / (a * elapsed);
+  }
+  return out;
+}
+}  // namespace
+
+std::vector<double> SurfaceLoad::normal_stress(const tool::TriangleMesh& mesh) const {
+  return stress_of(normal_impulse, mesh, elapsed);
+}
+std::vector<double> SurfaceLoad::tangential_stress(const tool::TriangleMesh& mesh) const {
+  return stress_of(tangential_impulse, mesh, elapsed);
+}
+std::vector<double> SurfaceLoad::wear_volume(const WearParams& wear) const {
+  std::vector<double> out(friction_work.size());
+  for (std::size_t t = 0; t < out.size(); ++t) out[t] = wear.coefficient * friction_work[t] / wear.hardness;
+  return out;
+}
+
 ToolBody::ToolBody(std::string name, tool::TriangleMesh mesh_body, double sphero_radius,
                    MaterialId material)
     : name_(std::move(name)), mesh_(std::move(mesh_body)), sphero_radius_(sphero_radius),
@@ -39,6 +72,7 @@ ToolBody::ToolBody(std::string name, tool::TriangleMesh mesh_body, double sphero
   bound_radius_ += sphero_radius_;
 
   const std::size_t nt = mesh_.num_triangles();
+  surface_load.reset(nt);
   tri_min_.resize(nt);
   tri_max_.resize(nt);
   double mean_extent = 0;

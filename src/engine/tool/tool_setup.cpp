@@ -76,6 +76,7 @@ BuiltTool build_robot_tool(const scene::ToolConfig& cfg, const scene::RobotToolC
   const Vec3 p = cfg.strike_plane ? to_vec(cfg.strike_plane->point) : bucket_strike_point();
   const Vec3 n = cfg.strike_plane ? to_vec(cfg.strike_plane->normal) : bucket_strike_normal();
   out.cavity.emplace(mesh, p, n);
+  out.body.wear = {cfg.wear.coefficient, cfg.wear.hardness};
   return out;
 }
 
@@ -96,6 +97,7 @@ BuiltTool build_mesh_tool(const scene::ToolConfig& cfg, const scene::MeshToolCon
   };
   BuiltTool out{ToolBody(cfg.name, mesh, cfg.sphero_radius, material), std::move(driver), std::nullopt, 0.0};
   if (cfg.strike_plane) out.cavity.emplace(mesh, to_vec(cfg.strike_plane->point), to_vec(cfg.strike_plane->normal));
+  out.body.wear = {cfg.wear.coefficient, cfg.wear.hardness};
   return out;
 }
 
