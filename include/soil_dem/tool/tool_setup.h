@@ -12,7 +12,9 @@
 #include "soil_dem/core/types.h"
 #include "soil_dem/scene/scene_config.h"
 #include "soil_dem/tool/fill.h"
+#include "soil_dem/tool/robot_model.h"
 #include "soil_dem/tool/tool_body.h"
+#include "soil_dem/tool/trajectory.h"
 
 namespace soil_dem::tool {
 
@@ -35,5 +37,19 @@ struct BuiltTool {
 // `material` is the id of cfg.material in the scene's material list. Throws Error naming the
 // tool and the file, joint or waypoint that is wrong.
 BuiltTool build_tool(const scene::ToolConfig& cfg, MaterialId material);
+
+// The joint trajectory a robot tool's scene entry describes (its `trajectory`, or its `arc`
+// solved by inverse kinematics over `model`), in the model's joint names. Throws Error naming the
+// joint, waypoint or arc point that is wrong.
+JointTrajectory robot_tool_trajectory(const scene::RobotToolConfig& r, const RobotModel& model);
+// Where that trajectory starts: its first waypoint (joints it does not name at the middle of
+// their limits). Model joint order.
+Eigen::VectorXd robot_tool_start(const JointTrajectory& trajectory, const RobotModel& model);
+
+// A robot tool whose motion comes from the caller (the ROS node follows live commands): the
+// bucket link's collision mesh of `model`, the sphero-radius, strike plane (cavity) and wear of
+// `cfg`, and `driver` for the pose. Throws Error when the bucket link has no collision mesh.
+BuiltTool build_robot_tool(const scene::ToolConfig& cfg, const RobotModel& model, MaterialId material,
+                           ToolDriver driver);
 
 }  // namespace soil_dem::tool

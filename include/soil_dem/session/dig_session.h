@@ -1,0 +1,115 @@
+// A dig driven live: the engine, the arm's kinematic model and a trajectory follower that accepts
+// joint trajectories while the simulation runs, with the measurements a front end publishes
+// (joint state, bucket pose, interval-averaged wrench, fill, work). The ROS node is a thin adapter
+// over this class; it has no ROS dependency so its behaviour is tested without a master.
+//
+// Time: the session clock starts at 0 and never goes backwards, also across reset() (which
+// re-prepares the bed and starts a new engine run at the current session time), so that the
+// node's /clock stays monotonic.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "soil_dem/core/simulation.h"
+#include "soil_dem/scene/scene_config.h"
+#include "soil_dem/tool/robot_model.h"
+#include "soil_dem/tool/trajectory_follower.h"
+
+namespace soil_dem::session {
+
+struct DigSessionOptions {
+  // Robot description: URDF text (e.g. the robot_description parameter). Empty: the URDF file of
+  // the scene's robot tool.
+  std::string urdf_xml;
+  std::string urdf_source = "robot_description";  // names it in messages
+  std::string urdf_base_dir;                        // relative mesh paths resolve against it
+  std::string bucket_link;  // empty: the scene tool's bucket_link
+  // Initial joint positions by name (joints not named take the scene trajectory's first waypoint,
+  // or the middle of their limits). Checked against the limits.
+  std::vector<std::string> initial_joint_names;
+  std::vector<double> initial_joint_positions;
+  int threads = 0;  // 0: the scene's value, then OpenMP's default
+};
+
+// Mean wrench on the bucket over an interval, about the bucket link origin.
+struct WrenchAverage {
+  Vec3 force_world = Vec3::Zero();   // N
+  Vec3 torque_world = Vec3::Zero();  // N m
+  Vec3 force_body = Vec3::Zero();    // N, in the bucket frame
+  Vec3 torque_body = Vec3::Zero();   // N m, in the bucket frame
+  double duration = 0;               // s covered by the average (0: no step yet; then the current wrench)
+};
+
+class DigSession {
+ public:
+  // Builds the scene (which must hold exactly one robot tool: it gives the tool's material,
+  // sphero-radius, strike plane and wear; the URDF may be replaced by options.urdf_xml), holds
+  // the arm at its initial position, deposits the bed when the scene asks for it and keeps the
+  // prepared bed for reset(). Throws Error naming the scene key, URDF, link or joint.
+  DigSession(scene::SceneConfig scene, DigSessionOptions options = {});
+  ~DigSession();
+  DigSession(const DigSession&) = delete;
+  DigSession& operator=(const DigSession&) = delete;
+
+  // One engine step (dt()). Throws SimulationError when a guard fires.
+  void step();
+  // Steps while time() + dt/2 < t.
+  void advance_to(double t);
+
+  double time() const;  // s, session time (monotonic)
+  double dt() const { return sim_->dt(); }
+  double deposition_time() const { return deposition_time_; }  // s of the last bed preparation
+  long steps() const { return steps_; }  // engine steps over the whole session
+
+  // Accepts a joint trajectory stamped at absolute session time start_time (the caller maps a
+  // zero stamp to time()). Returns the number of past waypoints dropped. Throws Error (naming the
+  // joint or waypoint) and keeps the current motion when it is invalid.
+  std::size_t command(const tool::JointTrajectory& trajectory, double start_time);
+
+  // Re-prepares the bed (the particle state right after the first preparation; contact history
+  // restarts from zero), puts the arm back at its initial position with no command, and starts a
+  // new engine run at the current session time. Work and fill restart.
+  void reset();
+
+  const Simulation& simulation() const { return *sim_; }
+  const tool::RobotModel& robot() const { return *robot_; }
+  const ToolBody& bucket() const { return sim_->tools()[tool_index_]; }
+  const std::string& world_frame() const { return robot_->base_link(); }
+
+  tool::JointState joint_state() const;  // at time()
+  Eigen::Isometry3d bucket_pose() const { return bucket().state().T_world_body; }
+  // The current (last step's) wrench, and the mean since the last take_wrench_average() call,
+  // which restarts the average.
+  WrenchAverage current_wrench() const;
+  WrenchAverage take_wrench_average();
+  tool::FillResult fill() const { return sim_->tool_fill(tool_index_); }
+  double work() const { return bucket().work; }  // J, by the bucket on the soil since the run began
+  // work() per excavated solid volume (J/m^3); NaN with an empty fill.
+  double energy_per_solid_volume() const;
+
+  const tool::TrajectoryFollower& follower() const { return follower_; }
+  const Eigen::VectorXd& initial_position() const { return initial_q_; }
+
+ private:
+  void build_run(bool deposit);
+  ToolState tool_state(double engine_time) const;
+
+  scene::SceneConfig scene_;          // without its tools (the session adds the bucket)
+  scene::ToolConfig tool_cfg_;
+  DigSessionOptions options_;
+  std::unique_ptr<tool::RobotModel> robot_;
+  Eigen::VectorXd initial_q_;
+  tool::TrajectoryFollower follower_;
+  std::unique_ptr<Simulation> sim_;
+  std::size_t tool_index_ = 0;
+  std::optional<ParticleState> prepared_bed_;
+  double time_offset_ = 0;   // s, session time at the start of the current engine run
+  double deposition_time_ = 0;
+  long steps_ = 0;
+  WrenchAverage sum_;        // time-weighted sums (duration = total weight)
+};
+
+}  // namespace soil_dem::session

@@ -1,0 +1,153 @@
+#include "soil_dem/session/dig_session.h"
+
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "soil_dem/tool/tool_setup.h"
+
+namespace soil_dem::session {
+
+namespace {
+
+const scene::ToolConfig& the_robot_tool(const scene::SceneConfig& scene) {
+  if (scene.tools.size() != 1 || !std::holds_alternative<scene::RobotToolConfig>(scene.tools.front().source))
+    throw Error(scene.source + ": tools: a live dig needs exactly one robot tool (the bucket), found " +
+                std::to_string(scene.tools.size()) + " tool(s)" +
+                (scene.tools.size() == 1 ? " that is not a robot tool" : ""));
+  return scene.tools.front();
+}
+
+std::unique_ptr<tool::RobotModel> load_robot(const scene::ToolConfig& tool_cfg, const DigSessionOptions& o) {
+  const auto& r = std::get<scene::RobotToolConfig>(tool_cfg.source);
+  tool::RobotModelOptions mo;
+  mo.bucket_link = o.bucket_link.empty() ? r.bucket_link : o.bucket_link;
+  if (o.urdf_xml.empty()) return std::make_unique<tool::RobotModel>(tool::RobotModel::from_file(r.urdf, mo));
+  return std::make_unique<tool::RobotModel>(
+      tool::RobotModel::from_string(o.urdf_xml, o.urdf_source, mo, o.urdf_base_dir));
+}
+
+Eigen::VectorXd start_position(const scene::ToolConfig& tool_cfg, const tool::RobotModel& robot,
+                                 const DigSessionOptions& o) {
+  const auto& r = std::get<scene::RobotToolConfig>(tool_cfg.source);
+  Eigen::VectorXd q = robot.mid_configuration();
+  // The scene's own trajectory (or arc) says where the bucket waits before the dig.
+  if (r.trajectory || r.arc) q = tool::robot_tool_start(tool::robot_tool_trajectory(r, robot), robot);
+  if (o.initial_joint_names.size() != o.initial_joint_positions.size())
+    throw Error("initial joint positions: " + std::to_string(o.initial_joint_names.size()) + " names but " +
+                std::to_string(o.initial_joint_positions.size()) + " positions");
+  for (std::size_t j = 0; j < o.initial_joint_names.size(); ++j)
+    q[static_cast<Eigen::Index>(robot.joint_index(o.initial_joint_names[j]))] = o.initial_joint_positions[j];
+  robot.check_limits(q);
+  return q;
+}
+
+}  // namespace
+
+DigSession::DigSession(scene::SceneConfig scene, DigSessionOptions options)
+    : scene_(std::move(scene)),
+      tool_cfg_(the_robot_tool(scene_)),
+      options_(std::move(options)),
+      robot_(load_robot(tool_cfg_, options_)),
+      initial_q_(start_position(tool_cfg_, *robot_, options_)),
+      follower_(robot_->joints(), initial_q_) {
+  scene_.tools.clear();
+  build_run(scene_.deposition.enabled);
+}
+
+DigSession::~DigSession() = default;
+
+ToolState DigSession::tool_state(double engine_time) const {
+  const tool::JointState s = follower_.sample(time_offset_ + engine_time);
+  ToolState out;
+  out.T_world_body = robot_->bucket_pose(s.position);
+  const tool::Twist tw = robot_->bucket_twist(s.position, s.velocity);
+  out.v_world = tw.linear;
+  out.w_world = tw.angular;
+  return out;
+}
+
+void DigSession::build_run(bool deposit) {
+  RunOptions ro;
+  ro.threads = options_.threads;
+  ro.track_dissipation = false;
+  sim_ = std::make_unique<Simulation>(scene_, ro);
+  if (prepared_bed_) {
+    sim_->mutable_particles() = *prepared_bed_;
+    sim_->invalidate_neighbors();
+  }
+  MaterialId material = 0;
+  while (material < scene_.materials.size() && scene_.materials[material].name != tool_cfg_.material) ++material;
+  if (material == scene_.materials.size())
+    throw Error(scene_.source + ": tool '" + tool_cfg_.name + "': unknown material '" + tool_cfg_.material + "'");
+  tool::BuiltTool built =
+      tool::build_robot_tool(tool_cfg_, *robot_, material, [this](double t) { return tool_state(t); });
+  tool_index_ = sim_->add_tool(std::move(built.body), std::move(built.driver), std::move(built.cavity));
+  deposition_time_ = 0;
+  if (deposit) deposition_time_ = sim_->deposit(scene_.deposition);
+  if (!prepared_bed_) prepared_bed_ = sim_->particles();
+  sum_ = WrenchAverage{};
+}
+
+void DigSession::step() {
+  sim_->step();
+  ++steps_;
+  const ToolBody& b = bucket();
+  const Eigen::Matrix3d Rt = b.state().T_world_body.linear().transpose();
+  const double w = sim_->dt();
+  sum_.force_world += w * b.force_world;
+  sum_.torque_world += w * b.torque_world;
+  sum_.force_body += w * (Rt * b.force_world);
+  sum_.torque_body += w * (Rt * b.torque_world);
+  sum_.duration += w;
+}
+
+void DigSession::advance_to(double t) {
+  while (time() + 0.5 * dt() < t) step();
+}
+
+double DigSession::time() const { return time_offset_ + sim_->time(); }
+
+std::size_t DigSession::command(const tool::JointTrajectory& trajectory, double start_time) {
+  return follower_.command(trajectory, start_time, time());
+}
+
+void DigSession::reset() {
+  const double now = time();
+  follower_.hold(initial_q_);
+  time_offset_ = now;
+  build_run(false);
+}
+
+tool::JointState DigSession::joint_state() const { return follower_.sample(time()); }
+
+WrenchAverage DigSession::current_wrench() const {
+  const ToolBody& b = bucket();
+  const Eigen::Matrix3d Rt = b.state().T_world_body.linear().transpose();
+  WrenchAverage w;
+  w.force_world = b.force_world;
+  w.torque_world = b.torque_world;
+  w.force_body = Rt * b.force_world;
+  w.torque_body = Rt * b.torque_world;
+  return w;
+}
+
+WrenchAverage DigSession::take_wrench_average() {
+  if (sum_.duration <= 0) return current_wrench();
+  WrenchAverage mean = sum_;
+  const double inv = 1.0 / sum_.duration;
+  mean.force_world *= inv;
+  mean.torque_world *= inv;
+  mean.force_body *= inv;
+  mean.torque_body *= inv;
+  sum_ = WrenchAverage{};
+  return mean;
+}
+
+double DigSession::energy_per_solid_volume() const {
+  const tool::FillResult f = fill();
+  if (f.solid_volume <= 0) return std::numeric_limits<double>::quiet_NaN();
+  return work() / f.solid_volume;
+}
+
+}  // namespace soil_dem::session

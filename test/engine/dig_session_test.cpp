@@ -1,0 +1,129 @@
+// Tests of the live dig session behind the ROS node: it follows commanded joint trajectories
+// (the bucket pose is the forward kinematics of the commanded joints), rejects bad commands and
+// keeps its motion, averages the wrench over intervals (time-weighted), keeps its clock monotonic
+// across reset, and reset restores the prepared bed exactly.
+#include "soil_dem/session/dig_session.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "soil_dem/scene/scene_loader.h"
+#include "soil_dem/tool/tool_setup.h"
+
+#ifndef SOIL_DEM_SOURCE_DIR
+#error "SOIL_DEM_SOURCE_DIR must be defined by the build"
+#endif
+
+namespace soil_dem::session {
+namespace {
+
+using ::testing::HasSubstr;
+
+// The small dig in a narrow, shallow bin (500 spheres, surface near z = -0.03 m, so that the lip
+// still cuts into it) so that the test stays fast.
+scene::SceneConfig tiny_dig() {
+  return scene::load_scene_file(std::string(SOIL_DEM_SOURCE_DIR) + "/config/scenes/small_dig.yaml",
+                                {"particles.0.random.count=500",
+                                 "particles.0.random.region.box.min=[5.0,-0.3,-0.12]",
+                                 "particles.0.random.region.box.max=[6.2,0.3,0.2]",
+                                 "walls.0.box.min=[5.0,-0.3,-0.12]", "walls.0.box.max=[6.2,0.3,0.5]",
+                                 "deposition.max_time=0.5", "simulation.threads=1"});
+}
+
+tool::JointTrajectory scene_trajectory(const DigSession& s) {
+  const scene::SceneConfig cfg = tiny_dig();
+  return tool::robot_tool_trajectory(std::get<scene::RobotToolConfig>(cfg.tools.front().source), s.robot());
+}
+
+TEST(DigSession, HoldsThenFollowsACommandedTrajectory) {
+  DigSession s(tiny_dig());
+  const Eigen::VectorXd q0 = s.initial_position();
+  s.advance_to(0.1);
+  EXPECT_NEAR((s.joint_state().position - q0).norm(), 0.0, 1e-15);
+  const tool::JointTrajectory jt = scene_trajectory(s);
+  // Its first waypoint (time_from_start 0, the held position) is "now" and so dropped.
+  EXPECT_EQ(s.command(jt, s.time()), 1u);
+  const double t0 = s.time();
+  s.advance_to(t0 + 1.0);
+  const tool::JointState js = s.joint_state();
+  const tool::Trajectory ref(jt, s.robot().joints(), tool::JointState{q0, {}, {}});
+  const tool::JointState expect = ref.sample(s.time() - t0);
+  EXPECT_NEAR((js.position - expect.position).norm(), 0.0, 1e-12);
+  // The tool in the engine sits where forward kinematics of the commanded joints puts it.
+  const Eigen::Isometry3d pose = s.robot().bucket_pose(js.position);
+  EXPECT_NEAR((s.bucket_pose().matrix() - pose.matrix()).norm(), 0.0, 1e-12);
+  EXPECT_THROW(s.command(tool::JointTrajectory{{"no_such_joint"}, {{1.0, {0.0}, {}, {}}}}, s.time()), Error);
+  // After the rejected command the motion is still the first one.
+  s.advance_to(t0 + 1.2);
+  EXPECT_NEAR((s.joint_state().position - ref.sample(s.time() - t0).position).norm(), 0.0, 1e-12);
+}
+
+TEST(DigSession, WrenchAverageIsTimeWeightedAndRestarts) {
+  DigSession s(tiny_dig());
+  // Push the bucket into the bed so the wrench is non-zero and varies.
+  s.command(scene_trajectory(s), s.time());
+  s.advance_to(1.2);
+  (void)s.take_wrench_average();
+  Vec3 sum = Vec3::Zero();
+  Vec3 sum_body = Vec3::Zero();
+  int n = 0;
+  for (; n < 50; ++n) {
+    s.step();
+    sum += s.current_wrench().force_world;
+    sum_body += s.current_wrench().force_body;
+  }
+  const WrenchAverage avg = s.take_wrench_average();
+  EXPECT_NEAR(avg.duration, n * s.dt(), 1e-12);
+  EXPECT_GT(sum.norm(), 0.0);
+  EXPECT_NEAR((avg.force_world - sum / n).norm(), 0.0, 1e-9 * (1 + sum.norm()));
+  EXPECT_NEAR((avg.force_body - sum_body / n).norm(), 0.0, 1e-9 * (1 + sum.norm()));
+  // Without steps since the last take, the average is the current wrench.
+  const WrenchAverage again = s.take_wrench_average();
+  EXPECT_EQ(again.duration, 0.0);
+  EXPECT_EQ(again.force_world, s.current_wrench().force_world);
+}
+
+TEST(DigSession, ResetRestoresTheBedAndKeepsTheClockMonotonic) {
+  DigSession s(tiny_dig());
+  const std::vector<Vec3> bed = s.simulation().particles().position;
+  s.command(scene_trajectory(s), s.time());
+  s.advance_to(1.5);
+  const double before = s.time();
+  EXPECT_GT(s.work(), 0.0);
+  s.reset();
+  EXPECT_NEAR(s.time(), before, 1e-12);
+  EXPECT_EQ(s.simulation().particles().position, bed);
+  EXPECT_EQ(s.work(), 0.0);
+  EXPECT_NEAR((s.joint_state().position - s.initial_position()).norm(), 0.0, 1e-15);
+  s.advance_to(before + 0.05);
+  EXPECT_GT(s.time(), before);
+}
+
+TEST(DigSession, SceneWithoutRobotToolIsRejected) {
+  scene::SceneConfig cfg = tiny_dig();
+  cfg.tools.clear();
+  try {
+    DigSession s(cfg);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("exactly one robot tool"));
+  }
+}
+
+TEST(DigSession, BadInitialJointIsNamed) {
+  DigSessionOptions o;
+  o.initial_joint_names = {"elbow"};
+  o.initial_joint_positions = {0.0};
+  try {
+    DigSession s(tiny_dig(), o);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("elbow"));
+  }
+}
+
+}  // namespace
+}  // namespace soil_dem::session
