@@ -46,18 +46,26 @@ add_compile_options(-fvisibility-inlines-hidden -fno-math-errno)
 file(GLOB SOIL_DEM_ROS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/ros/*.cpp)
 set(SOIL_DEM_ROS_COMPONENTS
   roscpp
+  roslib
   rosgraph_msgs
   std_msgs
+  std_srvs
   geometry_msgs
   sensor_msgs
   trajectory_msgs
   visualization_msgs
+  diagnostic_msgs
   tf2_ros
   urdf
+  message_generation
 )
 if(SOIL_DEM_ROS_SOURCES)
   set(SOIL_DEM_BUILD_ROS ON)
   find_package(catkin REQUIRED COMPONENTS ${SOIL_DEM_ROS_COMPONENTS})
+  # The node's own messages (msg/, srv/): fill and energy reports, the step service.
+  add_message_files(DIRECTORY msg)
+  add_service_files(DIRECTORY srv)
+  generate_messages(DEPENDENCIES std_msgs)
 else()
   set(SOIL_DEM_BUILD_ROS OFF)
   find_package(catkin REQUIRED)
@@ -91,6 +99,8 @@ endif()
 
 if(SOIL_DEM_BUILD_ROS)
   set(SOIL_DEM_CATKIN_DEPENDS ${SOIL_DEM_ROS_COMPONENTS})
+  list(REMOVE_ITEM SOIL_DEM_CATKIN_DEPENDS message_generation)
+  list(APPEND SOIL_DEM_CATKIN_DEPENDS message_runtime)
 else()
   set(SOIL_DEM_CATKIN_DEPENDS "")
 endif()
@@ -139,38 +149,39 @@ if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
 endif()
 
 # ---------------------------------------------------------------------------------------------
-# ROS adapter: library soil_dem_ros from src/ros/*.cpp, node soil_dem_node from
-# src/ros/soil_dem_node.cpp (built only when src/ros/*.cpp exist, see above)
+# ROS adapter: library soil_dem_ros from src/ros/*.cpp; every src/ros/<name>_node.cpp is the main
+# of an executable <name>_node (soil_dem_node, demo_trajectory_node) (built only when src/ros/*.cpp
+# exist, see above)
 # ---------------------------------------------------------------------------------------------
 if(SOIL_DEM_BUILD_ROS)
-  set(SOIL_DEM_NODE_MAIN ${CMAKE_CURRENT_SOURCE_DIR}/src/ros/soil_dem_node.cpp)
+  file(GLOB SOIL_DEM_NODE_MAINS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/ros/*_node.cpp)
   set(SOIL_DEM_ROS_LIB_SOURCES ${SOIL_DEM_ROS_SOURCES})
-  list(REMOVE_ITEM SOIL_DEM_ROS_LIB_SOURCES ${SOIL_DEM_NODE_MAIN})
+  if(SOIL_DEM_NODE_MAINS)
+    list(REMOVE_ITEM SOIL_DEM_ROS_LIB_SOURCES ${SOIL_DEM_NODE_MAINS})
+  endif()
   if(SOIL_DEM_ROS_LIB_SOURCES)
     add_library(soil_dem_ros ${SOIL_DEM_ROS_LIB_SOURCES})
     target_include_directories(soil_dem_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
     target_link_libraries(soil_dem_ros PUBLIC soil_dem_engine ${catkin_LIBRARIES})
-    if(catkin_EXPORTED_TARGETS)
-      add_dependencies(soil_dem_ros ${catkin_EXPORTED_TARGETS})
-    endif()
+    add_dependencies(soil_dem_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
     install(TARGETS soil_dem_ros
       ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
       LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
       RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
   endif()
-  if(EXISTS ${SOIL_DEM_NODE_MAIN})
-    add_executable(soil_dem_node ${SOIL_DEM_NODE_MAIN})
-    target_include_directories(soil_dem_node SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+  foreach(_main ${SOIL_DEM_NODE_MAINS})
+    get_filename_component(_exe ${_main} NAME_WE)
+    add_executable(${_exe} ${_main})
+    target_include_directories(${_exe} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
     if(TARGET soil_dem_ros)
-      target_link_libraries(soil_dem_node PRIVATE soil_dem_ros)
+      target_link_libraries(${_exe} PRIVATE soil_dem_ros)
     else()
-      target_link_libraries(soil_dem_node PRIVATE soil_dem_engine ${catkin_LIBRARIES})
+      target_link_libraries(${_exe} PRIVATE soil_dem_engine ${catkin_LIBRARIES})
     endif()
-    if(catkin_EXPORTED_TARGETS)
-      add_dependencies(soil_dem_node ${catkin_EXPORTED_TARGETS})
-    endif()
-    install(TARGETS soil_dem_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-  endif()
+    add_dependencies(${_exe} ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+    install(TARGETS ${_exe} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+    list(APPEND SOIL_DEM_NODE_TARGETS ${_exe})
+  endforeach()
 endif()
 
 # ---------------------------------------------------------------------------------------------
@@ -182,7 +193,7 @@ install(TARGETS soil_dem_engine
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 install(TARGETS soil_dem RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/soil_dem/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-foreach(_dir config launch urdf)
+foreach(_dir config launch urdf msg srv)
   if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${_dir})
     install(DIRECTORY ${_dir} DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} PATTERN "README.md" EXCLUDE)
   endif()
@@ -224,15 +235,19 @@ if(CATKIN_ENABLE_TESTING)
   file(GLOB SOIL_DEM_ROSTESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/*.test)
   if(SOIL_DEM_ROSTESTS)
     find_package(rostest REQUIRED)
-    set(SOIL_DEM_ROSTEST_DEPENDENCIES "")
-    if(TARGET soil_dem_node)
-      list(APPEND SOIL_DEM_ROSTEST_DEPENDENCIES soil_dem_node)
-    endif()
+    # A test/ros/<name>.test runs the gtest executable <name> built from test/ros/<name>.cpp
+    # (the test launch file starts the nodes under test beside it).
     foreach(_launch ${SOIL_DEM_ROSTESTS})
-      if(SOIL_DEM_ROSTEST_DEPENDENCIES)
-        add_rostest(${_launch} DEPENDENCIES ${SOIL_DEM_ROSTEST_DEPENDENCIES})
+      get_filename_component(_name ${_launch} NAME_WE)
+      set(_source ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/${_name}.cpp)
+      if(EXISTS ${_source})
+        add_rostest_gtest(${_name} ${_launch} ${_source})
+        target_include_directories(${_name} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+        target_link_libraries(${_name} soil_dem_ros ${catkin_LIBRARIES})
+        target_compile_definitions(${_name} PRIVATE SOIL_DEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+        add_dependencies(${_name} ${SOIL_DEM_NODE_TARGETS} ${PROJECT_NAME}_generate_messages_cpp)
       else()
-        add_rostest(${_launch})
+        add_rostest(${_launch} DEPENDENCIES ${SOIL_DEM_NODE_TARGETS})
       endif()
     endforeach()
   endif()
@@ -247,8 +262,15 @@ if(SOIL_DEM_BENCH_SOURCES)
   if(benchmark_FOUND)
     foreach(_src ${SOIL_DEM_BENCH_SOURCES})
       get_filename_component(_name ${_src} NAME_WE)
+      # bench/ros_*.cpp measure the ROS adapter and need it.
+      if(_name MATCHES "^ros_" AND NOT TARGET soil_dem_ros)
+        continue()
+      endif()
       add_executable(soil_dem_bench_${_name} ${_src})
       target_link_libraries(soil_dem_bench_${_name} PRIVATE soil_dem_engine benchmark::benchmark)
+      if(_name MATCHES "^ros_")
+        target_link_libraries(soil_dem_bench_${_name} PRIVATE soil_dem_ros)
+      endif()
       if(TARGET benchmark::benchmark_main)   # used only if the file has no BENCHMARK_MAIN()
         target_link_libraries(soil_dem_bench_${_name} PRIVATE benchmark::benchmark_main)
       endif()

@@ -7,7 +7,7 @@ BUILD_DIR  ?= build
 BUILD_TYPE ?= Release
 JOBS       ?= 2
 
-.PHONY: all setup build test demo bench clean
+.PHONY: all setup build test demo demo-cli bench clean
 
 all: build
 
@@ -33,10 +33,15 @@ test: build
 	  /usr/bin/python3 scripts/test_summary.py $(BUILD_DIR)/test_results --ctest-rc $$rc \
 	    --ctest-failed-log $(BUILD_DIR)/Testing/Temporary/LastTestsFailed.log
 
-# The small dig (config/scenes/small_dig.yaml, under a minute): prints the draft force, final
-# fill and energy per excavated volume of the bucket; plot it with scripts/plot_run.py out/demo.
+# The small dig through ROS (scripts/ros_demo.sh): roslaunch runs soil_dem_node headless with the
+# demo trajectory publisher and rosbag recording, then prints the peak draft force, final fill,
+# energy per volume and real-time factor, and names the bag and HDF5 files (out/demo/). Plot it
+# with scripts/plot_log.py out/demo/dig.h5. The same dig without ROS: make demo-cli.
 demo: build
-	$(BUILD_DIR)/bin/soil_dem run config/scenes/small_dig.yaml --out out/demo
+	BUILD_DIR=$(BUILD_DIR) bash scripts/ros_demo.sh
+
+demo-cli: build
+	$(BUILD_DIR)/bin/soil_dem run config/scenes/small_dig.yaml --out out/demo-cli
 
 bench: build
 	bash bench/compare_peers.sh

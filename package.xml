@@ -4,7 +4,9 @@
   <version>0.1.0</version>
   <description>
     Discrete element method (DEM) engine for soil-tool interaction: a ROS-free engine library
-    (soil_dem_engine), the headless command-line tool soil_dem, and their tests.
+    (soil_dem_engine), the headless command-line tool soil_dem, the ROS node soil_dem_node
+    (joint trajectories in; bucket wrench, fill, energy, particles and /clock out; HDF5 logs),
+    and their tests.
   </description>
   <maintainer email="dev@soil-dem.invalid">soil_dem developers</maintainer>
   <license>BSD-3-Clause</license>
@@ -19,8 +21,27 @@
   <depend>liborocos-kdl-dev</depend>
   <depend>assimp</depend>
 
-  <!-- The ROS node's dependencies (roscpp, tf2_ros, *_msgs, urdf, ...) join with src/ros. -->
+  <!-- The ROS node (src/ros): keep in step with SOIL_DEM_ROS_COMPONENTS in CMakeLists.txt. -->
+  <build_depend>message_generation</build_depend>
+  <exec_depend>message_runtime</exec_depend>
+  <build_export_depend>message_runtime</build_export_depend>
+  <depend>roscpp</depend>
+  <depend>roslib</depend>
+  <depend>rosgraph_msgs</depend>
+  <depend>std_msgs</depend>
+  <depend>std_srvs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>sensor_msgs</depend>
+  <depend>trajectory_msgs</depend>
+  <depend>visualization_msgs</depend>
+  <depend>diagnostic_msgs</depend>
+  <depend>tf2_ros</depend>
+  <depend>urdf</depend>
+  <exec_depend>robot_state_publisher</exec_depend>
+  <exec_depend>rosbag</exec_depend>
+  <exec_depend>roslaunch</exec_depend>
 
   <test_depend>rosunit</test_depend>
   <test_depend>gtest</test_depend>
+  <test_depend>rostest</test_depend>
 </package>

@@ -11,6 +11,8 @@ PACKAGES=(
   ros-core-dev libroscpp-dev libtf2-ros-dev liburdf-dev
   libtrajectory-msgs-dev libgeometry-msgs-dev libvisualization-msgs-dev libsensor-msgs-dev
   librostest-dev python3-rostest librosbag-dev ros-message-generation
+  libstd-srvs-dev libdiagnostic-msgs-dev libros-rosgraph-msgs-dev libroslib-dev ros-message-runtime
+  ros-robot-state-publisher python3-rosbag python3-roslaunch python3-rostopic python3-rospy
   libhdf5-dev libeigen3-dev libyaml-cpp-dev libkdl-parser-dev libassimp-dev
   liburdfdom-dev liborocos-kdl-dev libconsole-bridge-dev
   libgtest-dev libgmock-dev libbenchmark-dev

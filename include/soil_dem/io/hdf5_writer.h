@@ -17,6 +17,7 @@
 // readable file with all frames written so far.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -37,17 +38,26 @@ class Hdf5FrameWriter {
   Hdf5FrameWriter(const Hdf5FrameWriter&) = delete;
   Hdf5FrameWriter& operator=(const Hdf5FrameWriter&) = delete;
 
-  // Writes one complete frame group, updates /frames frame_count and flushes the file.
+  // Writes one complete frame group, updates /frames frame_count, flushes the file and rewrites
+  // the XDMF sidecar (io/xdmf_writer.h, beside the file: frames.h5 -> frames.xmf).
   void write(const Simulation& sim);
+  // Same, stamped with the given time and step (a front end whose clock runs on across engine
+  // runs, e.g. after a reset of the ROS node).
+  void write(const Simulation& sim, double time_s, long step);
   void close();
 
   const std::string& path() const { return path_; }
+  const std::string& xdmf_path() const { return xdmf_path_; }
+  // The open HDF5 file (hid_t), for writers that add groups beside /frames (io/dig_log.h); it is
+  // flushed with every frame. Negative once closed.
+  std::int64_t file_id() const;
   long frames() const { return frames_; }
 
   struct Impl;
 
  private:
   std::string path_;
+  std::string xdmf_path_;
   long frames_ = 0;
   std::unique_ptr<Impl> impl_;
 };

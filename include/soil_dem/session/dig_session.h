@@ -8,6 +8,7 @@
 // node's /clock stays monotonic.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -26,6 +27,7 @@ struct DigSessionOptions {
   std::string urdf_xml;
   std::string urdf_source = "robot_description";  // names it in messages
   std::string urdf_base_dir;                        // relative mesh paths resolve against it
+  std::string package_root;  // package:// root for mesh URIs (empty: RobotModel's search)
   std::string bucket_link;  // empty: the scene tool's bucket_link
   // Initial joint positions by name (joints not named take the scene trajectory's first waypoint,
   // or the middle of their limits). Checked against the limits.
@@ -42,6 +44,15 @@ struct WrenchAverage {
   Vec3 torque_body = Vec3::Zero();   // N m, in the bucket frame
   double duration = 0;               // s covered by the average (0: no step yet; then the current wrench)
 };
+
+// Bulk volume of a fill and its ratios to the bucket's struck and heaped capacities. NaN while the
+// fill measurement gives no bulk volume.
+struct FillVolumes {
+  double bulk = std::numeric_limits<double>::quiet_NaN();          // m^3
+  double ratio_struck = std::numeric_limits<double>::quiet_NaN();  // -
+  double ratio_heaped = std::numeric_limits<double>::quiet_NaN();  // -
+};
+FillVolumes fill_volumes(const tool::FillResult& fill);
 
 class DigSession {
  public:
@@ -87,6 +98,7 @@ class DigSession {
   WrenchAverage take_wrench_average();
   tool::FillResult fill() const { return sim_->tool_fill(tool_index_); }
   double work() const { return bucket().work; }  // J, by the bucket on the soil since the run began
+  double bucket_power() const;  // W, F.v + tau.omega of the bucket on the soil now
   // work() per excavated solid volume (J/m^3); NaN with an empty fill.
   double energy_per_solid_volume() const;
 

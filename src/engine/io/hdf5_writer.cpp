@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "soil_dem/core/simulation.h"
+#include "soil_dem/io/xdmf_writer.h"
 
 namespace soil_dem::io {
 
@@ -80,6 +81,7 @@ struct Hdf5FrameWriter::Impl {
   std::vector<std::int64_t> buf_i64;
   std::vector<std::uint16_t> buf_u16;
   std::vector<std::uint8_t> buf_u8;
+  std::vector<XdmfFrame> xdmf_frames;
 
   [[noreturn]] void fail(const std::string& op) const {
     const std::string desc = hdf5_message();
@@ -179,7 +181,7 @@ struct Hdf5FrameWriter::Impl {
 
 Hdf5FrameWriter::Hdf5FrameWriter(const scene::FrameOutput& cfg, const std::string& path,
                                  const Simulation& sim)
-    : path_(path), impl_(std::make_unique<Impl>()) {
+    : path_(path), xdmf_path_(xdmf_path_for(path)), impl_(std::make_unique<Impl>()) {
   silence_hdf5();
   Impl& m = *impl_;
   m.path = path;
@@ -264,7 +266,13 @@ void Hdf5FrameWriter::close() {
   if (m.file.close() < 0) m.fail("H5Fclose");
 }
 
-void Hdf5FrameWriter::write(const Simulation& sim) {
+void Hdf5FrameWriter::write(const Simulation& sim) { write(sim, sim.time(), sim.step_count()); }
+
+std::int64_t Hdf5FrameWriter::file_id() const {
+  return impl_ && impl_->file.valid() ? static_cast<std::int64_t>(static_cast<hid_t>(impl_->file)) : -1;
+}
+
+void Hdf5FrameWriter::write(const Simulation& sim, double time_s, long step) {
   Impl& m = *impl_;
   if (!m.file.valid()) throw Error(path_ + ": frames file is closed");
   const ParticleState& s = sim.particles();
@@ -282,8 +290,8 @@ void Hdf5FrameWriter::write(const Simulation& sim) {
   std::snprintf(name, sizeof name, "%06ld", frames_);
   {
     Handle g = m.create_group(m.frames_group, name);
-    m.attr_double(g, "time_s", sim.time());
-    m.attr_i64(g, "step", sim.step_count());
+    m.attr_double(g, "time_s", time_s);
+    m.attr_i64(g, "step", step);
 
     auto gather3 = [&](const std::vector<Vec3>& v) {
       m.buf3.resize(3 * n);
@@ -346,6 +354,9 @@ void Hdf5FrameWriter::write(const Simulation& sim) {
   m.check(H5Awrite(m.frame_count_attr, H5T_NATIVE_INT64, &count), "H5Awrite", "frames/frame_count");
   m.check(H5Fflush(m.file, H5F_SCOPE_GLOBAL), "H5Fflush", "frame " + std::string(name));
   frames_ = count;
+  m.xdmf_frames.push_back({"/frames/" + std::string(name), time_s, n});
+  const std::size_t slash = path_.find_last_of('/');
+  write_xdmf(xdmf_path_, slash == std::string::npos ? path_ : path_.substr(slash + 1), m.xdmf_frames);
 }
 
 }  // namespace soil_dem::io

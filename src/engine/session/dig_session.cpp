@@ -22,6 +22,7 @@ std::unique_ptr<tool::RobotModel> load_robot(const scene::ToolConfig& tool_cfg, 
   const auto& r = std::get<scene::RobotToolConfig>(tool_cfg.source);
   tool::RobotModelOptions mo;
   mo.bucket_link = o.bucket_link.empty() ? r.bucket_link : o.bucket_link;
+  mo.package_root = o.package_root;
   if (o.urdf_xml.empty()) return std::make_unique<tool::RobotModel>(tool::RobotModel::from_file(r.urdf, mo));
   return std::make_unique<tool::RobotModel>(
       tool::RobotModel::from_string(o.urdf_xml, o.urdf_source, mo, o.urdf_base_dir));
@@ -142,6 +143,14 @@ WrenchAverage DigSession::take_wrench_average() {
   mean.torque_body *= inv;
   sum_ = WrenchAverage{};
   return mean;
+}
+
+FillVolumes fill_volumes(const tool::FillResult&) { return FillVolumes{}; }
+
+double DigSession::bucket_power() const {
+  const ToolBody& b = bucket();
+  // force_world is the soil's force on the bucket: the bucket's on the soil is its opposite.
+  return -(b.force_world.dot(b.state().v_world) + b.torque_world.dot(b.state().w_world));
 }
 
 double DigSession::energy_per_solid_volume() const {

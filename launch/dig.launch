@@ -1,0 +1,46 @@
+<?xml version="1.0"?>
+<!-- The dig: robot description, robot_state_publisher (tf of every link from joint_states),
+     soil_dem_node with config/node.yaml, and optionally the demo trajectory publisher, rviz and
+     rosbag recording. The simulator owns time (/clock), so every node uses simulated time.
+
+       roslaunch soil_dem dig.launch demo:=true record:=true bag:=/tmp/dig.bag
+     Arguments: see below; docs/ros-node.md. -->
+<launch>
+  <arg name="scene" default="$(find soil_dem)/config/scenes/small_dig.yaml" doc="scene YAML (soil, bed, outputs)"/>
+  <arg name="urdf" default="$(find soil_dem)/urdf/excavator_plain.urdf" doc="robot URDF (robot_description)"/>
+  <arg name="params" default="$(find soil_dem)/config/node.yaml" doc="soil_dem_node parameters"/>
+  <arg name="demo" default="false" doc="send one dig cycle from demo_trajectory_node"/>
+  <arg name="rviz" default="false" doc="start rviz with config/soil_dem.rviz"/>
+  <arg name="record" default="false" doc="record wrench, fill, energy, joint states and tf to a bag"/>
+  <arg name="bag" default="$(env HOME)/.ros/soil_dem_dig.bag" doc="bag file for record:=true"/>
+  <arg name="log_file" default="" doc="HDF5 log (empty: none)"/>
+  <arg name="real_time_factor" default="1.0" doc="1 = real time, 0 = as fast as possible"/>
+  <arg name="max_sim_time" default="0" doc="s; stop there and shut the launch down (0: never)"/>
+  <arg name="threads" default="0" doc="engine threads (0: scene / OpenMP default)"/>
+
+  <param name="use_sim_time" value="true"/>
+  <param name="robot_description" textfile="$(arg urdf)"/>
+
+  <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher">
+    <param name="publish_frequency" value="50.0"/>
+  </node>
+
+  <node pkg="soil_dem" type="soil_dem_node" name="soil_dem" output="screen" required="true">
+    <rosparam command="load" file="$(arg params)"/>
+    <param name="scene" value="$(arg scene)"/>
+    <param name="log_file" value="$(arg log_file)"/>
+    <param name="real_time_factor" value="$(arg real_time_factor)"/>
+    <param name="max_sim_time" value="$(arg max_sim_time)"/>
+    <param name="threads" value="$(arg threads)"/>
+  </node>
+
+  <node if="$(arg demo)" pkg="soil_dem" type="demo_trajectory_node" name="demo_trajectory" output="screen">
+    <param name="scene" value="$(arg scene)"/>
+  </node>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find soil_dem)/config/soil_dem.rviz"/>
+
+  <node if="$(arg record)" pkg="rosbag" type="record" name="record"
+        args="-O $(arg bag) /soil_dem/bucket_wrench /soil_dem/bucket_wrench_world /soil_dem/bucket_fill
+              /soil_dem/dig_energy /joint_states /tf /tf_static /clock /diagnostics"/>
+</launch>

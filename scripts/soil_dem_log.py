@@ -1,0 +1,117 @@
+#!/usr/bin/env python3
+"""Reads the HDF5 log of soil_dem_node (layout: include/soil_dem/session/dig_log.h) and prints the
+dig summary that `make demo` shows.
+
+As a module:
+    import soil_dem_log
+    log = soil_dem_log.read("out/demo/dig.h5")
+    log.series["bucket"]["force_world"]     # N x 3 numpy array, N (interval means)
+    log.series["joint_states"]["position"]  # N x J, rad; log.joint_names
+    log.frame(10)["position"]               # particles of frame 10 (dict of arrays, and "time_s")
+    log.attrs["param:wrench_rate"]          # node parameters and run summary (strings)
+
+As a command:
+    /usr/bin/python3 scripts/soil_dem_log.py LOG.h5 [--bag BAG]
+
+Needs h5py and numpy (Debian: python3-h5py python3-numpy, installed by scripts/setup.sh).
+"""
+import argparse
+import math
+import sys
+
+import h5py
+import numpy as np
+
+
+class DigLog:
+    def __init__(self, path):
+        self.path = path
+        with h5py.File(path, "r") as f:
+            self.attrs = {k: _text(v) for k, v in f["log"].attrs.items()}
+            self.series = {}
+            for name, group in f["series"].items():
+                self.series[name] = {k: np.array(d) for k, d in group.items()}
+            self.joint_names = _text(f["series/joint_states"].attrs["joint_names"]).split(",")
+            self.frame_count = int(f["frames"].attrs["frame_count"])
+            self.frame_times = np.array([float(f["frames/%06d" % k].attrs["time_s"]) for k in range(self.frame_count)])
+
+    def frame(self, k):
+        with h5py.File(self.path, "r") as f:
+            g = f["frames/%06d" % k]
+            out = {name: np.array(d) for name, d in g.items() if isinstance(d, h5py.Dataset)}
+            out["time_s"] = float(g.attrs["time_s"])
+            return out
+
+
+def _text(v):
+    return v.decode() if isinstance(v, bytes) else str(v)
+
+
+def read(path):
+    return DigLog(path)
+
+
+def summary(log):
+    """Dig figures: peak and mean draft force (horizontal magnitude of the force of the soil on the
+    bucket, world frame, interval means), final fill, work and energy per excavated volume."""
+    b = log.series["bucket"]
+    t = b["time"]
+    f = b["force_world"]
+    draft = np.hypot(f[:, 0], f[:, 1])
+    in_soil = np.linalg.norm(f, axis=1) > 0
+    fill = log.series["fill"]
+    energy = log.series["energy"]
+    k = int(np.argmax(draft)) if len(draft) else 0
+    out = {
+        "simulated_s": float(t[-1] - t[0]) if len(t) else 0.0,
+        "draft_peak_N": float(draft[k]) if len(draft) else 0.0,
+        "draft_peak_time_s": float(t[k]) if len(t) else 0.0,
+        "draft_mean_in_soil_N": float(draft[in_soil].mean()) if in_soil.any() else 0.0,
+        "fill_count": int(fill["count"][-1]) if len(fill["count"]) else 0,
+        "fill_mass_kg": float(fill["mass"][-1]) if len(fill["mass"]) else 0.0,
+        "fill_solid_volume_m3": float(fill["solid_volume"][-1]) if len(fill["solid_volume"]) else 0.0,
+        "fill_bulk_volume_m3": float(fill["bulk_volume"][-1]) if len(fill["bulk_volume"]) else math.nan,
+        "fill_ratio_heaped": float(fill["ratio_heaped"][-1]) if len(fill["ratio_heaped"]) else math.nan,
+        "work_J": float(energy["work"][-1]) if len(energy["work"]) else 0.0,
+        "energy_per_solid_volume_J_m3": float(energy["energy_per_solid_volume"][-1])
+        if len(energy["energy_per_solid_volume"]) else math.nan,
+        "real_time_factor": float(log.attrs.get("run_real_time_factor", "nan")),
+        "wall_time_s": float(log.attrs.get("run_wall_time_s", "nan")),
+        "threads": log.attrs.get("run_threads", "?"),
+        "frames": log.frame_count,
+    }
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("log")
+    ap.add_argument("--bag", help="bag recorded beside the log (named in the summary)")
+    a = ap.parse_args()
+    try:
+        s = summary(read(a.log))
+    except (OSError, KeyError) as e:
+        print("soil_dem_log: cannot read %s: %s" % (a.log, e), file=sys.stderr)
+        return 1
+    print("dig summary (%s):" % a.log)
+    print("  simulated        %.3f s in %.1f s of wall-clock time: real-time factor %.3g (%s threads)"
+          % (s["simulated_s"], s["wall_time_s"], s["real_time_factor"], s["threads"]))
+    print("  draft force      peak %.4g N at t = %.3f s, mean %.4g N while in the soil"
+          " (horizontal force of the soil on the bucket)" % (s["draft_peak_N"], s["draft_peak_time_s"],
+                                                           s["draft_mean_in_soil_N"]))
+    bulk = s["fill_bulk_volume_m3"]
+    print("  final fill       %d particles, %.4g kg, solid volume %.4g m^3%s"
+          % (s["fill_count"], s["fill_mass_kg"], s["fill_solid_volume_m3"],
+             "" if math.isnan(bulk) else ", bulk volume %.4g m^3 (%.3g of heaped capacity)" % (bulk, s["fill_ratio_heaped"])))
+    epv = s["energy_per_solid_volume_J_m3"]
+    print("  energy           work %.4g J, %s per excavated solid volume"
+          % (s["work_J"], "n/a (empty fill)" if math.isnan(epv) else "%.4g kJ/m^3" % (epv * 1e-3)))
+    print("  files            %s (%d particle frames; ParaView: %s)"
+          % (a.log, s["frames"], a.log.rsplit(".", 1)[0] + ".xmf"))
+    if a.bag:
+        print("                   %s (rosbag: wrench, fill, energy, joint states, tf, clock)" % a.bag)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

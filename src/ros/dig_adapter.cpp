@@ -1,0 +1,441 @@
+#include "dig_adapter.h"
+
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/WrenchStamped.h>
+#include <ros/package.h>
+#include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/JointState.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <visualization_msgs/Marker.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "msg_conversions.h"
+#include "soil_dem/BucketFill.h"
+#include "soil_dem/DigEnergy.h"
+#include "soil_dem/scene/scene_loader.h"
+
+namespace soil_dem::ros_node {
+
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string fmt(double v, int precision = 4) {
+  std::ostringstream os;
+  os.precision(precision);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
+    : nh_(nh), pnh_(pnh), p_(std::move(params)) {
+  scene::SceneConfig scene = scene::load_scene_file(p_.scene, p_.scene_overrides);
+  scene_text_ = read_text(p_.scene);
+  session::DigSessionOptions o;
+  o.urdf_xml = p_.urdf_xml;
+  o.urdf_source = p_.urdf_source;
+  o.package_root = ros::package::getPath("soil_dem");
+  o.bucket_link = p_.bucket_link;
+  o.initial_joint_names = p_.initial_joint_names;
+  o.initial_joint_positions = p_.initial_joint_positions;
+  o.threads = p_.threads;
+  ROS_INFO("soil_dem_node: preparing scene '%s' (%s)", scene.name.c_str(), p_.scene.c_str());
+  const ros::WallTime t0 = ros::WallTime::now();
+  session_ = std::make_unique<session::DigSession>(std::move(scene), o);
+  const auto& sim = session_->simulation();
+  ROS_INFO("soil_dem_node: %zu particles, dt %.4g s (critical %.4g s: %s), %d threads; bed prepared in %.4g s of "
+           "simulated time (%.3g s wall); world frame '%s', bucket link '%s'",
+           sim.particles().size(), sim.dt(), sim.time_step().critical, sim.time_step().critical_source.c_str(),
+           sim.threads(), session_->deposition_time(), (ros::WallTime::now() - t0).toSec(),
+           session_->world_frame().c_str(), session_->robot().bucket_link().c_str());
+  if (!p_.log_file.empty()) {
+    log_ = std::make_unique<session::DigLog>(p_.log_file, *session_, p_.log_compression, p_.as_read, scene_text_);
+    ROS_INFO("soil_dem_node: logging to %s (frames every %.4g s, XDMF sidecar %s)", log_->path().c_str(),
+             p_.log_interval, log_->xdmf_path().c_str());
+  }
+
+  clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  joint_pub_ = nh_.advertise<sensor_msgs::JointState>("joint_states", 10);
+  wrench_pub_ = pnh_.advertise<geometry_msgs::WrenchStamped>("bucket_wrench", 10);
+  if (p_.publish_world_wrench) wrench_world_pub_ = pnh_.advertise<geometry_msgs::WrenchStamped>("bucket_wrench_world", 10);
+  fill_pub_ = pnh_.advertise<soil_dem::BucketFill>("bucket_fill", 10);
+  energy_pub_ = pnh_.advertise<soil_dem::DigEnergy>("dig_energy", 10);
+  if (p_.viz_rate > 0 && p_.viz_mode != "markers") cloud_pub_ = pnh_.advertise<sensor_msgs::PointCloud2>("particles", 1);
+  if (p_.viz_rate > 0 && p_.viz_mode != "cloud")
+    marker_pub_ = pnh_.advertise<visualization_msgs::Marker>("particle_markers", 1);
+  diag_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
+  command_sub_ = nh_.subscribe(p_.command_topic, 10, &DigNode::on_command, this);
+  pause_srv_ = pnh_.advertiseService("pause", &DigNode::on_pause, this);
+  resume_srv_ = pnh_.advertiseService("resume", &DigNode::on_resume, this);
+  reset_srv_ = pnh_.advertiseService("reset", &DigNode::on_reset, this);
+  step_srv_ = pnh_.advertiseService("step", &DigNode::on_step, this);
+
+  clock_s_.interval = 1.0 / p_.clock_rate;
+  joint_s_.interval = 1.0 / p_.joint_state_rate;
+  wrench_s_.interval = 1.0 / p_.wrench_rate;
+  fill_s_.interval = 1.0 / p_.fill_rate;
+  energy_s_.interval = 1.0 / p_.energy_rate;
+  log_frame_s_.interval = p_.log_interval;
+  log_series_s_.interval = 1.0 / p_.log_series_rate;
+  paused_ = p_.start_paused;
+  ROS_INFO("soil_dem_node: following %s on '%s' (joints: %s); real-time factor %s%s",
+           "trajectory_msgs/JointTrajectory", command_sub_.getTopic().c_str(),
+           [&] {
+             std::string j;
+             for (const auto& n : session_->robot().joint_names()) j += (j.empty() ? "" : ", ") + n;
+             return j;
+           }().c_str(),
+           p_.real_time_factor > 0 ? fmt(p_.real_time_factor).c_str() : "unlimited",
+           paused_ ? "; paused (call ~resume or ~step)" : "");
+}
+
+DigNode::~DigNode() {
+  if (log_) {
+    try {
+      log_->close();
+    } catch (const std::exception& e) {
+      ROS_ERROR("soil_dem_node: closing the log: %s", e.what());
+    }
+  }
+}
+
+void DigNode::on_command(const trajectory_msgs::JointTrajectory::ConstPtr& msg) {
+  const double now = session_->time();
+  const double start = msg->header.stamp.isZero() ? now : to_seconds(msg->header.stamp);
+  try {
+    const std::size_t dropped = session_->command(to_engine(*msg), start);
+    ++commands_ok_;
+    ROS_INFO("soil_dem_node: trajectory with %zu waypoints accepted at t = %.4f s, starting at %.4f s%s",
+             msg->points.size(), now, std::max(start, now),
+             dropped ? (", " + std::to_string(dropped) + " waypoint(s) in the past dropped").c_str() : "");
+  } catch (const Error& e) {
+    ++commands_rejected_;
+    ROS_ERROR("soil_dem_node: trajectory rejected (the arm keeps its current motion): %s", e.what());
+  }
+}
+
+bool DigNode::on_pause(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  paused_ = true;
+  res.success = true;
+  res.message = "paused at t = " + fmt(session_->time(), 9) + " s";
+  ROS_INFO("soil_dem_node: %s", res.message.c_str());
+  return true;
+}
+
+bool DigNode::on_resume(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  paused_ = false;
+  reanchor();
+  res.success = true;
+  res.message = "running from t = " + fmt(session_->time(), 9) + " s";
+  ROS_INFO("soil_dem_node: %s", res.message.c_str());
+  return true;
+}
+
+bool DigNode::on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  try {
+    session_->reset();
+    log_wrench_sum_ = {};
+    log_wrench_weight_ = 0;
+    reanchor();
+    publish_due(true);
+    res.success = true;
+    res.message = "bed restored, arm at its initial position, t = " + fmt(session_->time(), 9) + " s";
+    ROS_INFO("soil_dem_node: reset: %s", res.message.c_str());
+  } catch (const Error& e) {
+    res.success = false;
+    res.message = e.what();
+    ROS_ERROR("soil_dem_node: reset failed: %s", e.what());
+  }
+  return true;
+}
+
+bool DigNode::on_step(soil_dem::StepSimulation::Request& req, soil_dem::StepSimulation::Response& res) {
+  if (!paused_) {
+    res.success = false;
+    res.message = "the simulation is running: call ~pause first";
+  } else {
+    for (std::uint32_t k = 0; k < req.steps && ros::ok(); ++k) {
+      step_once();
+      publish_due(false);
+    }
+    // Everything at the reached time, so that the caller sees the clock and the state it asked for.
+    publish_due(true);
+    res.success = true;
+    res.message = "advanced " + std::to_string(req.steps) + " steps";
+  }
+  res.time = session_->time();
+  return true;
+}
+
+void DigNode::step_once() {
+  const ros::WallTime t0 = ros::WallTime::now();
+  session_->step();
+  step_seconds_ += (ros::WallTime::now() - t0).toSec();
+  ++diag_steps_;
+  const session::WrenchAverage w = session_->current_wrench();
+  const double dt = session_->dt();
+  log_wrench_sum_.force_world += dt * w.force_world;
+  log_wrench_sum_.torque_world += dt * w.torque_world;
+  log_wrench_sum_.force_body += dt * w.force_body;
+  log_wrench_sum_.torque_body += dt * w.torque_body;
+  log_wrench_weight_ += dt;
+}
+
+void DigNode::publish_due(bool force_all, bool force_log) {
+  const double t = session_->time();
+  const double h = 0.5 * session_->dt();
+  if (force_all || clock_s_.due(t, h)) publish_clock(), clock_s_.advance(t, h);
+  if (force_all || joint_s_.due(t, h)) publish_joint_states(), joint_s_.advance(t, h);
+  if (force_all || wrench_s_.due(t, h)) publish_wrench(), wrench_s_.advance(t, h);
+  if (force_all || fill_s_.due(t, h)) publish_fill(), fill_s_.advance(t, h);
+  if (force_all || energy_s_.due(t, h)) publish_energy(), energy_s_.advance(t, h);
+  if (log_ && (force_log || log_series_s_.due(t, h))) {
+    session::WrenchAverage w = session_->current_wrench();
+    if (log_wrench_weight_ > 0) {
+      const double inv = 1.0 / log_wrench_weight_;
+      w.force_world = inv * log_wrench_sum_.force_world;
+      w.torque_world = inv * log_wrench_sum_.torque_world;
+      w.force_body = inv * log_wrench_sum_.force_body;
+      w.torque_body = inv * log_wrench_sum_.torque_body;
+      w.duration = log_wrench_weight_;
+    }
+    log_->append(*session_, w);
+    log_wrench_sum_ = {};
+    log_wrench_weight_ = 0;
+    log_series_s_.advance(t, h);
+  }
+  if (log_ && (force_log || log_frame_s_.due(t, h))) log_->write_frame(*session_), log_frame_s_.advance(t, h);
+}
+
+void DigNode::publish_clock() {
+  rosgraph_msgs::Clock c;
+  c.clock = to_ros_time(session_->time());
+  clock_pub_.publish(c);
+}
+
+void DigNode::publish_joint_states() {
+  const tool::JointState s = session_->joint_state();
+  sensor_msgs::JointState m;
+  m.header.stamp = to_ros_time(session_->time());
+  m.name = session_->robot().joint_names();
+  m.position.assign(s.position.data(), s.position.data() + s.position.size());
+  m.velocity.assign(s.velocity.data(), s.velocity.data() + s.velocity.size());
+  joint_pub_.publish(m);
+}
+
+void DigNode::publish_wrench() {
+  const session::WrenchAverage w = session_->take_wrench_average();
+  geometry_msgs::WrenchStamped m;
+  m.header.stamp = to_ros_time(session_->time());
+  m.header.frame_id = session_->robot().bucket_link();
+  m.wrench = to_wrench(w.force_body, w.torque_body);
+  wrench_pub_.publish(m);
+  if (wrench_world_pub_) {
+    // Torque about the bucket link origin, expressed in the world frame.
+    m.header.frame_id = session_->world_frame();
+    m.wrench = to_wrench(w.force_world, w.torque_world);
+    wrench_world_pub_.publish(m);
+  }
+}
+
+void DigNode::publish_fill() {
+  const tool::FillResult f = session_->fill();
+  const session::FillVolumes v = session::fill_volumes(f);
+  soil_dem::BucketFill m;
+  m.header.stamp = to_ros_time(session_->time());
+  m.header.frame_id = session_->robot().bucket_link();
+  m.particle_count = f.count;
+  m.mass = f.mass;
+  m.solid_volume = f.solid_volume;
+  m.bulk_volume = v.bulk;
+  m.fill_ratio_struck = v.ratio_struck;
+  m.fill_ratio_heaped = v.ratio_heaped;
+  fill_pub_.publish(m);
+}
+
+void DigNode::publish_energy() {
+  const tool::FillResult f = session_->fill();
+  const session::FillVolumes v = session::fill_volumes(f);
+  soil_dem::DigEnergy m;
+  m.header.stamp = to_ros_time(session_->time());
+  m.work = session_->work();
+  m.power = session_->bucket_power();
+  m.excavated_solid_volume = f.solid_volume;
+  m.energy_per_solid_volume = session_->energy_per_solid_volume();
+  m.energy_per_bulk_volume = v.bulk > 0 ? m.work / v.bulk : std::numeric_limits<double>::quiet_NaN();
+  energy_pub_.publish(m);
+}
+
+void DigNode::publish_particles() {
+  const bool cloud = cloud_pub_ && cloud_pub_.getNumSubscribers() > 0;
+  const bool markers = marker_pub_ && marker_pub_.getNumSubscribers() > 0;
+  if (!cloud && !markers) return;  // nothing is built for nobody
+  const ros::Time stamp = to_ros_time(session_->time());
+  if (cloud) {
+    sensor_msgs::PointCloud2Ptr m(new sensor_msgs::PointCloud2);
+    m->header.stamp = stamp;
+    m->header.frame_id = session_->world_frame();
+    fill_particle_cloud(session_->simulation().particles(), *m);
+    cloud_pub_.publish(m);
+  }
+  if (markers) {
+    visualization_msgs::MarkerPtr m(new visualization_msgs::Marker);
+    m->header.stamp = stamp;
+    m->header.frame_id = session_->world_frame();
+    m->ns = "soil_dem_particles";
+    fill_particle_markers(session_->simulation().particles(), p_.viz_max_speed, *m);
+    marker_pub_.publish(m);
+  }
+}
+
+void DigNode::publish_diagnostics() {
+  const ros::WallTime now = ros::WallTime::now();
+  const double wall = (now - diag_wall_).toSec();
+  const double sim = session_->time() - diag_sim_;
+  const double rtf = wall > 0 ? sim / wall : 0;
+  const double step_ms = diag_steps_ > 0 ? 1e3 * step_seconds_ / static_cast<double>(diag_steps_) : 0;
+  const ContactStats cs = session_->simulation().contact_stats();
+  const std::size_t particles = session_->simulation().particles().size() - session_->simulation().removed_particles();
+  ROS_INFO("soil_dem_node: t = %.3f s, real-time factor %.3g%s, %zu particles, %ld contacts (+%zu bucket), step "
+           "%.3g ms",
+           session_->time(), rtf, paused_ ? " (paused)" : "", particles, cs.contacts, session_->bucket().contacts.size(),
+           step_ms);
+  diagnostic_msgs::DiagnosticArray arr;
+  arr.header.stamp = to_ros_time(session_->time());
+  diagnostic_msgs::DiagnosticStatus st;
+  st.name = "soil_dem_node: simulation";
+  st.hardware_id = "soil_dem";
+  const bool slow = !paused_ && p_.real_time_factor > 0 && rtf < 0.9 * p_.real_time_factor;
+  st.level = slow ? diagnostic_msgs::DiagnosticStatus::WARN : diagnostic_msgs::DiagnosticStatus::OK;
+  st.message = paused_ ? "paused" : slow ? "slower than the requested real-time factor" : "running";
+  auto kv = [&](const std::string& k, const std::string& v) {
+    diagnostic_msgs::KeyValue x;
+    x.key = k;
+    x.value = v;
+    st.values.push_back(x);
+  };
+  kv("simulated time (s)", fmt(session_->time(), 9));
+  kv("real-time factor", fmt(rtf));
+  kv("requested real-time factor", fmt(p_.real_time_factor));
+  kv("particles", std::to_string(particles));
+  kv("contacts", std::to_string(cs.contacts));
+  kv("bucket contacts", std::to_string(session_->bucket().contacts.size()));
+  kv("step time (ms)", fmt(step_ms));
+  kv("time step (s)", fmt(session_->dt()));
+  kv("trajectories accepted", std::to_string(commands_ok_));
+  kv("trajectories rejected", std::to_string(commands_rejected_));
+  arr.status.push_back(st);
+  diag_pub_.publish(arr);
+  diag_wall_ = now;
+  diag_sim_ = session_->time();
+  diag_steps_ = 0;
+  step_seconds_ = 0;
+}
+
+void DigNode::reanchor() {
+  anchor_wall_ = ros::WallTime::now();
+  anchor_sim_ = session_->time();
+}
+
+void DigNode::pace() {
+  if (p_.real_time_factor <= 0) return;
+  const ros::WallTime target = anchor_wall_ + ros::WallDuration((session_->time() - anchor_sim_) / p_.real_time_factor);
+  const ros::WallTime now = ros::WallTime::now();
+  if (target > now) {
+    // Sleep in short slices so that commands and services stay responsive.
+    const double ahead = (target - now).toSec();
+    if (ahead > 1e-3) ros::WallDuration(std::min(ahead, 0.01)).sleep();
+  } else if ((now - target).toSec() > 1.0) {
+    // Far behind (the physics is slower than asked): do not try to catch up in a burst.
+    reanchor();
+  }
+}
+
+int DigNode::run() {
+  reanchor();
+  run_start_wall_ = ros::WallTime::now();
+  run_start_sim_ = session_->time();
+  diag_wall_ = ros::WallTime::now();
+  diag_sim_ = session_->time();
+  next_viz_ = next_diag_ = ros::WallTime::now();
+  publish_due(true, true);
+  ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
+  int status = 0;
+  try {
+    while (ros::ok()) {
+      queue->callAvailable();
+      if (p_.max_sim_time > 0 && session_->time() + 0.5 * session_->dt() >= p_.max_sim_time) {
+        ROS_INFO("soil_dem_node: reached ~max_sim_time = %.4g s", p_.max_sim_time);
+        break;
+      }
+      if (paused_) {
+        queue->callAvailable(ros::WallDuration(0.01));
+        // A paused simulator still answers for its state: late subscribers (rviz,
+        // robot_state_publisher) get the clock and the joints at a low wall-clock rate.
+        const ros::WallTime w = ros::WallTime::now();
+        if (w >= next_paused_publish_) {
+          publish_clock();
+          publish_joint_states();
+          next_paused_publish_ = w + ros::WallDuration(0.1);
+        }
+      } else {
+        // Steps until the next real-time target; pace() sleeps when ahead.
+        step_once();
+        publish_due(false);
+        pace();
+      }
+      const ros::WallTime now = ros::WallTime::now();
+      if (p_.viz_rate > 0 && now >= next_viz_) {
+        publish_particles();
+        next_viz_ = now + ros::WallDuration(1.0 / p_.viz_rate);
+      }
+      if (now >= next_diag_) {
+        if (now > diag_wall_) publish_diagnostics();
+        next_diag_ = now + ros::WallDuration(p_.diagnostics_period);
+      }
+    }
+    publish_due(true, true);
+  } catch (const SimulationError& e) {
+    ROS_FATAL("soil_dem_node: the simulation stopped: %s", e.what());
+    status = 3;
+  } catch (const Error& e) {
+    ROS_FATAL("soil_dem_node: %s", e.what());
+    status = 3;
+  }
+  // The run in one line (make demo reads it back from the log).
+  const double wall = (ros::WallTime::now() - run_start_wall_).toSec();
+  const double simulated = session_->time() - run_start_sim_;
+  const double rtf = wall > 0 ? simulated / wall : 0;
+  ROS_INFO("soil_dem_node: simulated %.4g s in %.4g s of wall-clock time (real-time factor %.3g, %ld steps); "
+           "bucket work %.5g J, fill %ld particles %.4g kg",
+           simulated, wall, rtf, session_->steps(), session_->work(), session_->fill().count, session_->fill().mass);
+  if (log_) {
+    try {
+      log_->set_attribute("run_wall_time_s", fmt(wall, 9));
+      log_->set_attribute("run_simulated_time_s", fmt(simulated, 9));
+      log_->set_attribute("run_real_time_factor", fmt(rtf, 6));
+      log_->set_attribute("run_requested_real_time_factor", fmt(p_.real_time_factor, 6));
+      log_->set_attribute("run_threads", std::to_string(session_->simulation().threads()));
+      log_->close();
+      ROS_INFO("soil_dem_node: log %s closed with %ld frames and %ld series rows", log_->path().c_str(), log_->frames(),
+               log_->rows());
+    } catch (const std::exception& e) {
+      ROS_ERROR("soil_dem_node: closing the log: %s", e.what());
+      status = status ? status : 4;
+    }
+  }
+  return status;
+}
+
+}  // namespace soil_dem::ros_node

@@ -1,0 +1,91 @@
+// soil_dem_node's ROS wiring over session::DigSession: the command subscriber, the publishers,
+// the services, the HDF5 log and the paced main loop. One thread: callbacks run between engine
+// steps, so the session is never touched concurrently.
+#pragma once
+
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+#include <std_srvs/Trigger.h>
+
+#include <memory>
+#include <string>
+
+#include "node_params.h"
+#include "soil_dem/StepSimulation.h"
+#include "soil_dem/session/dig_log.h"
+#include "soil_dem/session/dig_session.h"
+#include "trajectory_msgs/JointTrajectory.h"
+
+namespace soil_dem::ros_node {
+
+class DigNode {
+ public:
+  // Builds the session (prepares the bed) and opens the log. Throws Error / ParamError.
+  DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params);
+  ~DigNode();
+
+  // Runs until ros::ok() turns false or ~max_sim_time is reached; closes the log. Returns the
+  // process exit status (0, or 3 when a simulation guard stopped the run).
+  int run();
+
+ private:
+  struct Schedule {
+    double interval = 0;  // s of simulated time
+    long next = 0;        // next due time is next * interval
+    bool due(double t, double half_dt) const { return t + half_dt >= next * interval; }
+    void advance(double t, double half_dt) {
+      while (due(t, half_dt)) ++next;
+    }
+  };
+
+  void on_command(const trajectory_msgs::JointTrajectory::ConstPtr& msg);
+  bool on_pause(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
+  bool on_resume(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
+  bool on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
+  bool on_step(soil_dem::StepSimulation::Request& req, soil_dem::StepSimulation::Response& res);
+
+  void step_once();
+  // Publishes what is due at the current time (force_all: every topic now; force_log: the log
+  // rows and frame too).
+  void publish_due(bool force_all, bool force_log = false);
+  void publish_clock();
+  void publish_joint_states();
+  void publish_wrench();
+  void publish_fill();
+  void publish_energy();
+  void publish_particles();
+  void publish_diagnostics();
+  void pace();
+  void reanchor();
+  void restart_schedules();
+
+  ros::NodeHandle nh_, pnh_;
+  NodeParams p_;
+  std::unique_ptr<session::DigSession> session_;
+  std::unique_ptr<session::DigLog> log_;
+  std::string scene_text_;
+
+  ros::Subscriber command_sub_;
+  ros::Publisher clock_pub_, joint_pub_, wrench_pub_, wrench_world_pub_, fill_pub_, energy_pub_;
+  ros::Publisher cloud_pub_, marker_pub_, diag_pub_;
+  ros::ServiceServer pause_srv_, resume_srv_, reset_srv_, step_srv_;
+
+  Schedule clock_s_, joint_s_, wrench_s_, fill_s_, energy_s_, log_frame_s_, log_series_s_;
+  session::WrenchAverage log_wrench_sum_;  // interval mean for the log rows (own average)
+  double log_wrench_weight_ = 0;
+  bool paused_ = false;
+  // Pacing: wall time and simulated time at the anchor.
+  ros::WallTime anchor_wall_;
+  double anchor_sim_ = 0;
+  ros::WallTime next_viz_, next_diag_, next_paused_publish_;
+  ros::WallTime run_start_wall_;
+  double run_start_sim_ = 0;
+  // Diagnostics: since the last report.
+  ros::WallTime diag_wall_;
+  double diag_sim_ = 0;
+  long diag_steps_ = 0;
+  double step_seconds_ = 0;  // wall time inside engine steps
+  long commands_ok_ = 0, commands_rejected_ = 0;
+};
+
+}  // namespace soil_dem::ros_node

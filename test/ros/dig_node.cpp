@@ -1,0 +1,389 @@
+// rostest of soil_dem_node (test/ros/dig_node.test): a real master, robot_state_publisher and the
+// node on a 500-sphere version of the small dig, started paused. The cases run in order on the
+// one node: bed visible while paused, bad commands rejected, the dig through the command topic
+// (wrench, fill, joint_states and tf against the commanded trajectory, /clock), a replacement
+// trajectory taking over at its start time, pause/step/resume, reset restoring the bed, and
+// SIGINT leaving a complete HDF5 log.
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <ros/master.h>
+#include <ros/network.h>
+#include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
+#include <rosgraph_msgs/Log.h>
+#include <sensor_msgs/JointState.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <std_srvs/Trigger.h>
+#include <geometry_msgs/WrenchStamped.h>
+#include <tf2_ros/transform_listener.h>
+#include <trajectory_msgs/JointTrajectory.h>
+#include <XmlRpcClient.h>
+
+#include <signal.h>
+#include <sys/types.h>
+
+#include <cmath>
+#include <deque>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "soil_dem/BucketFill.h"
+#include "soil_dem/DigEnergy.h"
+#include "soil_dem/StepSimulation.h"
+#include "soil_dem/scene/scene_loader.h"
+#include "soil_dem/tool/robot_model.h"
+#include "soil_dem/tool/tool_setup.h"
+#include "soil_dem/tool/trajectory_follower.h"
+
+namespace {
+
+using soil_dem::tool::JointTrajectory;
+
+struct Recorder {
+  std::vector<sensor_msgs::JointState> joints;
+  std::vector<geometry_msgs::WrenchStamped> wrench;
+  std::vector<soil_dem::BucketFill> fill;
+  std::vector<soil_dem::DigEnergy> energy;
+  std::vector<rosgraph_msgs::Log> errors;
+  sensor_msgs::PointCloud2 last_cloud;
+  long clouds = 0;
+  double clock = -1;
+};
+
+class DigNodeTest : public ::testing::Test {
+ protected:
+  template <class M, class F>
+  static ros::Subscriber subscribe(const std::string& topic, uint32_t queue, F f) {
+    return nh->subscribe<M>(topic, queue, boost::function<void(const boost::shared_ptr<const M>&)>(f));
+  }
+  static void SetUpTestSuite() {
+    nh = std::make_unique<ros::NodeHandle>();
+    rec = std::make_unique<Recorder>();
+    subs.push_back(subscribe<sensor_msgs::JointState>("joint_states", 1000, [](const auto& m) { rec->joints.push_back(*m); }));
+    subs.push_back(subscribe<geometry_msgs::WrenchStamped>("soil_dem/bucket_wrench", 1000, [](const auto& m) { rec->wrench.push_back(*m); }));
+    subs.push_back(subscribe<soil_dem::BucketFill>("soil_dem/bucket_fill", 1000, [](const auto& m) { rec->fill.push_back(*m); }));
+    subs.push_back(subscribe<soil_dem::DigEnergy>("soil_dem/dig_energy", 1000, [](const auto& m) { rec->energy.push_back(*m); }));
+    subs.push_back(subscribe<rosgraph_msgs::Clock>("/clock", 1000, [](const auto& m) { rec->clock = m->clock.toSec(); }));
+    subs.push_back(subscribe<sensor_msgs::PointCloud2>("soil_dem/particles", 2, [](const auto& m) {
+      rec->last_cloud = *m;
+      ++rec->clouds;
+    }));
+    subs.push_back(subscribe<rosgraph_msgs::Log>("/rosout", 1000, [](const auto& m) {
+      if (m->level >= rosgraph_msgs::Log::ERROR && m->name == "/soil_dem") rec->errors.push_back(*m);
+    }));
+    command = nh->advertise<trajectory_msgs::JointTrajectory>("bucket_controller/command", 10);
+    tf_buffer = std::make_unique<tf2_ros::Buffer>(ros::Duration(60.0));
+    tf_listener = std::make_unique<tf2_ros::TransformListener>(*tf_buffer);
+
+    ros::NodeHandle pnh("~");
+    pnh.getParam("log_file", log_file);
+    pnh.getParam("scene", scene_file);
+    std::string urdf;
+    nh->getParam("robot_description", urdf);
+    soil_dem::tool::RobotModelOptions mo;
+    mo.load_collision_mesh = false;
+    model = std::make_unique<soil_dem::tool::RobotModel>(soil_dem::tool::RobotModel::from_string(urdf, "robot_description", mo));
+    const soil_dem::scene::SceneConfig scene = soil_dem::scene::load_scene_file(scene_file);
+    dig = soil_dem::tool::robot_tool_trajectory(std::get<soil_dem::scene::RobotToolConfig>(scene.tools.front().source), *model);
+    start_q = soil_dem::tool::robot_tool_start(dig, *model);
+  }
+  static void TearDownTestSuite() {
+    subs.clear();
+    command.shutdown();
+    tf_listener.reset();
+    tf_buffer.reset();
+    nh.reset();
+  }
+
+  static bool wait_for(const std::function<bool()>& ready, double wall_seconds) {
+    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(wall_seconds);
+    while (ros::ok() && ros::WallTime::now() < end) {
+      ros::spinOnce();
+      if (ready()) return true;
+      ros::WallDuration(0.002).sleep();
+    }
+    return ready();
+  }
+  static bool trigger(const std::string& name) {
+    std_srvs::Trigger t;
+    EXPECT_TRUE(ros::service::waitForService("soil_dem/" + name, ros::Duration(30.0)));
+    EXPECT_TRUE(ros::service::call("soil_dem/" + name, t)) << name;
+    return t.response.success;
+  }
+  static trajectory_msgs::JointTrajectory to_msg(const JointTrajectory& jt, double stamp) {
+    trajectory_msgs::JointTrajectory m;
+    m.header.stamp.fromSec(stamp);
+    m.joint_names = jt.joint_names;
+    for (const auto& p : jt.points) {
+      trajectory_msgs::JointTrajectoryPoint q;
+      q.positions = p.positions;
+      q.velocities = p.velocities;
+      q.accelerations = p.accelerations;
+      q.time_from_start.fromSec(p.time_from_start);
+      m.points.push_back(q);
+    }
+    return m;
+  }
+  // Joint states recorded at stamps in [t0, t1] must match `ref` (the same follower semantics fed
+  // with the same commands) within `tol`.
+  static int check_joints(const soil_dem::tool::TrajectoryFollower& ref, double t0, double t1, double tol) {
+    int checked = 0;
+    for (const auto& js : rec->joints) {
+      const double t = js.header.stamp.toSec();
+      if (t < t0 || t > t1) continue;
+      const soil_dem::tool::JointState e = ref.sample(t);
+      const Eigen::VectorXd q = model->joint_vector(js.name, js.position);
+      EXPECT_LT((q - e.position).norm(), tol) << "t = " << t;
+      ++checked;
+    }
+    return checked;
+  }
+  static double max_force(double t0, double t1) {
+    double f = 0;
+    for (const auto& w : rec->wrench) {
+      const double t = w.header.stamp.toSec();
+      if (t < t0 || t > t1) continue;
+      f = std::max(f, std::hypot(w.wrench.force.x, std::hypot(w.wrench.force.y, w.wrench.force.z)));
+    }
+    return f;
+  }
+  static double last_joint_time() { return rec->joints.empty() ? -1 : rec->joints.back().header.stamp.toSec(); }
+
+  static std::unique_ptr<ros::NodeHandle> nh;
+  static std::unique_ptr<Recorder> rec;
+  static std::vector<ros::Subscriber> subs;
+  static ros::Publisher command;
+  static std::unique_ptr<tf2_ros::Buffer> tf_buffer;
+  static std::unique_ptr<tf2_ros::TransformListener> tf_listener;
+  static std::unique_ptr<soil_dem::tool::RobotModel> model;
+  static JointTrajectory dig;
+  static Eigen::VectorXd start_q;
+  static std::string log_file, scene_file;
+  static sensor_msgs::PointCloud2 bed;
+};
+
+std::unique_ptr<ros::NodeHandle> DigNodeTest::nh;
+std::unique_ptr<Recorder> DigNodeTest::rec;
+std::vector<ros::Subscriber> DigNodeTest::subs;
+ros::Publisher DigNodeTest::command;
+std::unique_ptr<tf2_ros::Buffer> DigNodeTest::tf_buffer;
+std::unique_ptr<tf2_ros::TransformListener> DigNodeTest::tf_listener;
+std::unique_ptr<soil_dem::tool::RobotModel> DigNodeTest::model;
+JointTrajectory DigNodeTest::dig;
+Eigen::VectorXd DigNodeTest::start_q;
+std::string DigNodeTest::log_file, DigNodeTest::scene_file;
+sensor_msgs::PointCloud2 DigNodeTest::bed;
+
+TEST_F(DigNodeTest, PausedAtStartWithTheBedVisible) {
+  ASSERT_TRUE(wait_for([] { return rec->clouds > 0 && !rec->joints.empty() && rec->clock >= 0; }, 240.0))
+      << "no particles / joint_states / clock from soil_dem_node";
+  bed = rec->last_cloud;
+  EXPECT_EQ(bed.width, 500u);
+  EXPECT_EQ(bed.fields.size(), 5u);
+  EXPECT_EQ(bed.fields[3].name, "radius");
+  const double c0 = rec->clock;
+  ros::WallDuration(0.3).sleep();
+  ros::spinOnce();
+  EXPECT_EQ(rec->clock, c0) << "the clock runs while paused";
+  const Eigen::VectorXd q = model->joint_vector(rec->joints.back().name, rec->joints.back().position);
+  EXPECT_LT((q - start_q).norm(), 1e-12);
+}
+
+TEST_F(DigNodeTest, BadTrajectoriesAreRejectedAndTheNodeKeepsRunning) {
+  ASSERT_TRUE(trigger("resume"));
+  ASSERT_TRUE(wait_for([] { return command.getNumSubscribers() > 0 && rec->clock > 0.05; }, 60.0));
+  JointTrajectory unknown = dig;
+  unknown.joint_names[0] = "no_such_joint";
+  JointTrajectory nan = dig;
+  nan.points[2].positions[1] = std::numeric_limits<double>::quiet_NaN();
+  JointTrajectory order = dig;
+  order.points[3].time_from_start = order.points[2].time_from_start;
+  const std::size_t before = rec->errors.size();
+  command.publish(to_msg(unknown, 0.0));
+  command.publish(to_msg(nan, 0.0));
+  command.publish(to_msg(order, 0.0));
+  ASSERT_TRUE(wait_for([&] { return rec->errors.size() >= before + 3; }, 60.0)) << "expected three logged errors";
+  EXPECT_NE(rec->errors[before].msg.find("no_such_joint"), std::string::npos) << rec->errors[before].msg;
+  EXPECT_NE(rec->errors[before + 1].msg.find("rejected"), std::string::npos) << rec->errors[before + 1].msg;
+  EXPECT_NE(rec->errors[before + 2].msg.find("increas"), std::string::npos) << rec->errors[before + 2].msg;
+  // Still running, still holding the start position.
+  const double c = rec->clock;
+  ASSERT_TRUE(wait_for([&] { return rec->clock > c + 0.05; }, 60.0));
+  const Eigen::VectorXd q = model->joint_vector(rec->joints.back().name, rec->joints.back().position);
+  EXPECT_LT((q - start_q).norm(), 1e-12);
+}
+
+TEST_F(DigNodeTest, DigThroughTheCommandTopic) {
+  ros::spinOnce();
+  const double stamp = rec->clock + 0.3;  // a start time in the future: the activation is exact
+  soil_dem::tool::TrajectoryFollower ref(model->joints(), start_q);
+  ref.command(dig, stamp, stamp - 0.3);
+  rec->wrench.clear();
+  rec->fill.clear();
+  command.publish(to_msg(dig, stamp));
+  const double end = stamp + dig.points.back().time_from_start;
+  ASSERT_TRUE(wait_for([&] { return rec->clock > end + 0.3; }, 480.0)) << "the dig did not finish in time";
+  ros::spinOnce();
+
+  // joint_states follow the commanded trajectory.
+  EXPECT_GT(check_joints(ref, stamp - 0.2, end + 0.3, 1e-9), 200);
+  // tf (robot_state_publisher from joint_states) gives the bucket pose of forward kinematics.
+  // tf at the stamp of a joint state (robot_state_publisher stamps the link transforms with it, so
+  // no interpolation is involved).
+  ros::Time probe;
+  for (const auto& js : rec->joints)
+    if (js.header.stamp.toSec() >= stamp + 2.0) {
+      probe = js.header.stamp;
+      break;
+    }
+  ASSERT_FALSE(probe.isZero());
+  geometry_msgs::TransformStamped tf;
+  ASSERT_NO_THROW(tf = tf_buffer->lookupTransform(model->base_link(), model->bucket_link(), probe, ros::Duration(5.0)));
+  const Eigen::Isometry3d pose = model->bucket_pose(ref.sample(probe.toSec()).position);
+  EXPECT_NEAR(tf.transform.translation.x, pose.translation().x(), 1e-7);
+  EXPECT_NEAR(tf.transform.translation.y, pose.translation().y(), 1e-7);
+  EXPECT_NEAR(tf.transform.translation.z, pose.translation().z(), 1e-7);
+  const Eigen::Quaterniond q(pose.linear());
+  EXPECT_NEAR(std::abs(tf.transform.rotation.w * q.w() + tf.transform.rotation.x * q.x() +
+                       tf.transform.rotation.y * q.y() + tf.transform.rotation.z * q.z()),
+              1.0, 1e-9);
+
+  // Wrench: zero in the air (before the lip reaches the bed, about 0.8 s in), rising in the soil.
+  EXPECT_LT(max_force(stamp - 0.3, stamp + 0.5), 1.0);
+  const double in_soil = max_force(stamp + 1.0, stamp + 4.5);
+  EXPECT_GT(in_soil, 50.0);
+  // Fill grows and stays after lift-out.
+  ASSERT_FALSE(rec->fill.empty());
+  EXPECT_EQ(rec->fill.front().particle_count, 0);
+  EXPECT_GT(rec->fill.back().particle_count, 5);
+  EXPECT_GT(rec->fill.back().mass, 1.0);
+  ASSERT_FALSE(rec->energy.empty());
+  EXPECT_GT(rec->energy.back().work, 0.0);
+  EXPECT_TRUE(std::isfinite(rec->energy.back().energy_per_solid_volume));
+  // /clock advanced with the simulation.
+  EXPECT_GT(rec->clock, end);
+}
+
+TEST_F(DigNodeTest, ReplacementTakesOverAtItsStartTime) {
+  ASSERT_TRUE(trigger("reset"));
+  ros::spinOnce();
+  const double t0 = rec->clock + 0.2;
+  soil_dem::tool::TrajectoryFollower ref(model->joints(), start_q);
+  ref.command(dig, t0, t0 - 0.2);
+  command.publish(to_msg(dig, t0));
+  // The replacement: from t0 + 1.5 s, lift the boom back up within 1 s.
+  JointTrajectory lift;
+  lift.joint_names = dig.joint_names;
+  lift.points.push_back({1.0, dig.points.front().positions, std::vector<double>(3, 0.0), {}});
+  const double t1 = t0 + 1.5;
+  ASSERT_TRUE(wait_for([&] { return rec->clock > t0 + 0.5; }, 240.0));
+  ref.command(lift, t1, rec->clock);
+  command.publish(to_msg(lift, t1));
+  ASSERT_TRUE(wait_for([&] { return last_joint_time() > t1 + 1.5; }, 240.0));
+  ros::spinOnce();
+  EXPECT_GT(check_joints(ref, t0, t1 + 1.5, 1e-9), 100);
+  // Before t1 the dig trajectory, after it the lift: the arm ends at the start position.
+  const Eigen::VectorXd q = model->joint_vector(rec->joints.back().name, rec->joints.back().position);
+  EXPECT_LT((q - start_q).norm(), 1e-9);
+}
+
+TEST_F(DigNodeTest, PauseStepResume) {
+  ASSERT_TRUE(trigger("pause"));
+  ros::WallDuration(0.2).sleep();
+  ros::spinOnce();
+  const double paused_at = rec->clock;
+  ros::WallDuration(0.3).sleep();
+  ros::spinOnce();
+  EXPECT_EQ(rec->clock, paused_at);
+  soil_dem::StepSimulation s;
+  s.request.steps = 20;
+  ASSERT_TRUE(ros::service::call("soil_dem/step", s));
+  EXPECT_TRUE(s.response.success) << s.response.message;
+  // The clock is published with the steps: the step service advanced time by 20 steps.
+  ASSERT_TRUE(wait_for([&] { return rec->clock > paused_at; }, 10.0));
+  EXPECT_GT(s.response.time, paused_at);
+  EXPECT_LT(s.response.time - paused_at, 20 * 1e-3);
+  ASSERT_TRUE(trigger("resume"));
+  soil_dem::StepSimulation refused;
+  refused.request.steps = 1;
+  ASSERT_TRUE(ros::service::call("soil_dem/step", refused));
+  EXPECT_FALSE(refused.response.success);
+  ASSERT_TRUE(wait_for([&] { return rec->clock > s.response.time + 0.05; }, 60.0));
+}
+
+TEST_F(DigNodeTest, ResetRestoresTheBed) {
+  ASSERT_TRUE(trigger("pause"));
+  ASSERT_TRUE(trigger("reset"));
+  const long n = rec->clouds;
+  ASSERT_TRUE(wait_for([&] { return rec->clouds > n + 1; }, 30.0));
+  const sensor_msgs::PointCloud2& now = rec->last_cloud;
+  ASSERT_EQ(now.data.size(), bed.data.size());
+  // x, y, z, radius of every particle as in the prepared bed (speed is zeroed by preparation too).
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < now.width; ++i)
+    for (int k = 0; k < 16; ++k) differing += now.data[i * now.point_step + k] != bed.data[i * bed.point_step + k];
+  EXPECT_EQ(differing, 0u);
+  ASSERT_TRUE(trigger("resume"));
+  ros::spinOnce();
+  const double c = rec->clock;
+  ASSERT_TRUE(wait_for([&] { return rec->clock > c + 0.3; }, 60.0));
+}
+
+// Runs last: SIGINT to the node (found through the master's XML-RPC API), then the log must open
+// and hold the frames and series written.
+TEST_F(DigNodeTest, SigintLeavesACompleteLog) {
+  XmlRpc::XmlRpcValue args, result, payload;
+  args[0] = ros::this_node::getName();
+  args[1] = "/soil_dem";
+  ASSERT_TRUE(ros::master::execute("lookupNode", args, result, payload, true));
+  std::string host;
+  uint32_t port = 0;
+  ASSERT_TRUE(ros::network::splitURI(static_cast<std::string>(payload), host, port));
+  XmlRpc::XmlRpcClient client(host.c_str(), static_cast<int>(port), "/");
+  XmlRpc::XmlRpcValue pid_args, pid_result;
+  pid_args[0] = ros::this_node::getName();
+  ASSERT_TRUE(client.execute("getPid", pid_args, pid_result));
+  const pid_t pid = static_cast<int>(pid_result[2]);
+  ASSERT_GT(pid, 0);
+  ASSERT_EQ(kill(pid, SIGINT), 0);
+  ASSERT_TRUE(wait_for([&] { return kill(pid, 0) != 0; }, 60.0)) << "soil_dem_node did not exit after SIGINT";
+
+  const hid_t f = H5Fopen(log_file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0) << log_file;
+  const hid_t frames = H5Gopen2(f, "/frames", H5P_DEFAULT);
+  ASSERT_GE(frames, 0);
+  const hid_t count_attr = H5Aopen(frames, "frame_count", H5P_DEFAULT);
+  std::int64_t count = 0;
+  H5Aread(count_attr, H5T_NATIVE_INT64, &count);
+  H5Aclose(count_attr);
+  // One frame per 0.1 s of simulated time, more than ten seconds simulated.
+  EXPECT_GT(count, 50);
+  const hid_t pos = H5Dopen2(f, "/frames/000010/position", H5P_DEFAULT);
+  ASSERT_GE(pos, 0);
+  std::vector<double> xyz(500 * 3);
+  EXPECT_GE(H5Dread(pos, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, xyz.data()), 0);
+  H5Dclose(pos);
+  const hid_t force = H5Dopen2(f, "/series/bucket/force_world", H5P_DEFAULT);
+  ASSERT_GE(force, 0);
+  const hid_t space = H5Dget_space(force);
+  hsize_t dims[2] = {0, 0};
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  EXPECT_GT(dims[0], 500u);  // 100 rows per simulated second
+  EXPECT_EQ(dims[1], 3u);
+  H5Sclose(space);
+  H5Dclose(force);
+  H5Gclose(frames);
+  H5Fclose(f);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "dig_node_test");
+  return RUN_ALL_TESTS();
+}
