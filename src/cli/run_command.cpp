@@ -57,9 +57,9 @@ void print_summary(const Simulation& sim, double wall, const io::OutputSet* outp
                   " (horizontal force magnitude)\n",
                   d.peak_N, d.peak_time_s, d.mean_N(), d.contact_steps, d.steps);
     }
-    std::printf("    final fill     %ld particles, %.5g kg, solid volume %.5g m3"
-                " (bulk volume = solid / (1 - bed porosity); the bed porosity is not measured)\n",
-                fill.count, fill.mass, fill.solid_volume);
+    std::printf("    final fill     %ld particles, %.5g kg, solid volume %.5g m3; bulk volume %.5g m3"
+                " (%.3g of struck, %.3g of heaped capacity)\n",
+                fill.count, fill.mass, fill.solid_volume, fill.bulk_volume, fill.ratio_struck, fill.ratio_heaped);
     const double epv = energy_per_volume(t.work, fill.solid_volume);
     if (std::isfinite(epv))
       std::printf("    energy         work %.5g J, per excavated solid volume %.5g J/m3 (%.4g kJ/m3)\n", t.work,

@@ -113,6 +113,118 @@ TEST(ToolFill, ExplicitParticlesCountedExactly) {
   EXPECT_NEAR(f.solid_volume, volume, 1e-12 * volume);
 }
 
+// An open box [0, lx] x [0, ly] x [0, lz], mouth up (strike plane z = lz), wound outward.
+tool::TriangleMesh open_box(double lx, double ly, double lz) {
+  tool::TriangleMesh m;
+  m.vertices = {Vec3(0, 0, 0),  Vec3(lx, 0, 0),  Vec3(lx, ly, 0),  Vec3(0, ly, 0),
+                Vec3(0, 0, lz), Vec3(lx, 0, lz), Vec3(lx, ly, lz), Vec3(0, ly, lz)};
+  m.triangles = {{0, 2, 1}, {0, 3, 2}, {0, 1, 5}, {0, 5, 4}, {1, 2, 6}, {1, 6, 5},
+                 {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+  return m;
+}
+
+// Hip roof of the SAE J296 1:1 heap on an l x w opening (l >= w).
+double hip_roof(double l, double w) { return w * w * l / 4 - w * w * w / 12; }
+
+TEST(ToolFill, CapacitiesFromTheGeometry) {
+  const tool::CavityTest box(open_box(0.6, 0.4, 0.32), Vec3(0, 0, 0.32), Vec3::UnitZ());
+  EXPECT_NEAR(box.struck_capacity(), 0.6 * 0.4 * 0.32, 1e-12);
+  EXPECT_NEAR(box.heap_capacity(), hip_roof(0.6, 0.4), 2e-3 * hip_roof(0.6, 0.4));
+  // The buckets: docs/bucket.md (scripts/generate_bucket.py): struck 0.7709 m3, heap on the
+  // 1.30 m x 1.00 m mouth 0.2417 m3; the teeth do not count.
+  double struck_plain = 0;
+  for (const std::string& file : {kStl, kTeethStl}) {
+    const tool::CavityTest c(tool::load_mesh_file(file), tool::bucket_strike_point(), tool::bucket_strike_normal());
+    EXPECT_NEAR(c.struck_capacity(), 0.7709, 5e-5) << file;
+    EXPECT_NEAR(c.heap_capacity(), hip_roof(1.30, 1.00), 2e-3 * hip_roof(1.30, 1.00)) << file;
+    EXPECT_NEAR(c.heaped_capacity(), 1.0125, 2e-3) << file;
+    if (file == kStl) struck_plain = c.struck_capacity();
+    else EXPECT_NEAR(c.struck_capacity(), struck_plain, 1e-9);
+  }
+  // Heap envelope: over the middle of the box mouth up to w/2 = 0.2 m, over a point 0.05 m from
+  // the rim up to 0.05 m.
+  EXPECT_TRUE(box.in_heap(Vec3(0.3, 0.2, 0.32 + 0.19)));
+  EXPECT_FALSE(box.in_heap(Vec3(0.3, 0.2, 0.32 + 0.21)));
+  EXPECT_TRUE(box.in_heap(Vec3(0.3, 0.05, 0.32 + 0.045)));
+  EXPECT_FALSE(box.in_heap(Vec3(0.3, 0.05, 0.32 + 0.055)));
+  EXPECT_FALSE(box.in_heap(Vec3(0.3, 0.2, 0.31)));  // below the plane: the cavity, not the heap
+  EXPECT_FALSE(box.in_heap(Vec3(0.7, 0.2, 0.33)));  // beside the mouth
+}
+
+// A simple cubic lattice (spacing a = 2r, porosity 1 - pi/6) of `layers` layers standing on the
+// floor of the box and touching its walls: its bulk volume is lx ly layers a, up to the free
+// surface, where the closing (a rolling ball of radius r) leaves out the dimples between the top
+// grains: at most (1 - (sqrt 2 - 1)) r deep, over the hollows of the square lattice.
+ParticleState lattice(double lx, double ly, int layers, double r, double density) {
+  ParticleState s;
+  const double a = 2 * r;
+  long id = 0;
+  for (int k = 0; k < layers; ++k)
+    for (double y = r; y < ly; y += a)
+      for (double x = r; x < lx; x += a)
+        s.add(Vec3(x, y, r + k * a), r, density, 0, id++, Vec3::Zero(), Vec3::Zero(), 0);
+  return s;
+}
+
+TEST(ToolFill, BulkVolumeOfALatticePacking) {
+  const double lx = 0.6, ly = 0.4, lz = 0.32, r = 0.02, a = 2 * r;
+  const double voxel = a / 8;
+  const tool::TriangleMesh mesh = open_box(lx, ly, lz);
+  const tool::CavityTest box(mesh, Vec3(0, 0, lz), Vec3::UnitZ(), 1e-6, voxel);
+  ASSERT_DOUBLE_EQ(box.voxel_size(), voxel);
+  const double dimple = (2 - std::sqrt(2.0)) * r * lx * ly;
+  for (int layers : {3, 5, 8}) {
+    const ParticleState s = lattice(lx, ly, layers, r, 2650);
+    const tool::FillResult f = tool::fill_inside(box, Eigen::Isometry3d::Identity(), s);
+    const double nominal = lx * ly * layers * a;
+    EXPECT_EQ(f.count, static_cast<long>(s.size())) << layers;
+    EXPECT_NEAR(f.solid_volume / nominal, M_PI / 6, 1e-12) << layers;
+    // Voxel tolerance: half a voxel over the free surface.
+    EXPECT_LE(f.bulk_volume, nominal + 0.5 * voxel * lx * ly) << layers;
+    EXPECT_GE(f.bulk_volume, nominal - dimple - 0.5 * voxel * lx * ly) << layers;
+    // The measured figure, for docs/bucket.md (--gtest_output=xml).
+    RecordProperty("bulk_over_nominal_" + std::to_string(layers), std::to_string(f.bulk_volume / nominal));
+    EXPECT_NEAR(f.ratio_struck, f.bulk_volume / (lx * ly * lz), 1e-12);
+    EXPECT_NEAR(f.ratio_heaped, f.bulk_volume / box.heaped_capacity(), 1e-12);
+  }
+  // The same packing placed anywhere with the box gives the same figures (to the voxels: the
+  // grid moves with the box).
+  const ParticleState s5 = lattice(lx, ly, 5, r, 2650);
+  const tool::FillResult f5 = tool::fill_inside(box, Eigen::Isometry3d::Identity(), s5);
+  Eigen::Isometry3d T = some_pose();
+  ParticleState moved;
+  for (std::size_t i = 0; i < s5.size(); ++i)
+    moved.add(T * s5.position[i], r, 2650, 0, static_cast<long>(i), Vec3::Zero(), Vec3::Zero(), 0);
+  const tool::FillResult g = tool::fill_inside(box, T, moved);
+  EXPECT_EQ(g.count, f5.count);
+  EXPECT_NEAR(g.bulk_volume, f5.bulk_volume, 1e-3 * f5.bulk_volume);
+  // A heap: the lattice continued above the full box where the centres lie in the J296
+  // envelope. Its cells count, up to where the slopes clip them.
+  ParticleState heaped = lattice(lx, ly, 8, r, 2650);
+  const tool::FillResult full = tool::fill_inside(box, Eigen::Isometry3d::Identity(), heaped);
+  long extra = 0;
+  for (int k = 8; k < 14; ++k)
+    for (double y = r; y < ly; y += a)
+      for (double x = r; x < lx; x += a) {
+        const Vec3 p(x, y, r + k * a);
+        if (!box.in_heap(p)) continue;
+        heaped.add(p, r, 2650, 0, 100000 + extra++, Vec3::Zero(), Vec3::Zero(), 0);
+      }
+  ASSERT_GT(extra, 50);
+  const tool::FillResult h = tool::fill_inside(box, Eigen::Isometry3d::Identity(), heaped);
+  EXPECT_EQ(h.count, full.count);  // heap grains are not in the struck cavity
+  const double added = h.bulk_volume - full.bulk_volume;
+  RecordProperty("heap_added_over_cells", std::to_string(added / (extra * a * a * a)));
+  EXPECT_GT(added, 0.5 * extra * a * a * a);
+  EXPECT_LT(added, 1.0 * extra * a * a * a + dimple);
+  EXPECT_GT(h.ratio_struck, 1.0);
+  EXPECT_LT(h.ratio_heaped, 1.0);
+  // Nothing in the box: nothing measured.
+  const tool::FillResult none = tool::fill_inside(box, Eigen::Isometry3d::Identity(), ParticleState{});
+  EXPECT_EQ(none.bulk_volume, 0.0);
+  EXPECT_EQ(none.ratio_heaped, 0.0);
+}
+
 // A small (0.1 scale) plain bucket, mouth up, held still, filled with settled spheres: the soil
 // pushes it down with the weight of the fill.
 TEST(ToolFill, StillBucketCarriesTheFillWeight) {

@@ -185,7 +185,8 @@ TEST(ToolSetup, SimulationAddsTheSceneTools) {
                       "tool.plate.fx_N", "tool.plate.fy_N", "tool.plate.fz_N", "tool.plate.tx_Nm",
                       "tool.plate.ty_Nm", "tool.plate.tz_Nm", "tool.plate.body_fx_N", "tool.plate.body_fy_N",
                       "tool.plate.body_fz_N", "tool.plate.work_J", "tool.plate.fill_count",
-                      "tool.plate.fill_mass_kg", "tool.plate.fill_solid_volume_m3"}));
+                      "tool.plate.fill_mass_kg", "tool.plate.fill_solid_volume_m3",
+                      "tool.plate.fill_bulk_volume_m3", "tool.plate.fill_ratio_struck", "tool.plate.fill_ratio_heaped"}));
 }
 
 }  // namespace

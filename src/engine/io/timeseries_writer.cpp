@@ -95,7 +95,8 @@ std::vector<std::string> TimeSeriesWriter::column_names(const std::vector<Series
         break;
       case SeriesQuantity::tool_fill:
         for (const ToolBody& t : sim.tools())
-          for (const char* c : {"fill_count", "fill_mass_kg", "fill_solid_volume_m3"})
+          for (const char* c : {"fill_count", "fill_mass_kg", "fill_solid_volume_m3", "fill_bulk_volume_m3",
+                              "fill_ratio_struck", "fill_ratio_heaped"})
             names.push_back("tool." + t.name() + "." + c);
         break;
     }
@@ -215,8 +216,10 @@ void TimeSeriesWriter::write(const Simulation& sim) {
           append_long(line, f.count);
           sep();
           append_double(line, f.mass);
-          sep();
-          append_double(line, f.solid_volume);
+          for (const double v : {f.solid_volume, f.bulk_volume, f.ratio_struck, f.ratio_heaped}) {
+            sep();
+            append_double(line, v);
+          }
         }
         break;
     }

@@ -19,10 +19,36 @@ double solid_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
   return 2.0 * std::atan2(det, den);
 }
 
+// Squared Euclidean distance transform along one line (Felzenszwalb & Huttenlocher 2012): d[q] =
+// min_p (q - p)^2 + f[p]. v, z: work arrays of n and n + 1 entries.
+void edt_line(const double* f, int n, double* d, int* v, double* z) {
+  constexpr double kInf = 1e300;
+  int k = 0;
+  v[0] = 0;
+  z[0] = -kInf;
+  z[1] = kInf;
+  for (int q = 1; q < n; ++q) {
+    // z[0] = -inf keeps k >= 0: the values are finite (at most ~1e30).
+    auto meet = [&](int p) { return ((f[q] + double(q) * q) - (f[p] + double(p) * p)) / (2.0 * (q - p)); };
+    double s = meet(v[k]);
+    while (s <= z[k]) s = meet(v[--k]);
+    ++k;
+    v[k] = q;
+    z[k] = s;
+    z[k + 1] = kInf;
+  }
+  k = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[k + 1] < q) ++k;
+    const double dq = q - v[k];
+    d[q] = dq * dq + f[v[k]];
+  }
+}
+
 }  // namespace
 
 CavityTest::CavityTest(const TriangleMesh& mesh_body, const Vec3& plane_point, const Vec3& plane_normal,
-                       double plane_tolerance)
+                       double plane_tolerance, double voxel_size)
     : mesh_(mesh_body), point_(plane_point), normal_(plane_normal.normalized()) {
   if (mesh_body.empty()) throw Error("fill: the tool mesh has no triangles");
   // Directed edges used once with no reverse twin are open (boundary) edges.
@@ -109,6 +135,164 @@ CavityTest::CavityTest(const TriangleMesh& mesh_body, const Vec3& plane_point, c
         }
     }
   }
+
+  // Struck capacity. Only the surface components holding the rim bound the cavity: a closed
+  // feature (a tooth) would add its own volume to the divergence sum.
+  std::vector<std::uint32_t> root(mesh_.vertices.size());
+  for (std::uint32_t i = 0; i < root.size(); ++i) root[i] = i;
+  auto find = [&](std::uint32_t a) {
+    while (root[a] != a) a = root[a] = root[root[a]];
+    return a;
+  };
+  for (const auto& t : mesh_.triangles)
+    for (int k = 1; k < 3; ++k) root[find(t[k])] = find(t[0]);
+  std::vector<char> holds_rim(root.size(), 0);
+  for (const auto& e : rim) holds_rim[find(e.first)] = 1;
+  double six_v = 0;
+  for (const auto& t : mesh_.triangles) {
+    if (!holds_rim[find(t[0])]) continue;
+    const Vec3 &a = mesh_.vertices[t[0]], &b = mesh_.vertices[t[1]], &c = mesh_.vertices[t[2]];
+    six_v += (a - point_).dot((b - point_).cross(c - point_));
+  }
+  for (const auto& c : cap_) six_v += (c[0] - point_).dot((c[1] - point_).cross(c[2] - point_));
+  struck_ = std::abs(six_v) / 6.0;
+
+  // Heap: midpoint rule over the opening's bounding rectangle in plane coordinates.
+  u_ = normal_.unitOrthogonal();
+  v_ = normal_.cross(u_);
+  double ulo = 1e300, uhi = -1e300, vlo = 1e300, vhi = -1e300;
+  for (const auto& e : rim) {
+    const Vec3 a = mesh_.vertices[e.first] - point_, b = mesh_.vertices[e.second] - point_;
+    rim2d_.push_back({u_.dot(a), v_.dot(a), u_.dot(b), v_.dot(b)});
+    ulo = std::min({ulo, u_.dot(a), u_.dot(b)});
+    uhi = std::max({uhi, u_.dot(a), u_.dot(b)});
+    vlo = std::min({vlo, v_.dot(a), v_.dot(b)});
+    vhi = std::max({vhi, v_.dot(a), v_.dot(b)});
+  }
+  if (!rim2d_.empty()) {
+    const int cells = 512;
+    const double step = std::max(uhi - ulo, vhi - vlo) / cells;
+    const int nu = std::max(1, static_cast<int>(std::ceil((uhi - ulo) / step)));
+    const int nv = std::max(1, static_cast<int>(std::ceil((vhi - vlo) / step)));
+    double sum = 0;
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i < nu; ++i) {
+        const double a = ulo + (i + 0.5) * step, b = vlo + (j + 0.5) * step;
+        if (!in_opening(a, b)) continue;
+        const double h = rim_distance(a, b);
+        sum += h;
+        heap_height_ = std::max(heap_height_, h);
+      }
+    heap_ = sum * step * step;
+  }
+
+  // Voxel grid over R: the mesh's box and the heap envelope's.
+  Vec3 lo = box_min_, hi = box_max_;
+  for (const auto& e : rim)
+    for (const std::uint32_t k : {e.first, e.second}) {
+      const Vec3 top = mesh_.vertices[k] + heap_height_ * normal_;
+      lo = lo.cwiseMin(top);
+      hi = hi.cwiseMax(top);
+    }
+  voxel_ = voxel_size > 0 ? voxel_size : (hi - lo).maxCoeff() / 100.0;
+  vox_origin_ = lo;
+  for (int a = 0; a < 3; ++a) vox_dims_[a] = std::max(1, static_cast<int>(std::ceil((hi[a] - lo[a]) / voxel_)));
+}
+
+bool CavityTest::in_opening(double a, double b) const {
+  bool odd = false;
+  for (const auto& e : rim2d_) {
+    if ((e[1] > b) == (e[3] > b)) continue;
+    const double x = e[0] + (b - e[1]) / (e[3] - e[1]) * (e[2] - e[0]);
+    if (x > a) odd = !odd;
+  }
+  return odd;
+}
+
+double CavityTest::rim_distance(double a, double b) const {
+  double best = 1e300;
+  for (const auto& e : rim2d_) {
+    const double ex = e[2] - e[0], ey = e[3] - e[1];
+    const double len2 = ex * ex + ey * ey;
+    double t = len2 > 0 ? ((a - e[0]) * ex + (b - e[1]) * ey) / len2 : 0.0;
+    t = std::clamp(t, 0.0, 1.0);
+    const double dx = a - e[0] - t * ex, dy = b - e[1] - t * ey;
+    best = std::min(best, dx * dx + dy * dy);
+  }
+  return std::sqrt(best);
+}
+
+bool CavityTest::in_heap(const Vec3& p) const {
+  const Vec3 d = p - point_;
+  const double h = normal_.dot(d);
+  if (h < 0 || h > heap_height_) return false;
+  const double a = u_.dot(d), b = v_.dot(d);
+  return in_opening(a, b) && h <= rim_distance(a, b);
+}
+
+void CavityTest::build_region() const {
+  const long nx = vox_dims_[0], ny = vox_dims_[1], nz = vox_dims_[2];
+  region_.assign(static_cast<std::size_t>(nx * ny * nz), 0);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (long k = 0; k < nz; ++k)
+    for (long j = 0; j < ny; ++j)
+      for (long i = 0; i < nx; ++i) {
+        const Vec3 c = vox_origin_ + voxel_ * Vec3(i + 0.5, j + 0.5, k + 0.5);
+        region_[static_cast<std::size_t>((k * ny + j) * nx + i)] = (inside(c) || in_heap(c)) ? 1 : 0;
+      }
+}
+
+double CavityTest::bulk_volume(const std::vector<Vec3>& centres, const std::vector<double>& radii,
+                               double closing_radius) const {
+  if (centres.empty()) return 0.0;
+  if (region_.empty()) build_region();
+  const int nx = vox_dims_[0], ny = vox_dims_[1], nz = vox_dims_[2];
+  const std::size_t n = region_.size();
+  auto at = [&](long i, long j, long k) { return static_cast<std::size_t>((k * ny + j) * nx + i); };
+  // Dilation: voxel centres within r + closing_radius of a centre.
+  std::vector<std::uint8_t> occ(n, 0);
+  for (std::size_t s = 0; s < centres.size(); ++s) {
+    const double R = radii[s] + closing_radius;
+    const Vec3 q = (centres[s] - vox_origin_) / voxel_ - Vec3::Constant(0.5);  // in voxel-centre units
+    const double Rv = R / voxel_, R2 = Rv * Rv;
+    const long i0 = std::max(0L, static_cast<long>(std::ceil(q.x() - Rv)));
+    const long i1 = std::min(nx - 1L, static_cast<long>(std::floor(q.x() + Rv)));
+    const long j0 = std::max(0L, static_cast<long>(std::ceil(q.y() - Rv)));
+    const long j1 = std::min(ny - 1L, static_cast<long>(std::floor(q.y() + Rv)));
+    const long k0 = std::max(0L, static_cast<long>(std::ceil(q.z() - Rv)));
+    const long k1 = std::min(nz - 1L, static_cast<long>(std::floor(q.z() + Rv)));
+    for (long k = k0; k <= k1; ++k)
+      for (long j = j0; j <= j1; ++j) {
+        const double dj = j - q.y(), dk = k - q.z();
+        const double rest = R2 - dj * dj - dk * dk;
+        if (rest < 0) continue;
+        const double w = std::sqrt(rest);
+        const long a0 = std::max(i0, static_cast<long>(std::ceil(q.x() - w)));
+        const long a1 = std::min(i1, static_cast<long>(std::floor(q.x() + w)));
+        for (long i = a0; i <= a1; ++i) occ[at(i, j, k)] = 1;
+      }
+  }
+  // Erosion: squared distance (voxel units) to the nearest empty voxel of R.
+  std::vector<double> d(n);
+  for (std::size_t c = 0; c < n; ++c) d[c] = (region_[c] && !occ[c]) ? 0.0 : 1e30;
+  const int longest = std::max({nx, ny, nz});
+  std::vector<double> f(longest), out(longest), z(longest + 1);
+  std::vector<int> v(longest);
+  auto pass = [&](int len, auto index) {
+    for (int c = 0; c < len; ++c) f[c] = d[index(c)];
+    edt_line(f.data(), len, out.data(), v.data(), z.data());
+    for (int c = 0; c < len; ++c) d[index(c)] = out[c];
+  };
+  for (long k = 0; k < nz; ++k)
+    for (long j = 0; j < ny; ++j) pass(nx, [&](int c) { return at(c, j, k); });
+  for (long k = 0; k < nz; ++k)
+    for (long i = 0; i < nx; ++i) pass(ny, [&](int c) { return at(i, c, k); });
+  for (long j = 0; j < ny; ++j)
+    for (long i = 0; i < nx; ++i) pass(nz, [&](int c) { return at(i, j, c); });
+  const double e2 = (closing_radius / voxel_) * (closing_radius / voxel_);
+  long kept = 0;
+  for (std::size_t c = 0; c < n; ++c) kept += (region_[c] && occ[c] && d[c] > e2) ? 1 : 0;
+  return static_cast<double>(kept) * voxel_ * voxel_ * voxel_;
 }
 
 int CavityTest::parity(const Vec3& p, bool& ambiguous) const {
@@ -171,10 +355,17 @@ FillResult fill_inside(const CavityTest& cavity, const Eigen::Isometry3d& T_worl
   FillResult r;
   const Eigen::Isometry3d T_inv = T_world_body.inverse();
   const long n = static_cast<long>(s.size());
+  // 1: centre in the cavity, 2: in the heap envelope.
+  std::vector<std::uint8_t> where(static_cast<std::size_t>(n), 0);
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < n; ++i) {
+    if (!s.moving(i)) continue;
+    const Vec3 p = T_inv * Vec3(s.position[i]);
+    where[i] = cavity.inside(p) ? 1 : cavity.in_heap(p) ? 2 : 0;
+  }
   // Ordered sum: the fill is an output and must be bit-identical run to run.
   const auto sums = ordered_sum<3>(n, omp_get_max_threads(), [&](long i, std::array<double, 3>& acc) {
-    if (!s.moving(i)) return;
-    if (!cavity.inside(T_inv * Vec3(s.position[i]))) return;
+    if (where[i] != 1) return;
     acc[0] += 1.0;
     acc[1] += s.mass[i];
     acc[2] += 4.0 / 3.0 * M_PI * s.radius[i] * s.radius[i] * s.radius[i];
@@ -184,6 +375,20 @@ FillResult fill_inside(const CavityTest& cavity, const Eigen::Isometry3d& T_worl
   r.count = count;
   r.mass = mass;
   r.solid_volume = volume;
+  std::vector<Vec3> centres;
+  std::vector<double> radii;
+  double radius_sum = 0;
+  for (long i = 0; i < n; ++i) {
+    if (!where[i]) continue;
+    centres.push_back(T_inv * Vec3(s.position[i]));
+    radii.push_back(s.radius[i]);
+    radius_sum += s.radius[i];
+  }
+  if (!centres.empty()) {
+    r.bulk_volume = cavity.bulk_volume(centres, radii, radius_sum / static_cast<double>(centres.size()));
+    if (cavity.struck_capacity() > 0) r.ratio_struck = r.bulk_volume / cavity.struck_capacity();
+    if (cavity.heaped_capacity() > 0) r.ratio_heaped = r.bulk_volume / cavity.heaped_capacity();
+  }
   return r;
 }
 
