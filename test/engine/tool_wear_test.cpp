@@ -140,6 +140,53 @@ TEST(ToolWear, SlidingSphereLoadsTheTriangleItCrosses) {
   EXPECT_EQ(sn[1], 0.0);
 }
 
+// The sphere slides in +x across the shared (diagonal) edge of the plate's two triangles, from
+// triangle 1 (y > x) onto triangle 0: one contact per step throughout, so the frictional work
+// grows smoothly across the edge (no step books it twice or not at all), its total is still
+// mu f_n x slip, and each triangle gets the part slid over it.
+TEST(ToolWear, FrictionalWorkIsContinuousAcrossTheSharedEdge) {
+  SceneConfig sc = sliding_scene();
+  auto& ex = std::get<scene::ExplicitParticles>(sc.particles[0]);
+  ex.spheres[0].position.x = -0.0007;  // the slip in 0.03 s is ~1.3 mm: crosses x = y = 0 midway
+  ex.spheres[0].position.y = 0.0;
+  Simulation sim(sc, one_thread());
+  sim.add_tool(ToolBody("plate", plate(0.1), kRs, 1), still());
+  const double mass = sim.particles().mass[0];
+  const double x0 = sim.particles().position[0].x();
+  double spin_angle = 0, prev_total = 0, prev_increment = -1, worst = 0;
+  long steps = 0, on_first = 0;
+  bool crossed = false;
+  while (sim.time() < 0.03) {
+    sim.step();
+    ++steps;
+    spin_angle += sim.particles().angular_velocity[0].y() * sim.dt();
+    const ToolBody& tool = sim.tools()[0];
+    ASSERT_EQ(tool.contacts.size(), 1u) << "step " << steps;
+    ASSERT_TRUE(tool.contacts[0].sliding) << "step " << steps;
+    if (sim.particles().position[0].x() < sim.particles().position[0].y()) ++on_first;
+    else crossed = true;
+    const auto& W = tool.surface_load.friction_work;
+    const double total = W[0] + W[1];
+    const double increment = total - prev_total;
+    // The slip speed grows steadily (1.6 m/s^2 from 0.02 m/s): consecutive increments agree to
+    // far better than 1 %; a double count or a lost step would double or zero one.
+    if (prev_increment > 0 && steps > 5) worst = std::max(worst, std::abs(increment / prev_increment - 1));
+    prev_increment = increment;
+    prev_total = total;
+  }
+  ASSERT_TRUE(crossed);
+  ASSERT_GT(on_first, 10);
+  EXPECT_LT(worst, 0.01);
+  const ToolBody& tool = sim.tools()[0];
+  const SurfaceLoad& L = tool.surface_load;
+  EXPECT_GT(L.friction_work[0], 0.2 * (L.friction_work[0] + L.friction_work[1]));
+  EXPECT_GT(L.friction_work[1], 0.2 * (L.friction_work[0] + L.friction_work[1]));
+  const double slip = (sim.particles().position[0].x() - x0) - kR * spin_angle;
+  const double expected = kMu * mass * kGz * slip;
+  EXPECT_NEAR(L.friction_work[0] + L.friction_work[1], expected, 0.01 * expected);
+  EXPECT_NEAR(L.time_at_limit[0] + L.time_at_limit[1], sim.time(), 1e-9);
+}
+
 class ToolWearExport : public ::testing::Test {
  protected:
   void SetUp() override {
