@@ -117,6 +117,10 @@ class Simulation {
   const std::vector<ToolBody>& tools() const { return tools_; }
   // Particles inside tool k's cavity now (count, mass, solid volume).
   tool::FillResult tool_fill(std::size_t k) const;
+  // Tool k's cavity test (capacities); nullptr when it has none.
+  const tool::CavityTest* tool_cavity(std::size_t k) const {
+    return k < tool_cavities_.size() && tool_cavities_[k] ? &*tool_cavities_[k] : nullptr;
+  }
   long removed_particles() const { return removed_; }
 
   EnergyReport energies() const;

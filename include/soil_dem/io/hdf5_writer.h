@@ -17,6 +17,7 @@
 // readable file with all frames written so far.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -43,6 +44,9 @@ class Hdf5FrameWriter {
 
   const std::string& path() const { return path_; }
   long frames() const { return frames_; }
+  // The open file's HDF5 id (hid_t), for writers that add groups to the same file; negative
+  // after close().
+  std::int64_t file_id() const;
 
   struct Impl;
 

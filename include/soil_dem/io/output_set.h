@@ -5,6 +5,12 @@
 // and after every step; finish() writes the end state of every output that was not written at
 // the current step, and closes the files. Every file is flushed after every write, so a run
 // stopped by an exception from Simulation::step leaves valid files behind.
+//
+// With frames and tools, the frames file also gets each tool's series (/tools/<name>/series, see
+// io/tool_series_writer.h), on the timeseries interval when there is a timeseries, else on the
+// frames interval. Mean wrenches (timeseries `tool_wrench_mean`, the series' mean_*) average the
+// steps between two rows: on_step feeds each step's wrench with dt = the time since the previous
+// on_step, so call it after every step.
 #pragma once
 
 #include <memory>
@@ -22,6 +28,7 @@ namespace soil_dem::io {
 class TimeSeriesWriter;
 class TraceWriter;
 class Hdf5FrameWriter;
+class ToolSeriesWriter;
 
 class OutputSet {
  public:
@@ -57,7 +64,10 @@ class OutputSet {
   std::unique_ptr<TimeSeriesWriter> timeseries_;
   std::unique_ptr<TraceWriter> traces_;
   std::unique_ptr<Hdf5FrameWriter> frames_;
-  Slot timeseries_slot_, traces_slot_, frames_slot_;
+  std::unique_ptr<ToolSeriesWriter> tool_series_;  // after frames_: closed before its file
+  Slot timeseries_slot_, traces_slot_, frames_slot_, tool_series_slot_;
+  long fed_step_ = 0;    // step of the last wrench fed to the means
+  double fed_time_ = 0;  // s, its time
   std::vector<std::string> files_;
   bool finished_ = false;
 };

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "soil_dem/scene/scene_config.h"
+#include "soil_dem/tool/wrench_average.h"
 
 namespace soil_dem {
 class Simulation;
@@ -25,7 +26,9 @@ class TimeSeriesWriter {
   TimeSeriesWriter(const TimeSeriesWriter&) = delete;
   TimeSeriesWriter& operator=(const TimeSeriesWriter&) = delete;
 
-  // Appends one row for the current state of `sim` and flushes it.
+  // Adds the tool wrenches of the step just taken (duration dt) to the means of tool_wrench_mean.
+  void accumulate(const Simulation& sim, double dt);
+  // Appends one row for the current state of `sim` and flushes it; restarts the means.
   void write(const Simulation& sim);
   void close();
 
@@ -49,6 +52,7 @@ class TimeSeriesWriter {
   bool needs_contacts_ = false;
   long rows_ = 0;
   std::string line_;  // reused row buffer
+  std::vector<tool::WrenchAverager> means_;  // per tool, since the previous row
 };
 
 }  // namespace soil_dem::io

@@ -250,7 +250,11 @@ enum class SeriesQuantity {
   tool_torques,                 // N m, about the tool (bucket) origin, world frame
   tool_forces_body,             // N, fx fy fz per tool, tool (bucket) frame
   tool_work,                    // J, cumulative work of each tool on the soil
-  tool_fill                     // count, mass kg, solid volume m^3 inside each tool's cavity
+  tool_fill,                    // count, mass kg, solid volume m^3 inside each tool's cavity
+  tool_torques_body,            // N m, about the tool origin, tool (bucket) frame
+  tool_wrench_mean,             // N, N m: mean wrench since the previous row, world and tool frame
+  tool_pose,                    // m, 1: tool origin (world) and orientation quaternion w x y z
+  tool_energy_per_volume        // J/m^3: work over the fill's solid and bulk volume
 };
 
 struct TimeSeriesOutput {

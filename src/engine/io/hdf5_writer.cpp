@@ -256,6 +256,8 @@ Hdf5FrameWriter::~Hdf5FrameWriter() {
   }
 }
 
+std::int64_t Hdf5FrameWriter::file_id() const { return impl_ ? impl_->file.get() : -1; }
+
 void Hdf5FrameWriter::close() {
   if (!impl_ || !impl_->file.valid()) return;
   Impl& m = *impl_;

@@ -9,6 +9,7 @@
 #include "soil_dem/io/ply_writer.h"
 #include "soil_dem/io/surface_writer.h"
 #include "soil_dem/io/timeseries_writer.h"
+#include "soil_dem/io/tool_series_writer.h"
 #include "soil_dem/io/trace_writer.h"
 
 namespace soil_dem::io {
@@ -63,9 +64,15 @@ OutputSet::OutputSet(const scene::OutputConfig& cfg, const std::string& out_dir,
     frames_ = std::make_unique<Hdf5FrameWriter>(*cfg.frames, path_of(cfg.frames->file, "frames"), sim);
     frames_slot_.interval = cfg.frames->interval;
   }
+  if (frames_ && !sim.tools().empty()) {
+    tool_series_slot_.interval = cfg.timeseries ? cfg.timeseries->interval : cfg.frames->interval;
+    tool_series_ = std::make_unique<ToolSeriesWriter>(frames_->file_id(), frames_->path(), sim, tool_series_slot_.interval);
+  }
+  fed_step_ = sim.step_count();
+  fed_time_ = sim.time();
   // The schedule starts at the simulation's current time (normally 0).
   const double t0 = sim.time();
-  for (Slot* s : {&timeseries_slot_, &traces_slot_, &frames_slot_}) {
+  for (Slot* s : {&timeseries_slot_, &traces_slot_, &frames_slot_, &tool_series_slot_}) {
     if (s->interval > 0) s->next_k = static_cast<long>(std::ceil(t0 / s->interval - 0.5 * sim.dt() / s->interval - 1e-9));
     if (s->next_k < 0) s->next_k = 0;
   }
@@ -88,7 +95,15 @@ void OutputSet::write_if_due(Writer& w, Slot& slot, const Simulation& sim) {
 
 void OutputSet::on_step(const Simulation& sim) {
   if (finished_) return;
+  if (sim.step_count() != fed_step_) {
+    const double dt = sim.time() - fed_time_;
+    if (timeseries_) timeseries_->accumulate(sim, dt);
+    if (tool_series_) tool_series_->accumulate(sim, dt);
+    fed_step_ = sim.step_count();
+    fed_time_ = sim.time();
+  }
   if (timeseries_) write_if_due(*timeseries_, timeseries_slot_, sim);
+  if (tool_series_) write_if_due(*tool_series_, tool_series_slot_, sim);
   if (traces_) write_if_due(*traces_, traces_slot_, sim);
   if (frames_) write_if_due(*frames_, frames_slot_, sim);
 }
@@ -104,6 +119,10 @@ void OutputSet::finish(const Simulation& sim) {
   if (traces_) {
     if (traces_slot_.last_step != step) traces_->write(sim);
     traces_->close();
+  }
+  if (tool_series_) {
+    if (tool_series_slot_.last_step != step) tool_series_->write(sim);
+    tool_series_->close();
   }
   if (frames_) {
     if (frames_slot_.last_step != step) frames_->write(sim);

@@ -1,6 +1,7 @@
 #include "soil_dem/io/timeseries_writer.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 
 #include "soil_dem/core/simulation.h"
@@ -93,6 +94,27 @@ std::vector<std::string> TimeSeriesWriter::column_names(const std::vector<Series
       case SeriesQuantity::tool_work:
         for (const ToolBody& t : sim.tools()) names.push_back("tool." + t.name() + ".work_J");
         break;
+      case SeriesQuantity::tool_torques_body:
+        for (const ToolBody& t : sim.tools())
+          for (const char* c : {"body_tx_Nm", "body_ty_Nm", "body_tz_Nm"})
+            names.push_back("tool." + t.name() + "." + c);
+        break;
+      case SeriesQuantity::tool_wrench_mean:
+        for (const ToolBody& t : sim.tools())
+          for (const char* c : {"mean_fx_N", "mean_fy_N", "mean_fz_N", "mean_tx_Nm", "mean_ty_Nm", "mean_tz_Nm",
+                                "mean_body_fx_N", "mean_body_fy_N", "mean_body_fz_N", "mean_body_tx_Nm",
+                                "mean_body_ty_Nm", "mean_body_tz_Nm"})
+            names.push_back("tool." + t.name() + "." + c);
+        break;
+      case SeriesQuantity::tool_pose:
+        for (const ToolBody& t : sim.tools())
+          for (const char* c : {"x_m", "y_m", "z_m", "qw", "qx", "qy", "qz"}) names.push_back("tool." + t.name() + "." + c);
+        break;
+      case SeriesQuantity::tool_energy_per_volume:
+        for (const ToolBody& t : sim.tools())
+          for (const char* c : {"energy_per_solid_volume_J_m3", "energy_per_bulk_volume_J_m3"})
+            names.push_back("tool." + t.name() + "." + c);
+        break;
       case SeriesQuantity::tool_fill:
         for (const ToolBody& t : sim.tools())
           for (const char* c : {"fill_count", "fill_mass_kg", "fill_solid_volume_m3", "fill_bulk_volume_m3",
@@ -106,7 +128,11 @@ std::vector<std::string> TimeSeriesWriter::column_names(const std::vector<Series
 
 TimeSeriesWriter::TimeSeriesWriter(const scene::TimeSeriesOutput& cfg, const std::string& path,
                                    const Simulation& sim)
-    : quantities_(cfg.quantities), path_(path), wall_count_(sim.walls().size()), tool_count_(sim.tools().size()) {
+    : quantities_(cfg.quantities),
+      path_(path),
+      wall_count_(sim.walls().size()),
+      tool_count_(sim.tools().size()),
+      means_(sim.tools().size()) {
   if (quantities_.empty()) throw Error(path_ + ": timeseries output has no quantities");
   for (const SeriesQuantity q : quantities_) {
     needs_energies_ = needs_energies_ || is_energy(q);
@@ -137,6 +163,13 @@ void TimeSeriesWriter::close() {
   }
 }
 
+void TimeSeriesWriter::accumulate(const Simulation& sim, double dt) {
+  for (std::size_t k = 0; k < means_.size() && k < sim.tools().size(); ++k) {
+    const ToolBody& t = sim.tools()[k];
+    means_[k].add(t.force_world, t.torque_world, t.state().T_world_body, dt);
+  }
+}
+
 void TimeSeriesWriter::write(const Simulation& sim) {
   if (!file_) throw Error(path_ + ": timeseries file is closed");
   if (sim.walls().size() != wall_count_) {
@@ -150,6 +183,16 @@ void TimeSeriesWriter::write(const Simulation& sim) {
   if (needs_energies_) e = sim.energies();
   if (needs_contacts_) c = sim.contact_stats();
 
+  // The fill is measured once per row even when two quantities use it.
+  std::vector<tool::FillResult> fills(sim.tools().size());
+  std::vector<char> have_fill(sim.tools().size(), 0);
+  auto fill_of = [&](std::size_t k) -> const tool::FillResult& {
+    if (!have_fill[k]) {
+      fills[k] = sim.tool_fill(k);
+      have_fill[k] = 1;
+    }
+    return fills[k];
+  };
   std::string& line = line_;
   line.clear();
   bool first = true;
@@ -209,9 +252,46 @@ void TimeSeriesWriter::write(const Simulation& sim) {
           append_double(line, t.work);
         }
         break;
+      case SeriesQuantity::tool_torques_body:
+        for (const ToolBody& t : sim.tools()) {
+          const Vec3 v = t.state().T_world_body.linear().transpose() * t.torque_world;
+          for (int k = 0; k < 3; ++k) {
+            sep();
+            append_double(line, v[k]);
+          }
+        }
+        break;
+      case SeriesQuantity::tool_wrench_mean:
+        for (const tool::WrenchAverager& a : means_)
+          for (const Vec3& v : {a.mean_force_world(), a.mean_torque_world(), a.mean_force_body(), a.mean_torque_body()})
+            for (int k = 0; k < 3; ++k) {
+              sep();
+              append_double(line, v[k]);
+            }
+        break;
+      case SeriesQuantity::tool_pose:
+        for (const ToolBody& t : sim.tools()) {
+          const Eigen::Isometry3d& T = t.state().T_world_body;
+          const Eigen::Quaterniond q(T.linear());
+          for (const double v : {T.translation().x(), T.translation().y(), T.translation().z(), q.w(), q.x(), q.y(), q.z()}) {
+            sep();
+            append_double(line, v);
+          }
+        }
+        break;
+      case SeriesQuantity::tool_energy_per_volume:
+        for (std::size_t k = 0; k < sim.tools().size(); ++k) {
+          const tool::FillResult& f = fill_of(k);
+          const double w = sim.tools()[k].work;
+          for (const double vol : {f.solid_volume, f.bulk_volume}) {
+            sep();
+            append_double(line, vol > 0 ? w / vol : std::nan(""));
+          }
+        }
+        break;
       case SeriesQuantity::tool_fill:
         for (std::size_t k = 0; k < sim.tools().size(); ++k) {
-          const tool::FillResult f = sim.tool_fill(k);
+          const tool::FillResult& f = fill_of(k);
           sep();
           append_long(line, f.count);
           sep();
@@ -229,6 +309,7 @@ void TimeSeriesWriter::write(const Simulation& sim) {
     throw Error(path_ + ": cannot write timeseries row: " + std::strerror(errno));
   }
   ++rows_;
+  for (auto& a : means_) a.reset();
 }
 
 }  // namespace soil_dem::io

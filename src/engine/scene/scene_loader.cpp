@@ -1173,7 +1173,11 @@ const std::vector<std::pair<std::string, SeriesQuantity>> kQuantities = {
     {"tool_torques", SeriesQuantity::tool_torques},
     {"tool_forces_body", SeriesQuantity::tool_forces_body},
     {"tool_work", SeriesQuantity::tool_work},
-    {"tool_fill", SeriesQuantity::tool_fill}};
+    {"tool_fill", SeriesQuantity::tool_fill},
+    {"tool_torques_body", SeriesQuantity::tool_torques_body},
+    {"tool_wrench_mean", SeriesQuantity::tool_wrench_mean},
+    {"tool_pose", SeriesQuantity::tool_pose},
+    {"tool_energy_per_volume", SeriesQuantity::tool_energy_per_volume}};
 
 std::string read_file_name(MapReader& m, const std::string& fallback) {
   const auto v = m.find("file");

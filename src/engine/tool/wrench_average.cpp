@@ -1,0 +1,19 @@
+#include "soil_dem/tool/wrench_average.h"
+
+namespace soil_dem::tool {
+
+void WrenchAverager::add(const Vec3& force_world, const Vec3& torque_world, const Eigen::Isometry3d& T_world_body,
+                         double dt) {
+  if (!(dt > 0)) return;
+  const Eigen::Matrix3d Rt = T_world_body.linear().transpose();
+  force_world_ += force_world * dt;
+  torque_world_ += torque_world * dt;
+  force_body_ += Rt * force_world * dt;
+  torque_body_ += Rt * torque_world * dt;
+  duration_ += dt;
+  ++samples_;
+}
+
+void WrenchAverager::reset() { *this = WrenchAverager(); }
+
+}  // namespace soil_dem::tool
