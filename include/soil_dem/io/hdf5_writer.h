@@ -52,6 +52,9 @@ class Hdf5FrameWriter {
   // flushed with every frame. Negative once closed.
   std::int64_t file_id() const;
   long frames() const { return frames_; }
+  // The open file's HDF5 id (hid_t), for writers that add groups to the same file; negative
+  // after close().
+  std::int64_t file_id() const;
 
   struct Impl;
 
