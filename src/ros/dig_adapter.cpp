@@ -88,6 +88,7 @@ DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
   energy_s_.interval = 1.0 / p_.energy_rate;
   log_frame_s_.interval = p_.log_interval;
   log_series_s_.interval = 1.0 / p_.log_series_rate;
+  log_fill_s_.interval = 1.0 / p_.fill_rate;
   paused_ = p_.start_paused;
   ROS_INFO("soil_dem_node: following %s on '%s' (joints: %s); real-time factor %s%s",
            "trajectory_msgs/JointTrajectory", command_sub_.getTopic().c_str(),
@@ -145,8 +146,7 @@ bool DigNode::on_resume(std_srvs::Trigger::Request&, std_srvs::Trigger::Response
 bool DigNode::on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
   try {
     session_->reset();
-    log_wrench_sum_ = {};
-    log_wrench_weight_ = 0;
+    log_average_.reset();
     reanchor();
     publish_due(true);
     res.success = true;
@@ -183,13 +183,8 @@ void DigNode::step_once() {
   session_->step();
   step_seconds_ += (ros::WallTime::now() - t0).toSec();
   ++diag_steps_;
-  const session::WrenchAverage w = session_->current_wrench();
-  const double dt = session_->dt();
-  log_wrench_sum_.force_world += dt * w.force_world;
-  log_wrench_sum_.torque_world += dt * w.torque_world;
-  log_wrench_sum_.force_body += dt * w.force_body;
-  log_wrench_sum_.torque_body += dt * w.torque_body;
-  log_wrench_weight_ += dt;
+  const ToolBody& b = session_->bucket();
+  log_average_.add(b.force_world, b.torque_world, b.state().T_world_body, session_->dt());
 }
 
 void DigNode::publish_due(bool force_all, bool force_log) {
@@ -202,19 +197,18 @@ void DigNode::publish_due(bool force_all, bool force_log) {
   if (force_all || energy_s_.due(t, h)) publish_energy(), energy_s_.advance(t, h);
   if (log_ && (force_log || log_series_s_.due(t, h))) {
     session::WrenchAverage w = session_->current_wrench();
-    if (log_wrench_weight_ > 0) {
-      const double inv = 1.0 / log_wrench_weight_;
-      w.force_world = inv * log_wrench_sum_.force_world;
-      w.torque_world = inv * log_wrench_sum_.torque_world;
-      w.force_body = inv * log_wrench_sum_.force_body;
-      w.torque_body = inv * log_wrench_sum_.torque_body;
-      w.duration = log_wrench_weight_;
+    if (log_average_.duration() > 0) {
+      w.force_world = log_average_.mean_force_world();
+      w.torque_world = log_average_.mean_torque_world();
+      w.force_body = log_average_.mean_force_body();
+      w.torque_body = log_average_.mean_torque_body();
+      w.duration = log_average_.duration();
     }
     log_->append(*session_, w);
-    log_wrench_sum_ = {};
-    log_wrench_weight_ = 0;
+    log_average_.reset();
     log_series_s_.advance(t, h);
   }
+  if (log_ && (force_log || log_fill_s_.due(t, h))) log_->append_fill(*session_), log_fill_s_.advance(t, h);
   if (log_ && (force_log || log_frame_s_.due(t, h))) log_->write_frame(*session_), log_frame_s_.advance(t, h);
 }
 
@@ -250,30 +244,29 @@ void DigNode::publish_wrench() {
 }
 
 void DigNode::publish_fill() {
-  const tool::FillResult f = session_->fill();
-  const session::FillVolumes v = session::fill_volumes(f);
+  const tool::FillResult& f = session_->fill();
   soil_dem::BucketFill m;
   m.header.stamp = to_ros_time(session_->time());
   m.header.frame_id = session_->robot().bucket_link();
   m.particle_count = f.count;
   m.mass = f.mass;
   m.solid_volume = f.solid_volume;
-  m.bulk_volume = v.bulk;
-  m.fill_ratio_struck = v.ratio_struck;
-  m.fill_ratio_heaped = v.ratio_heaped;
+  m.bulk_volume = f.bulk_volume;
+  m.fill_ratio_struck = f.ratio_struck;
+  m.fill_ratio_heaped = f.ratio_heaped;
   fill_pub_.publish(m);
 }
 
 void DigNode::publish_energy() {
-  const tool::FillResult f = session_->fill();
-  const session::FillVolumes v = session::fill_volumes(f);
+  const tool::FillResult& f = session_->fill();
   soil_dem::DigEnergy m;
   m.header.stamp = to_ros_time(session_->time());
   m.work = session_->work();
   m.power = session_->bucket_power();
   m.excavated_solid_volume = f.solid_volume;
   m.energy_per_solid_volume = session_->energy_per_solid_volume();
-  m.energy_per_bulk_volume = v.bulk > 0 ? m.work / v.bulk : std::numeric_limits<double>::quiet_NaN();
+  m.energy_per_bulk_volume =
+      f.bulk_volume > 0 ? m.work / f.bulk_volume : std::numeric_limits<double>::quiet_NaN();
   energy_pub_.publish(m);
 }
 

@@ -70,9 +70,8 @@ class DigNode {
   ros::Publisher cloud_pub_, marker_pub_, diag_pub_;
   ros::ServiceServer pause_srv_, resume_srv_, reset_srv_, step_srv_;
 
-  Schedule clock_s_, joint_s_, wrench_s_, fill_s_, energy_s_, log_frame_s_, log_series_s_;
-  session::WrenchAverage log_wrench_sum_;  // interval mean for the log rows (own average)
-  double log_wrench_weight_ = 0;
+  Schedule clock_s_, joint_s_, wrench_s_, fill_s_, energy_s_, log_frame_s_, log_series_s_, log_fill_s_;
+  tool::WrenchAverager log_average_;  // interval mean for the log rows (its own interval)
   bool paused_ = false;
   // Pacing: wall time and simulated time at the anchor.
   ros::WallTime anchor_wall_;

@@ -48,12 +48,9 @@ class Hdf5FrameWriter {
 
   const std::string& path() const { return path_; }
   const std::string& xdmf_path() const { return xdmf_path_; }
-  // The open HDF5 file (hid_t), for writers that add groups beside /frames (io/dig_log.h); it is
-  // flushed with every frame. Negative once closed.
-  std::int64_t file_id() const;
   long frames() const { return frames_; }
-  // The open file's HDF5 id (hid_t), for writers that add groups to the same file; negative
-  // after close().
+  // The open file's HDF5 id (hid_t), for writers that add groups to the same file (the tool
+  // series, session/dig_log.h); it is flushed with every frame. Negative after close().
   std::int64_t file_id() const;
 
   struct Impl;

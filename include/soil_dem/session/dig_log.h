@@ -12,8 +12,9 @@
 //   /series/fill             time, count, mass (kg), solid_volume (m^3), bulk_volume (m^3),
 //                            ratio_struck, ratio_heaped
 //   /series/energy           time, work (J), power (W), energy_per_solid_volume (J/m^3)
+//   (fill rows come at their own rate: append_fill)
 // Every dataset carries `units`. Rows are appended as the dig runs; the file is flushed with every
-// particle frame and every 50 rows, so after a kill everything up to the last flush reads back,
+// particle frame and every 50 rows of the bucket series, so after a kill everything up to the last flush reads back,
 // and close() (also on Ctrl-C) leaves a complete file.
 #pragma once
 
@@ -36,8 +37,11 @@ class DigLog {
   DigLog& operator=(const DigLog&) = delete;
 
   void write_frame(const DigSession& session);
-  // One row of every series at session.time(); `wrench` is the interval mean to log.
+  // One row of the joint_states, bucket and energy series at session.time(); `wrench` is the
+  // interval mean to log.
   void append(const DigSession& session, const WrenchAverage& wrench);
+  // One row of the fill series (its bulk volume is a voxel measurement, so it has its own rate).
+  void append_fill(const DigSession& session);
   void flush();
   // Sets (replaces) a string attribute of /log, e.g. a run summary written at shutdown.
   void set_attribute(const std::string& name, const std::string& value);

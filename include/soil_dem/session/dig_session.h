@@ -18,6 +18,7 @@
 #include "soil_dem/scene/scene_config.h"
 #include "soil_dem/tool/robot_model.h"
 #include "soil_dem/tool/trajectory_follower.h"
+#include "soil_dem/tool/wrench_average.h"
 
 namespace soil_dem::session {
 
@@ -44,15 +45,6 @@ struct WrenchAverage {
   Vec3 torque_body = Vec3::Zero();   // N m, in the bucket frame
   double duration = 0;               // s covered by the average (0: no step yet; then the current wrench)
 };
-
-// Bulk volume of a fill and its ratios to the bucket's struck and heaped capacities. NaN while the
-// fill measurement gives no bulk volume.
-struct FillVolumes {
-  double bulk = std::numeric_limits<double>::quiet_NaN();          // m^3
-  double ratio_struck = std::numeric_limits<double>::quiet_NaN();  // -
-  double ratio_heaped = std::numeric_limits<double>::quiet_NaN();  // -
-};
-FillVolumes fill_volumes(const tool::FillResult& fill);
 
 class DigSession {
  public:
@@ -96,7 +88,9 @@ class DigSession {
   // which restarts the average.
   WrenchAverage current_wrench() const;
   WrenchAverage take_wrench_average();
-  tool::FillResult fill() const { return sim_->tool_fill(tool_index_); }
+  // Fill of the bucket now (count, mass, solid and bulk volume, ratios). The bulk volume is a
+  // voxel measurement (tens of ms): the result is cached per step.
+  const tool::FillResult& fill() const;
   double work() const { return bucket().work; }  // J, by the bucket on the soil since the run began
   double bucket_power() const;  // W, F.v + tau.omega of the bucket on the soil now
   // work() per excavated solid volume (J/m^3); NaN with an empty fill.
@@ -121,7 +115,9 @@ class DigSession {
   double time_offset_ = 0;   // s, session time at the start of the current engine run
   double deposition_time_ = 0;
   long steps_ = 0;
-  WrenchAverage sum_;        // time-weighted sums (duration = total weight)
+  tool::WrenchAverager average_;
+  mutable long fill_step_ = -1;  // steps_ at which fill_ was measured
+  mutable tool::FillResult fill_;
 };
 
 }  // namespace soil_dem::session

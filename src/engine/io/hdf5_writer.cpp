@@ -270,10 +270,6 @@ void Hdf5FrameWriter::close() {
 
 void Hdf5FrameWriter::write(const Simulation& sim) { write(sim, sim.time(), sim.step_count()); }
 
-std::int64_t Hdf5FrameWriter::file_id() const {
-  return impl_ && impl_->file.valid() ? static_cast<std::int64_t>(static_cast<hid_t>(impl_->file)) : -1;
-}
-
 void Hdf5FrameWriter::write(const Simulation& sim, double time_s, long step) {
   Impl& m = *impl_;
   if (!m.file.valid()) throw Error(path_ + ": frames file is closed");

@@ -205,23 +205,27 @@ void DigLog::append(const DigSession& s, const WrenchAverage& w) {
   m.b_fb->append(w.force_body.data());
   m.b_tb->append(w.torque_body.data());
 
-  const tool::FillResult f = s.fill();
-  const double count = static_cast<double>(f.count);
-  const FillVolumes v = fill_volumes(f);
-  m.f_time->append(&t);
-  m.f_count->append(&count);
-  m.f_mass->append(&f.mass);
-  m.f_solid->append(&f.solid_volume);
-  m.f_bulk->append(&v.bulk);
-  m.f_struck->append(&v.ratio_struck);
-  m.f_heaped->append(&v.ratio_heaped);
-
   const double work = s.work(), power = s.bucket_power(), epv = s.energy_per_solid_volume();
   m.e_time->append(&t);
   m.e_work->append(&work);
   m.e_power->append(&power);
   m.e_epv->append(&epv);
   if (++m.rows % 50 == 0) flush();
+}
+
+void DigLog::append_fill(const DigSession& s) {
+  Impl& m = *impl_;
+  if (m.closed) throw Error(path() + ": log is closed");
+  const double t = s.time();
+  const tool::FillResult& f = s.fill();
+  const double count = static_cast<double>(f.count);
+  m.f_time->append(&t);
+  m.f_count->append(&count);
+  m.f_mass->append(&f.mass);
+  m.f_solid->append(&f.solid_volume);
+  m.f_bulk->append(&f.bulk_volume);
+  m.f_struck->append(&f.ratio_struck);
+  m.f_heaped->append(&f.ratio_heaped);
 }
 
 void DigLog::flush() {

@@ -87,20 +87,15 @@ void DigSession::build_run(bool deposit) {
   deposition_time_ = 0;
   if (deposit) deposition_time_ = sim_->deposit(scene_.deposition);
   if (!prepared_bed_) prepared_bed_ = sim_->particles();
-  sum_ = WrenchAverage{};
+  average_.reset();
+  fill_step_ = -1;
 }
 
 void DigSession::step() {
   sim_->step();
   ++steps_;
   const ToolBody& b = bucket();
-  const Eigen::Matrix3d Rt = b.state().T_world_body.linear().transpose();
-  const double w = sim_->dt();
-  sum_.force_world += w * b.force_world;
-  sum_.torque_world += w * b.torque_world;
-  sum_.force_body += w * (Rt * b.force_world);
-  sum_.torque_body += w * (Rt * b.torque_world);
-  sum_.duration += w;
+  average_.add(b.force_world, b.torque_world, b.state().T_world_body, sim_->dt());
 }
 
 void DigSession::advance_to(double t) {
@@ -134,18 +129,24 @@ WrenchAverage DigSession::current_wrench() const {
 }
 
 WrenchAverage DigSession::take_wrench_average() {
-  if (sum_.duration <= 0) return current_wrench();
-  WrenchAverage mean = sum_;
-  const double inv = 1.0 / sum_.duration;
-  mean.force_world *= inv;
-  mean.torque_world *= inv;
-  mean.force_body *= inv;
-  mean.torque_body *= inv;
-  sum_ = WrenchAverage{};
+  if (average_.duration() <= 0) return current_wrench();
+  WrenchAverage mean;
+  mean.force_world = average_.mean_force_world();
+  mean.torque_world = average_.mean_torque_world();
+  mean.force_body = average_.mean_force_body();
+  mean.torque_body = average_.mean_torque_body();
+  mean.duration = average_.duration();
+  average_.reset();
   return mean;
 }
 
-FillVolumes fill_volumes(const tool::FillResult&) { return FillVolumes{}; }
+const tool::FillResult& DigSession::fill() const {
+  if (fill_step_ != steps_) {
+    fill_ = sim_->tool_fill(tool_index_);
+    fill_step_ = steps_;
+  }
+  return fill_;
+}
 
 double DigSession::bucket_power() const {
   const ToolBody& b = bucket();
@@ -154,7 +155,7 @@ double DigSession::bucket_power() const {
 }
 
 double DigSession::energy_per_solid_volume() const {
-  const tool::FillResult f = fill();
+  const tool::FillResult& f = fill();
   if (f.solid_volume <= 0) return std::numeric_limits<double>::quiet_NaN();
   return work() / f.solid_volume;
 }
