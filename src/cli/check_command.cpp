@@ -45,6 +45,19 @@ int check_command(const std::vector<std::string>& raw) {
     std::printf("neighbour skin   %.4g m, %zu list entries\n", sim.neighbors().skin, sim.neighbors().entries());
     std::printf("memory estimate  %.1f MB (%.0f B per particle)\n", sim.memory_bytes() / 1e6,
                 static_cast<double>(sim.memory_bytes()) / std::max<std::size_t>(1, sim.particles().size()));
+    std::printf("contact kernel   %s (%d history doubles per contact)\n", sim.contact_law_name().c_str(),
+                sim.neighbors().history_stride);
+    for (const auto& ic : cfg.interactions) {
+      MaterialId a = 0, b = 0;
+      for (std::size_t m = 0; m < cfg.materials.size(); ++m) {
+        if (cfg.materials[m].name == ic.material_a) a = static_cast<MaterialId>(m);
+        if (cfg.materials[m].name == ic.material_b) b = static_cast<MaterialId>(m);
+      }
+      std::printf("  %s-%s: %s\n", ic.material_a.c_str(), ic.material_b.c_str(),
+                  describe_pair(sim.pairs()(a, b)).c_str());
+    }
+    if (sim.bonds().created > 0)
+      std::printf("parallel bonds   %ld\n", sim.bonds().created);
     return 0;
   } catch (const Error& e) {
     std::fprintf(stderr, "soil_dem check: error: %s\n", e.what());

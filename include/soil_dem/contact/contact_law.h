@@ -5,15 +5,21 @@
 // run (see kernel_dispatch.h), so the inner loop is monomorphic and a scene without friction or
 // rolling resistance carries neither their arithmetic nor their history.
 //
+// Roles: Normal (elastic normal force; may keep history, e.g. Luding's maximum overlap),
+// Tangential, Rolling, and Cohesion (a non-contact attraction acting up to a rupture distance,
+// which makes the pair pass evaluate separated pairs; without it they are skipped as before).
+//
 // Checklist to add a role model (e.g. a cohesion law):
-//   1. write a struct with `static constexpr int kHistory`, and the static functions its role
-//      needs (see the existing ones), each naming the paper and equation it implements;
+//   1. write a struct with `static constexpr int kHistory`, a `kName` for `soil_dem check`, and
+//      the static functions its role needs (see the existing ones), each naming the paper and
+//      equation it implements;
 //   2. add its parameters to PairParams and its YAML keys to the scene loader and docs;
 //   3. add the composition to kernel_dispatch.h (only the combinations scenes really use);
 //   4. add a test in test/engine/ against a closed-form solution.
 #pragma once
 
 #include <cmath>
+#include <string>
 
 #include "soil_dem/contact/pair_params.h"
 #include "soil_dem/core/types.h"
@@ -59,11 +65,15 @@ struct NormalResponse {
   double stiffness;  // N/m, tangent stiffness dF/d(delta), sets the dashpot
   double kt;         // N/m, tangential spring stiffness of the same law
   double energy;     // J stored in the normal spring
+  double adhesion = 0;  // N, attraction the Coulomb limit adds to f_n (cohesive roles only)
 };
 
 // Linear spring-dashpot, plain (k constant; Cundall & Strack 1979, seeds 001-003) or size-scaled
 // (k_n = pi/2 E r, seed 000 eq. 1); one formula k = k0 + k1 r covers both.
 struct LinearNormal {
+  static constexpr int kHistory = 0;
+  static constexpr bool kCohesive = false;
+  static constexpr const char* kName = "LinearNormal";
   static SOIL_DEM_INLINE NormalResponse respond(const PairParams& p, const ContactInput& c) {
     const double kn = p.kn_const + p.kn_per_radius * c.r_scale;
     const double kt = p.kt_const + p.kt_per_radius * c.r_scale;
@@ -74,6 +84,9 @@ struct LinearNormal {
 // Hertz normal force with Mindlin's no-slip tangential stiffness (Johnson 1985; seed 004):
 // f = 4/3 E* sqrt(R*) delta^1.5, S_n = 2 E* a, k_t = 8 G* a, a = sqrt(R* delta).
 struct HertzNormal {
+  static constexpr int kHistory = 0;
+  static constexpr bool kCohesive = false;
+  static constexpr const char* kName = "HertzNormal";
   static SOIL_DEM_INLINE NormalResponse respond(const PairParams& p, const ContactInput& c) {
     const double a = std::sqrt(c.r_eff * c.overlap);
     const double f = (4.0 / 3.0) * p.e_star * a * c.overlap;
@@ -83,9 +96,120 @@ struct HertzNormal {
 
 // Per-pair choice, for scenes that mix laws across material pairs.
 struct MixedNormal {
+  static constexpr int kHistory = 0;
+  static constexpr bool kCohesive = false;
+  static constexpr const char* kName = "MixedNormal(Hertz|Linear)";
   static SOIL_DEM_INLINE NormalResponse respond(const PairParams& p, const ContactInput& c) {
     return p.law == scene::NormalLaw::hertz ? HertzNormal::respond(p, c)
                                             : LinearNormal::respond(p, c);
+  }
+};
+
+// Luding's hysteretic spring with adhesion (Luding 2008, Granular Matter 10:235, eqs. 1-4; seed
+// 002 section 3.1 with K_n = k1, B_n = k2_max, B_t = k_c):
+//   loading           f = k1 delta                  while delta reaches a new maximum
+//   un/reloading      f = k2 (delta - delta0)       delta0 = (1 - k1/k2) delta_max
+//   cohesive limit    f = -kc delta                 where k2 (delta - delta0) would fall below it
+// with k2 growing with delta_max from k1 to k2_max at the plastic limit overlap
+// delta_p = k2_max / (k2_max - k1) phi_f 2 R*  (eq. 4), constant beyond. On the cohesive branch
+// delta_max shrinks so that the un/reloading line through the current point keeps the slope
+// k2(delta_max): the next reversal then follows a line, as in Luding's Fig. 1. History: delta_max.
+// The Coulomb limit is mu (f + kc delta), so a tensile contact still has friction.
+struct LudingNormal {
+  static constexpr int kHistory = 1;
+  static constexpr bool kCohesive = true;
+  static constexpr const char* kName = "LudingNormal";
+
+  static SOIL_DEM_INLINE double k2_of(const PairParams& p, double delta_max, double delta_p) {
+    return delta_max >= delta_p ? p.luding_k2_max
+                                : p.kn_const + (p.luding_k2_max - p.kn_const) * delta_max / delta_p;
+  }
+  static SOIL_DEM_INLINE double plastic_limit(const PairParams& p, const ContactInput& c) {
+    return p.luding_k2_max / (p.luding_k2_max - p.kn_const) * p.luding_phi_f * 2.0 * c.r_eff;
+  }
+  // Force and new delta_max for overlap delta and stored delta_max.
+  struct State {
+    double f, delta_max, k2, stiffness;
+  };
+  static SOIL_DEM_INLINE State state(const PairParams& p, const ContactInput& c, double dmax_old) {
+    const double k1 = p.kn_const, kc = p.luding_kc;
+    const double d = c.overlap;
+    const double dp = plastic_limit(p, c);
+    if (d >= dmax_old) return {k1 * d, d, k2_of(p, d, dp), k1};  // virgin loading
+    const double k2 = k2_of(p, dmax_old, dp);
+    const double f = k2 * (d - (1.0 - k1 / k2) * dmax_old);
+    if (f > -kc * d) return {f, dmax_old, k2, k2};
+    // Cohesive limit: find delta_max with k2(dm) (d - delta0(dm)) = -kc d, i.e.
+    // (k2(dm) + kc) d = (k2(dm) - k1) dm. Beyond delta_p k2 is constant; below, k2 - k1 = a dm
+    // and a dm^2 - a d dm - (k1 + kc) d = 0.
+    double dm = (p.luding_k2_max + kc) / (p.luding_k2_max - k1) * d;
+    if (dm < dp) {
+      const double a = (p.luding_k2_max - k1) / dp;
+      dm = 0.5 * (d + std::sqrt(d * d + 4.0 * (k1 + kc) * d / a));
+    }
+    return {-kc * d, dm, k2_of(p, dm, dp), k2};
+  }
+  static SOIL_DEM_INLINE NormalResponse respond(const PairParams& p, const ContactInput& c, double* h) {
+    const State st = state(p, c, h[0]);
+    if (c.dt > 0) h[0] = st.delta_max;
+    const double d0 = (1.0 - p.kn_const / st.k2) * st.delta_max;
+    const double stretch = c.overlap - d0;
+    return {st.f, st.stiffness, p.kt_const, 0.5 * st.k2 * stretch * stretch, p.luding_kc * c.overlap};
+  }
+  static SOIL_DEM_INLINE NormalResponse respond_const(const PairParams& p, const ContactInput& c,
+                                                      const double* h) {
+    double tmp = h[0];
+    ContactInput c0 = c;
+    c0.dt = 0;
+    return respond(p, c0, &tmp);
+  }
+};
+
+// Per-pair choice among the dry laws and Luding's, for scenes that enable Luding cohesion. The
+// dry pairs keep their force; they carry (and ignore) one history slot.
+struct CohesiveNormal {
+  static constexpr int kHistory = 1;
+  static constexpr bool kCohesive = true;
+  static constexpr const char* kName = "CohesiveNormal(Luding|Hertz|Linear)";
+  static SOIL_DEM_INLINE NormalResponse respond(const PairParams& p, const ContactInput& c, double* h) {
+    if (p.cohesion == scene::CohesionModel::luding) return LudingNormal::respond(p, c, h);
+    return MixedNormal::respond(p, c);
+  }
+  static SOIL_DEM_INLINE NormalResponse respond_const(const PairParams& p, const ContactInput& c,
+                                                      const double* h) {
+    if (p.cohesion == scene::CohesionModel::luding) return LudingNormal::respond_const(p, c, h);
+    return MixedNormal::respond(p, c);
+  }
+};
+
+struct NoCohesion {
+  static constexpr int kHistory = 0;
+  static constexpr bool kLongRange = false;
+  static constexpr const char* kName = "";
+};
+
+// Linear capillary cohesion (seed 000, "cohesive soil"): an attraction c(delta) that grows
+// linearly as the surfaces approach, from 0 at the rupture gap d_r to f_c at contact, and stays f_c
+// while they overlap, so the bridge pulls before the contact forms and after it parts:
+//   c = f_c                        delta >= 0
+//   c = f_c (1 + delta / d_r)      -d_r < delta < 0
+//   c = 0                          delta <= -d_r.
+// Its potential (dU/d delta = +c, zero beyond d_r) is -f_c (d_r/2 + delta) in contact and
+// -f_c (d_r + delta)^2 / (2 d_r) in the gap. Pairs with f_c = 0 get no attraction.
+struct LinearCapillary {
+  static constexpr int kHistory = 0;
+  static constexpr bool kLongRange = true;
+  static constexpr const char* kName = "LinearCapillary";
+  static SOIL_DEM_INLINE double force(const PairParams& p, double delta) {
+    if (delta >= 0) return p.capillary_force;
+    if (delta <= -p.capillary_rupture) return 0.0;
+    return p.capillary_force * (1.0 + delta / p.capillary_rupture);
+  }
+  static SOIL_DEM_INLINE double energy(const PairParams& p, double delta) {
+    if (delta >= 0) return -p.capillary_force * (0.5 * p.capillary_rupture + delta);
+    if (delta <= -p.capillary_rupture) return 0.0;
+    const double s = p.capillary_rupture + delta;
+    return -p.capillary_force * s * s / (2.0 * p.capillary_rupture);
   }
 };
 
@@ -106,6 +230,7 @@ SOIL_DEM_INLINE double rotate_into_plane(Vec3& xi, const Vec3& n) {
 
 struct NoTangential {
   static constexpr int kHistory = 0;
+  static constexpr const char* kName = "";
 };
 
 // Tangential spring with history and a Coulomb cap |f_t| <= mu f_n (Cundall & Strack 1979;
@@ -113,6 +238,7 @@ struct NoTangential {
 // kept, so a rotating contact neither loses nor gains elastic energy from the projection.
 struct CoulombTangential {
   static constexpr int kHistory = 3;
+  static constexpr const char* kName = "CoulombTangential";
   template <bool kObserve>
   static SOIL_DEM_INLINE void apply(const PairParams& p, const ContactInput& c, double kt, double fn,
                            double cn, double* h, ContactOutput& out) {
@@ -147,6 +273,7 @@ struct CoulombTangential {
 
 struct NoRolling {
   static constexpr int kHistory = 0;
+  static constexpr const char* kName = "";
 };
 
 // Rolling resistance as an elastic-perfectly-plastic spring on the accumulated rolling
@@ -155,6 +282,7 @@ struct NoRolling {
 // dashpot is a fraction of critical damping of the rolling mode (I*/R*^2 against k_r).
 struct SpringRolling {
   static constexpr int kHistory = 3;
+  static constexpr const char* kName = "SpringRolling";
   template <bool kObserve>
   static SOIL_DEM_INLINE void apply(const PairParams& p, const ContactInput& c, double kt, double fn,
                            double /*cn*/, double* h, ContactOutput& out) {
@@ -184,15 +312,68 @@ struct SpringRolling {
   }
 };
 
-template <class Normal, class Tangential, class Rolling>
+template <class Normal, class Tangential, class Rolling, class Cohesion = NoCohesion>
 struct ContactLaw {
-  static constexpr int kTangentialOffset = 0;
-  static constexpr int kRollingOffset = Tangential::kHistory;
-  static constexpr int kHistory = Tangential::kHistory + Rolling::kHistory;
+  // History layout per contact: [normal | tangential | rolling | cohesion].
+  static constexpr int kNormalOffset = 0;
+  static constexpr int kTangentialOffset = Normal::kHistory;
+  static constexpr int kRollingOffset = kTangentialOffset + Tangential::kHistory;
+  static constexpr int kHistory =
+      Normal::kHistory + Tangential::kHistory + Rolling::kHistory + Cohesion::kHistory;
   static constexpr bool kHasTangential = Tangential::kHistory > 0;
   static constexpr bool kHasRolling = Rolling::kHistory > 0;
+  static constexpr bool kCohesive = Normal::kCohesive || Cohesion::kLongRange;
+  static constexpr bool kLongRange = Cohesion::kLongRange;
   static_assert(!kHasRolling || kHasTangential,
                 "rolling resistance needs the tangential spring: its stiffness is k_t");
+
+  // "HertzNormal + CoulombTangential + SpringRolling"
+  static std::string name() {
+    std::string s = Normal::kName;
+    for (const char* role : {Tangential::kName, Rolling::kName, Cohesion::kName}) {
+      if (role[0] != '\0') s += std::string(" + ") + role;
+    }
+    return s;
+  }
+
+  static SOIL_DEM_INLINE NormalResponse normal(const PairParams& p, const ContactInput& c, double* h) {
+    if constexpr (Normal::kHistory > 0) {
+      return Normal::respond(p, c, h + kNormalOffset);
+    } else {
+      (void)h;
+      return Normal::respond(p, c);
+    }
+  }
+  static SOIL_DEM_INLINE NormalResponse normal_const(const PairParams& p, const ContactInput& c,
+                                                     const double* h) {
+    if constexpr (Normal::kHistory > 0) {
+      return Normal::respond_const(p, c, h + kNormalOffset);
+    } else {
+      (void)h;
+      return Normal::respond(p, c);
+    }
+  }
+
+  // A pair whose surfaces are apart (c.overlap < 0) but within the cohesion's reach: attraction
+  // only, no dashpot and no friction (their springs start when the surfaces touch).
+  static SOIL_DEM_INLINE ContactOutput evaluate_separated(const PairParams& p, const ContactInput& c) {
+    ContactOutput out;
+    if constexpr (kLongRange) {
+      const double fc = Cohesion::force(p, c.overlap);
+      out.normal_force = -fc;
+      out.force_i = fc * c.n;
+    }
+    return out;
+  }
+  static SOIL_DEM_INLINE double separated_energy(const PairParams& p, double overlap) {
+    if constexpr (kLongRange) {
+      return Cohesion::energy(p, overlap);
+    } else {
+      (void)p;
+      (void)overlap;
+      return 0.0;
+    }
+  }
 
   // Normal force with a viscous dashpot c_n = 2 zeta sqrt(m* S_n) (Cundall & Strack for the
   // linear law; for Hertz the same form with zeta from hertz_damping_ratio, which is the Tsuji
@@ -200,7 +381,7 @@ struct ContactLaw {
   template <bool kObserve>
   static SOIL_DEM_INLINE ContactOutput evaluate(const PairParams& p, const ContactInput& c, double* h) {
     ContactOutput out;
-    const NormalResponse nr = Normal::respond(p, c);
+    const NormalResponse nr = normal(p, c, h);
     const double approach = c.v_rel.dot(c.n);  // d(delta)/dt
     const double cn = 2.0 * p.damping_ratio * std::sqrt(c.m_eff * nr.stiffness);
     double fn = nr.f_elastic + cn * approach;
@@ -208,16 +389,21 @@ struct ContactLaw {
     // tensile at the end of an impact (its restitution map accounts for this). The linear law
     // keeps the classical unclamped dashpot, whose closed forms are its verification reference.
     if (p.no_tension && fn < 0) fn = 0;
-    out.normal_force = fn;
-    out.force_i = -fn * c.n;
     if constexpr (kObserve) {
       out.normal_damping_work = (fn - nr.f_elastic) * approach * c.dt;  // the dashpot's share
     }
+    // Coulomb and rolling limits see the compression plus the adhesion holding the contact
+    // together (Luding 2008, eq. 6), so an adhesive contact in tension still has friction.
+    double fn_limit = fn;
+    if constexpr (Normal::kCohesive) fn_limit += nr.adhesion;
+    if constexpr (kLongRange) fn -= Cohesion::force(p, c.overlap);
+    out.normal_force = fn;
+    out.force_i = -fn * c.n;
     if constexpr (kHasTangential) {
-      Tangential::template apply<kObserve>(p, c, nr.kt, fn, cn, h + kTangentialOffset, out);
+      Tangential::template apply<kObserve>(p, c, nr.kt, fn_limit, cn, h + kTangentialOffset, out);
     }
     if constexpr (kHasRolling) {
-      Rolling::template apply<kObserve>(p, c, nr.kt, fn, cn, h + kRollingOffset, out);
+      Rolling::template apply<kObserve>(p, c, nr.kt, fn_limit, cn, h + kRollingOffset, out);
     }
     return out;
   }
@@ -229,11 +415,13 @@ struct ContactLaw {
   };
   static SOIL_DEM_INLINE StoredEnergy stored_energy(const PairParams& p, const ContactInput& c,
                                            const double* h) {
-    const NormalResponse nr = Normal::respond(p, c);
+    const NormalResponse nr = normal_const(p, c, h);
     StoredEnergy e;
     e.normal = nr.energy;
+    if constexpr (kLongRange) e.normal += Cohesion::energy(p, c.overlap);
     if constexpr (kHasTangential) {
-      e.tangential += 0.5 * nr.kt * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+      const double* t = h + kTangentialOffset;
+      e.tangential += 0.5 * nr.kt * (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
     }
     if constexpr (kHasRolling) {
       const double* r = h + kRollingOffset;

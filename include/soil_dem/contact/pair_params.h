@@ -26,6 +26,20 @@ struct PairParams {
   double friction = 0;          // mu
   double rolling_friction = 0;  // mu_r
   double rolling_damping = 0;   // fraction of critical rolling damping
+  // Cohesion (docs/contact-models.md). Read only by the kernels of scenes that enable it.
+  scene::CohesionModel cohesion = scene::CohesionModel::none;
+  double luding_k2_max = 0;      // N/m, \hat k_2 (k1 is kn_const)
+  double luding_kc = 0;          // N/m, k_c
+  double luding_phi_f = 0;       // -, phi_f
+  double capillary_force = 0;    // N, f_c at contact (0: no capillary bridge for this pair)
+  double capillary_rupture = 0;  // m, gap at which the bridge breaks
+  // Parallel bond (Potyondy & Cundall 2004); bonds exist only where bond_gap >= 0.
+  double bond_gap = -1;          // m, bonds are made between surfaces closer than this
+  double bond_kn = 0;            // Pa/m, normal stiffness per unit area
+  double bond_ks = 0;            // Pa/m, shear stiffness per unit area
+  double bond_radius_multiplier = 1;  // -, bond radius = multiplier * min(r_i, r_j)
+  double bond_tensile_strength = 0;   // Pa
+  double bond_shear_strength = 0;     // Pa
 };
 
 // Symmetric table over material ids; walls use material ids like particles do.
@@ -56,5 +70,9 @@ double hertz_damping_ratio(double restitution);
 double hertz_restitution(double damping_ratio);
 
 PairTable build_pair_table(const scene::SceneConfig& scene);
+
+// The contact law a pair actually uses, as a composition of roles with their parameters, e.g.
+// "HertzNormal + CoulombTangential(mu=0.5)" (soil_dem check).
+std::string describe_pair(const PairParams& p);
 
 }  // namespace soil_dem

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "soil_dem/contact/bonds.h"
 #include "soil_dem/contact/pair_params.h"
 #include "soil_dem/core/types.h"
 #include "soil_dem/geometry/wall.h"
@@ -52,10 +53,13 @@ struct EnergyReport {
   double friction_dissipation = 0;   // J, cumulative (Coulomb and rolling slip; see energies())
   double wall_work = 0;              // J, cumulative work of moving walls (and of moving fixed
                                      // spheres) on the particles
+  double fracture_energy = 0;        // J, cumulative: elastic energy held by bonds when they broke
   double kinetic() const { return kinetic_translational + kinetic_rotational; }
   double total() const { return kinetic() + gravitational + elastic; }
   // Constant in time when the bookkeeping closes.
-  double balance() const { return total() + damping_dissipation + friction_dissipation - wall_work; }
+  double balance() const {
+    return total() + damping_dissipation + friction_dissipation + fracture_energy - wall_work;
+  }
 };
 
 struct ContactStats {
@@ -106,6 +110,11 @@ class Simulation {
   const std::vector<Wall>& walls() const { return walls_; }
   void set_wall_controller(std::size_t wall, WallController controller);
   const NeighborList& neighbors() const { return neighbors_; }
+  // Parallel bonds (intact ones, plus the count and energy of the broken ones). They are made
+  // at preparation time: by the constructor, or at the end of deposit() when the scene deposits.
+  const BondSet& bonds() const { return bonds_; }
+  // The composition of contact roles the kernels of this scene were compiled with.
+  std::string contact_law_name() const;
 
   // Adds a kinematically driven tool; its driver is asked for the tool state at each step's end
   // time (and now, for its initial pose). Add tools before the first step: the energy counters
@@ -132,11 +141,13 @@ class Simulation {
  private:
   struct StoredEnergies {
     double normal = 0, tangential = 0;  // J
+    double bond = 0;                    // J
   };
   void compute_forces(double history_dt);
   void check_guards();
   void reset_energy_counters();
   void rebuild_neighbors();
+  void make_bonds();
   StoredEnergies stored_energy() const;
 
   scene::SceneConfig scene_;
@@ -150,6 +161,9 @@ class Simulation {
   std::vector<std::optional<tool::CavityTest>> tool_cavities_;
   bool hold_tools_ = false;  // deposition: tools keep their pose
   NeighborList neighbors_;
+  BondSet bonds_;
+  double fracture_reference_ = 0;  // J, bonds_.released_energy when counting began
+  double cohesion_budget_ = 0;     // J, energy the capillary bridges can release (blow-up guard)
   TimeStepReport dt_report_;
   Vec3 gravity_ = Vec3::Zero();
   Vec3 energy_reference_ = Vec3::Zero();

@@ -26,6 +26,10 @@ struct NeighborList {
   int history_stride = 0;
   int threads = 1;                   // OpenMP threads used to build
   double skin = 0;                   // m
+  // m, how far apart two surfaces still interact (capillary rupture distance; 0 for contact-only
+  // laws). Pairs are listed within r_i + r_j + range + skin, so the skin keeps its meaning: how
+  // far particles may move before a pair could enter the interaction range unseen.
+  double range = 0;
   std::vector<Vec3> position_at_build;
   long builds = 0;
 

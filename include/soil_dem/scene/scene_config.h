@@ -26,6 +26,31 @@ enum class NormalLaw {
   hertz           // f_n = 4/3 E* sqrt(R* delta) delta (seed 004)
 };
 
+// Contact cohesion of a material pair (docs/contact-models.md).
+enum class CohesionModel { none, luding, capillary };
+struct CohesionConfig {
+  CohesionModel model = CohesionModel::none;
+  // Luding 2008 hysteretic law; k1 is the pair's normal_stiffness (normal: linear).
+  double unloading_stiffness = 0;       // k2_max (Luding's \hat k_2; seed 002 B_n), N/m, > k1
+  double cohesive_stiffness = 0;        // k_c (seed 002 B_t), N/m, >= 0
+  double plastic_overlap_fraction = 0;  // phi_f, -, (0, 1]
+  // Linear capillary cohesion (seed 000): attraction f_c at contact falling linearly to 0 at
+  // the rupture distance.
+  double max_force = 0;         // f_c, N, > 0
+  double rupture_distance = 0;  // d_r, m, > 0 (surface gap at which the bridge breaks)
+};
+
+// Parallel bond (Potyondy & Cundall 2004) created at preparation time between particles of this
+// pair whose surface gap is below `gap` (docs/contact-models.md).
+struct BondConfig {
+  double gap = 0;                   // m, >= 0
+  double normal_stiffness = 0;      // \bar k_n, Pa/m, > 0
+  double shear_stiffness = 0;       // \bar k_s, Pa/m, > 0
+  double radius_multiplier = 1;     // \bar lambda, -, (0, 1]
+  double tensile_strength = 0;      // \bar sigma_c, Pa, > 0
+  double shear_strength = 0;        // \bar tau_c, Pa, > 0
+};
+
 // One entry of the material-pair table. Symmetric: (a, b) also serves (b, a).
 struct InteractionConfig {
   std::string material_a;
@@ -39,6 +64,8 @@ struct InteractionConfig {
   double friction = 0.5;              // mu, -, [0, 10]
   double rolling_friction = 0.0;      // mu_r, -, [0, 10]; 0 disables rolling resistance
   double rolling_damping = 0.0;       // -, [0, 1]: fraction of critical rolling damping
+  CohesionConfig cohesion;            // model none: dry contact
+  std::optional<BondConfig> bond;     // no bonds without it
 };
 
 struct Vec3Config {
@@ -250,7 +277,8 @@ enum class SeriesQuantity {
   tool_torques,                 // N m, about the tool (bucket) origin, world frame
   tool_forces_body,             // N, fx fy fz per tool, tool (bucket) frame
   tool_work,                    // J, cumulative work of each tool on the soil
-  tool_fill                     // count, mass kg, solid volume m^3 inside each tool's cavity
+  tool_fill,                    // count, mass kg, solid volume m^3 inside each tool's cavity
+  broken_bonds                  // bonds broken since the start (count)
 };
 
 struct TimeSeriesOutput {

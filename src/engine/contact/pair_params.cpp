@@ -1,6 +1,9 @@
 #include "soil_dem/contact/pair_params.h"
 
+#include "soil_dem/contact/contact_law.h"
+
 #include <cmath>
+#include <cstdio>
 #include <map>
 
 namespace soil_dem {
@@ -107,10 +110,60 @@ PairTable build_pair_table(const scene::SceneConfig& scene) {
         p.tangential_damping_scale = std::sqrt(4.0 * p.g_star / p.e_star);  // 8 G* a / 2 E* a
         break;
     }
+    p.cohesion = ic.cohesion.model;
+    if (ic.cohesion.model == scene::CohesionModel::luding) {
+      p.luding_k2_max = ic.cohesion.unloading_stiffness;
+      p.luding_kc = ic.cohesion.cohesive_stiffness;
+      p.luding_phi_f = ic.cohesion.plastic_overlap_fraction;
+    } else if (ic.cohesion.model == scene::CohesionModel::capillary) {
+      p.capillary_force = ic.cohesion.max_force;
+      p.capillary_rupture = ic.cohesion.rupture_distance;
+    }
+    if (ic.bond) {
+      p.bond_gap = ic.bond->gap;
+      p.bond_kn = ic.bond->normal_stiffness;
+      p.bond_ks = ic.bond->shear_stiffness;
+      p.bond_radius_multiplier = ic.bond->radius_multiplier;
+      p.bond_tensile_strength = ic.bond->tensile_strength;
+      p.bond_shear_strength = ic.bond->shear_strength;
+    }
     table.at(a, b) = p;
     table.at(b, a) = p;
   }
   return table;
+}
+
+namespace {
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+}  // namespace
+
+std::string describe_pair(const PairParams& p) {
+  std::string s;
+  if (p.cohesion == scene::CohesionModel::luding) {
+    s = std::string(contact::LudingNormal::kName) + "(k1=" + num(p.kn_const) + " N/m, k2max=" + num(p.luding_k2_max) +
+        " N/m, kc=" + num(p.luding_kc) + " N/m, phi_f=" + num(p.luding_phi_f) + ")";
+  } else if (p.law == scene::NormalLaw::hertz) {
+    s = std::string(contact::HertzNormal::kName) + "(E*=" + num(p.e_star) + " Pa)";
+  } else if (p.kn_per_radius > 0) {
+    s = std::string(contact::LinearNormal::kName) + "(kn=" + num(p.kn_per_radius) + " N/m per m of radius)";
+  } else {
+    s = std::string(contact::LinearNormal::kName) + "(kn=" + num(p.kn_const) + " N/m)";
+  }
+  if (p.friction > 0) s += std::string(" + ") + contact::CoulombTangential::kName + "(mu=" + num(p.friction) + ")";
+  if (p.rolling_friction > 0) s += std::string(" + ") + contact::SpringRolling::kName + "(mu_r=" + num(p.rolling_friction) + ")";
+  if (p.cohesion == scene::CohesionModel::capillary)
+    s += std::string(" + ") + contact::LinearCapillary::kName + "(f_c=" + num(p.capillary_force) + " N, d_r=" + num(p.capillary_rupture) + " m)";
+  if (p.bond_gap >= 0)
+    s += " + ParallelBond(gap=" + num(p.bond_gap) + " m, kn=" + num(p.bond_kn) + " Pa/m, ks=" +
+         num(p.bond_ks) + " Pa/m, sigma_c=" + num(p.bond_tensile_strength) + " Pa, tau_c=" +
+         num(p.bond_shear_strength) + " Pa)";
+  return s;
 }
 
 }  // namespace soil_dem

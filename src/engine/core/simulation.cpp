@@ -30,22 +30,34 @@ using LawVariant = std::variant<
     ContactLaw<HertzNormal, CoulombTangential, SpringRolling>,
     ContactLaw<MixedNormal, NoTangential, NoRolling>,
     ContactLaw<MixedNormal, CoulombTangential, NoRolling>,
-    ContactLaw<MixedNormal, CoulombTangential, SpringRolling>>;
+    ContactLaw<MixedNormal, CoulombTangential, SpringRolling>,
+    // Cohesive scenes only (Luding and/or capillary pairs); dry scenes never reach these.
+    ContactLaw<CohesiveNormal, NoTangential, NoRolling>,
+    ContactLaw<CohesiveNormal, CoulombTangential, NoRolling>,
+    ContactLaw<CohesiveNormal, CoulombTangential, SpringRolling>,
+    ContactLaw<CohesiveNormal, NoTangential, NoRolling, LinearCapillary>,
+    ContactLaw<CohesiveNormal, CoulombTangential, NoRolling, LinearCapillary>,
+    ContactLaw<CohesiveNormal, CoulombTangential, SpringRolling, LinearCapillary>>;
 
-template <class N>
+template <class N, class C = NoCohesion>
 LawVariant pick_tangential(bool friction, bool rolling) {
-  if (rolling) return ContactLaw<N, CoulombTangential, SpringRolling>{};
-  if (friction) return ContactLaw<N, CoulombTangential, NoRolling>{};
-  return ContactLaw<N, NoTangential, NoRolling>{};
+  if (rolling) return ContactLaw<N, CoulombTangential, SpringRolling, C>{};
+  if (friction) return ContactLaw<N, CoulombTangential, NoRolling, C>{};
+  return ContactLaw<N, NoTangential, NoRolling, C>{};
 }
 
 LawVariant select_law(const scene::SceneConfig& scene) {
   bool hertz = false, linear = false, friction = false, rolling = false;
+  bool luding = false, capillary = false;
   for (const auto& ic : scene.interactions) {
     (ic.normal == scene::NormalLaw::hertz ? hertz : linear) = true;
     friction |= ic.friction > 0;
     rolling |= ic.rolling_friction > 0;
+    luding |= ic.cohesion.model == scene::CohesionModel::luding;
+    capillary |= ic.cohesion.model == scene::CohesionModel::capillary;
   }
+  if (capillary) return pick_tangential<CohesiveNormal, LinearCapillary>(friction, rolling);
+  if (luding) return pick_tangential<CohesiveNormal>(friction, rolling);
   if (hertz && linear) return pick_tangential<MixedNormal>(friction, rolling);
   if (linear) return pick_tangential<LinearNormal>(friction, rolling);
   return pick_tangential<HertzNormal>(friction, rolling);
@@ -69,6 +81,7 @@ std::string fmt(const Vec3& v) { return "(" + fmt(v.x()) + ", " + fmt(v.y()) + "
 
 struct Simulation::Impl {
   LawVariant law;
+  bool luding = false;  // some pair uses Luding's plastic law
   std::vector<std::vector<Vec3>> force_buffers;
   std::vector<std::vector<Vec3>> torque_buffers;
   std::vector<detail::ThreadAccumulator> accumulators;
@@ -120,7 +133,11 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   dt_ = dt_report_.dt;
 
   impl_->law = select_law(scene_);
+  for (const PairParams& p : pairs_.all()) impl_->luding |= p.cohesion == scene::CohesionModel::luding;
   neighbors_.history_stride = history_size(impl_->law);
+  for (const PairParams& p : pairs_.all())
+    if (p.cohesion == scene::CohesionModel::capillary)
+      neighbors_.range = std::max(neighbors_.range, p.capillary_rupture);
   neighbors_.threads = threads_;
   double r_min = std::numeric_limits<double>::infinity();
   for (double r : state_.radius) r_min = std::min(r_min, r);
@@ -137,15 +154,45 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   impl_->wall_works.assign(threads_, std::vector<double>(walls_.size(), 0.0));
 
   rebuild_neighbors();
+  if (!scene_.deposition.enabled) make_bonds();
   compute_forces(0.0);  // forces of the initial state, without advancing any history
   reset_energy_counters();
+}
+
+void Simulation::make_bonds() {
+  bonds_ = create_bonds(state_, pairs_, threads_);
+  if (bonds_.empty()) return;
+  // Bonds are stiffer than the contacts in most cemented samples: they can set the time step.
+  const double bond_dt = bond_critical_step(state_, bonds_);
+  if (bond_dt < dt_report_.stability) {
+    dt_report_.stability = bond_dt;
+    dt_report_.stability_source = "parallel bonds (" + std::to_string(bonds_.bonds.size()) + ")";
+  }
+  if (bond_dt < dt_report_.critical) {
+    dt_report_.critical = bond_dt;
+    dt_report_.critical_source = dt_report_.stability_source;
+    const scene::TimeStepConfig& ts = scene_.simulation.time_step;
+    if (!ts.dt) dt_report_.dt = ts.fraction_of_critical.value_or(0.2) * bond_dt;
+    dt_report_.unstable = dt_report_.dt > bond_dt;
+    if (dt_report_.unstable && !ts.allow_unstable)
+      throw Error(scene_.source + ": simulation.time_step: dt " + fmt(dt_report_.dt) +
+                  " s exceeds the critical step " + fmt(bond_dt) +
+                  " s of the parallel bonds; lower dt or use fraction_of_critical, or set "
+                  "simulation.time_step.allow_unstable: true for a study");
+    dt_ = dt_report_.dt;
+  }
+}
+
+std::string Simulation::contact_law_name() const {
+  return std::visit([](const auto& l) { return std::decay_t<decltype(l)>::name(); }, impl_->law);
 }
 
 void Simulation::reset_energy_counters() {
   contact_damping_ = global_damping_ = contact_work_ = wall_work_ = 0;
   for (auto& w : walls_) w.work = 0;
   const auto stored = stored_energy();
-  stored_reference_ = stored.normal + stored.tangential;
+  stored_reference_ = stored.normal + stored.tangential + stored.bond;
+  fracture_reference_ = bonds_.released_energy;
   guard_energy_ = energies().total();
   guard_wall_work_ = 0;
 }
@@ -185,6 +232,19 @@ std::size_t Simulation::add_tool(ToolBody tool, ToolDriver driver, std::optional
 
 void Simulation::rebuild_neighbors() {
   neighbors_.build(state_, walls_);
+  if (neighbors_.range > 0) {
+    // The most the listed capillary bridges can release before the next rebuild: f_c over the
+    // rupture distance plus an overlap of the smaller radius (beyond that the run is lost anyway).
+    double b = 0;
+    for (std::size_t i = 0; i < state_.size(); ++i) {
+      for (std::uint32_t k = neighbors_.start[i]; k < neighbors_.start[i + 1]; ++k) {
+        const std::size_t j = neighbors_.j[k];
+        const PairParams& p = pairs_(state_.material[i], state_.material[j]);
+        b += p.capillary_force * (p.capillary_rupture + std::min(state_.radius[i], state_.radius[j]));
+      }
+    }
+    cohesion_budget_ = b;
+  }
   for (auto& wall : walls_) wall.displacement.setZero();
   for (auto& tool : tools_) {
     // Particles that can reach the dilated tool before the next rebuild.
@@ -227,20 +287,29 @@ void Simulation::compute_forces(double history_dt) {
   for (auto& ww : impl_->wall_works) std::fill(ww.begin(), ww.end(), 0.0);
   const bool observe = options_.track_dissipation;
   double tool_work = 0;
+  std::vector<BrokenBondLoad> broken_loads;
   std::visit(
       [&](const auto& law) {
         using Law = std::decay_t<decltype(law)>;
         if (observe) {
           detail::pair_pass<Law, true>(c);
           for (auto& tool : tools_) detail::tool_pass<Law, true>(c, tool, tool_work);
+          if (!bonds_.empty()) bond_pass(state_, bonds_, history_dt, &broken_loads);
           detail::particle_pass<Law, true>(c);
         } else {
           detail::pair_pass<Law, false>(c);
           for (auto& tool : tools_) detail::tool_pass<Law, false>(c, tool, tool_work);
+          if (!bonds_.empty()) bond_pass(state_, bonds_, history_dt, &broken_loads);
           detail::particle_pass<Law, false>(c);
         }
       },
       impl_->law);
+  for (const BrokenBondLoad& b : broken_loads) {
+    state_.force[b.i] -= b.force_i;
+    state_.force[b.j] += b.force_i;
+    state_.torque[b.i] -= b.torque_i;
+    state_.torque[b.j] -= b.torque_j;
+  }
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     Vec3 f = Vec3::Zero();
     double work = 0;
@@ -362,7 +431,8 @@ void Simulation::step() {
   ++steps_;
   // Per-step blow-up guard: kinetic energy cannot exceed the mechanical energy of the last check
   // plus the work the walls have put in since, unless the integration is unstable.
-  const double budget = guard_energy_ + std::max(0.0, wall_work_ - guard_wall_work_);
+  const double budget =
+      guard_energy_ + cohesion_budget_ + std::max(0.0, wall_work_ - guard_wall_work_);
   if (last_kinetic_ > scene_.simulation.blowup_factor * budget + 1e-300) {
     throw SimulationError(
         "step " + std::to_string(steps_) + " (t = " + fmt(time_) + " s): kinetic energy " +
@@ -381,7 +451,9 @@ void Simulation::check_guards() {
   const double energy = e.total();
   {
     const double input = wall_work_ - guard_wall_work_;
-    if (energy - input > scene_.simulation.blowup_factor * guard_energy_ + 1e-300) {
+    // Capillary bridges hold negative energy: both sides are lifted by what they can release.
+    if (energy + cohesion_budget_ - input >
+        scene_.simulation.blowup_factor * (guard_energy_ + cohesion_budget_) + 1e-300) {
       const ContactStats cs = contact_stats();
       throw SimulationError(
           "step " + std::to_string(steps_) + " (t = " + fmt(time_) + " s): total energy grew from " +
@@ -430,6 +502,11 @@ double Simulation::deposit(const scene::DepositionConfig& cfg) {
     tool.work = 0;
   }
   force_rebuild_ = true;
+  // Cemented samples are bonded where the deposition left them.
+  if (scene_.deposition.enabled && bonds_.created == 0) {
+    make_bonds();
+    compute_forces(0.0);
+  }
   reset_energy_counters();
   return settled;
 }
@@ -450,8 +527,9 @@ EnergyReport Simulation::energies() const {
   e.kinetic_rotational = kr;
   e.gravitational = pg;
   const auto stored = stored_energy();
-  const double el = stored.normal + stored.tangential;
+  const double el = stored.normal + stored.tangential + stored.bond;
   e.elastic = el;
+  e.fracture_energy = bonds_.released_energy - fracture_reference_;
   if (options_.track_dissipation) {
     e.damping_dissipation = contact_damping_ + global_damping_;
     // What the contacts took from the bodies (the walls' work in, the particles' work out) and
@@ -460,10 +538,13 @@ EnergyReport Simulation::energies() const {
     // It is a residual, so with friction the energy balance checks the integration (kinetic and
     // potential energy change against the contact work); without a tangential spring it is 0 and
     // the balance also checks the stored energy and the dashpot bookkeeping.
-    const bool tangential = std::visit(
+    // Luding's plastic normal work is not a dashpot's either, so it is booked here too.
+    const bool tangential = impl_->luding || std::visit(
         [](const auto& law) { return std::decay_t<decltype(law)>::kHasTangential; }, impl_->law);
     e.friction_dissipation =
-        tangential ? wall_work_ - contact_work_ - (el - stored_reference_) - contact_damping_ : 0.0;
+        tangential ? wall_work_ - contact_work_ - (el - stored_reference_) - contact_damping_ -
+                         e.fracture_energy
+                   : 0.0;
   } else {
     e.damping_dissipation = global_damping_;
   }
@@ -550,10 +631,21 @@ Simulation::StoredEnergies Simulation::stored_energy() const {
             et += e.tangential;
           }
         }
+        if constexpr (Law::kLongRange) {
+          // Separated pairs inside the capillary reach hold (negative) bridge energy too.
+          for (std::size_t i = 0; i < s.size(); ++i) {
+            for (std::uint32_t k = neighbors_.start[i]; k < neighbors_.start[i + 1]; ++k) {
+              const std::size_t j = neighbors_.j[k];
+              const double gap = (s.position[j] - s.position[i]).norm() - s.radius[i] - s.radius[j];
+              if (gap >= 0) en += Law::separated_energy(pairs_(s.material[i], s.material[j]), -gap);
+            }
+          }
+        }
         total.normal = en;
         total.tangential = et;
       },
       impl_->law);
+  total.bond = bonds_.energy();
   return total;
 }
 

@@ -112,6 +112,20 @@ void pair_pass(StepContext& c) {
           if constexpr (Law::kHistory > 0) {
             for (int q = 0; q < stride; ++q) h[q] = 0.0;
           }
+          if constexpr (Law::kLongRange) {
+            // Apart but maybe within the cohesion's reach (capillary bridge): attraction only.
+            const PairParams& p = table(mat[i], mat[j]);
+            const double reach = rsum + p.capillary_rupture;
+            if (dist2 < reach * reach) {
+              const double dist = std::sqrt(dist2);
+              contact::ContactInput in;
+              in.n = d * (1.0 / dist);
+              in.overlap = rsum - dist;
+              const contact::ContactOutput out = Law::evaluate_separated(p, in);
+              fi += out.force_i;
+              f[j] -= out.force_i;
+            }
+          }
           continue;
         }
         const double dist = std::sqrt(dist2);

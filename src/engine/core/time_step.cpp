@@ -82,6 +82,8 @@ TimeStepReport compute_time_step(const scene::SceneConfig& scene, const Particle
       const double z = p.damping_ratio;
       contact_time = M_PI / (std::sqrt(kn / me) * std::sqrt(std::max(1e-12, 1.0 - z * z)));
     }
+    // Luding's unloading branch is the stiffest mode of a cohesive contact.
+    if (p.cohesion == scene::CohesionModel::luding) kn = std::max(kn, p.luding_k2_max);
     double omega = std::sqrt(kn / me);
     if (p.friction > 0) omega = std::max(omega, std::sqrt(3.5 * kt / me));
     const double z = p.damping_ratio;

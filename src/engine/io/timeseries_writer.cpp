@@ -77,6 +77,7 @@ std::vector<std::string> TimeSeriesWriter::column_names(const std::vector<Series
         break;
       case SeriesQuantity::max_overlap_ratio: names.push_back("max_overlap_ratio"); break;
       case SeriesQuantity::particle_count: names.push_back("particle_count"); break;
+      case SeriesQuantity::broken_bonds: names.push_back("broken_bonds"); break;
       case SeriesQuantity::tool_forces:
         for (const ToolBody& t : sim.tools())
           for (const char* c : {"fx_N", "fy_N", "fz_N"}) names.push_back("tool." + t.name() + "." + c);
@@ -181,6 +182,7 @@ void TimeSeriesWriter::write(const Simulation& sim) {
         }
         break;
       case SeriesQuantity::max_overlap_ratio: sep(); append_double(line, c.max_overlap_ratio); break;
+      case SeriesQuantity::broken_bonds: sep(); append_long(line, sim.bonds().broken); break;
       case SeriesQuantity::particle_count: {
         const ParticleState& s = sim.particles();
         long n = 0;

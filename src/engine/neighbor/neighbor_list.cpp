@@ -107,11 +107,12 @@ void carry_history(int threads, const std::vector<std::uint32_t>& old_start, con
 
 void NeighborList::build(const ParticleState& p, const std::vector<Wall>& walls) {
   const std::size_t n = p.size();
-  const CellGrid g = make_grid(p, skin);
+  const CellGrid g = make_grid(p, skin + range);
 
   std::vector<std::uint32_t> new_start(n + 1, 0);
   std::vector<ParticleIndex> new_j;
   const int threads = std::max(1, this->threads);
+  const double reach = skin + range;
   std::vector<std::vector<ParticleIndex>> chunk(threads);
   std::vector<std::vector<std::uint32_t>> chunk_counts(threads);
 
@@ -143,7 +144,7 @@ void NeighborList::build(const ParticleState& p, const std::vector<Wall>& walls)
             for (std::uint32_t s = sb; s < se; ++s) {
               const ParticleIndex jj = g.sorted[s];
               if (jj <= i) continue;
-              const double cut = ri + g.sorted_radius[s] + skin;
+              const double cut = ri + g.sorted_radius[s] + reach;
               if ((g.sorted_position[s] - xi).squaredNorm() < cut * cut) {
                 if (fixed_i && (p.flags[jj] & kFixed)) continue;
                 local.push_back(jj);

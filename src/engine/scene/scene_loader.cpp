@@ -532,6 +532,49 @@ std::pair<std::string, std::string> sorted_pair(const std::string& a, const std:
   return a < b ? std::make_pair(a, b) : std::make_pair(b, a);
 }
 
+const std::vector<std::pair<std::string, CohesionModel>> kCohesionModels = {
+    {"none", CohesionModel::none}, {"luding", CohesionModel::luding}, {"capillary", CohesionModel::capillary}};
+
+// cohesion: {model: luding | capillary, ...}; the pair's normal law is already known.
+CohesionConfig read_cohesion(const Value& v, const InteractionConfig& ic) {
+  MapReader m(v);
+  CohesionConfig c;
+  c.model = m.get("model").choice(kCohesionModels);
+  if (c.model == CohesionModel::luding) {
+    if (ic.normal != NormalLaw::linear)
+      m.get("model").fail("luding needs normal: linear (its normal_stiffness is the loading stiffness k1)");
+    const double k1 = ic.normal_stiffness;
+    c.unloading_stiffness = m.number("unloading_stiffness", Range::greater(k1));
+    c.cohesive_stiffness = m.number("cohesive_stiffness", Range::at_least(0));
+    c.plastic_overlap_fraction = m.number_or("plastic_overlap_fraction", 0.05, Range::open_closed(0, 1));
+  } else if (c.model == CohesionModel::capillary) {
+    c.max_force = m.number("max_force", Range::greater(0));
+    // A bridge that pulls at zero overlap must let go somewhere: without a rupture distance the
+    // force would jump from f_c to 0 as the surfaces part.
+    const auto rupture = m.find("rupture_distance");
+    if (!rupture)
+      throw_error(v.source(), m.path_of("rupture_distance"),
+                  "missing required key: capillary cohesion attracts at zero overlap (max_force " +
+                      format_number(c.max_force) + " N) and needs the gap at which the bridge breaks");
+    c.rupture_distance = rupture->number(Range::greater(0));
+  }
+  m.finish();
+  return c;
+}
+
+BondConfig read_bond(const Value& v) {
+  MapReader m(v);
+  BondConfig b;
+  b.gap = m.number("gap", Range::at_least(0));
+  b.normal_stiffness = m.number("normal_stiffness", Range::greater(0));
+  b.shear_stiffness = m.number("shear_stiffness", Range::greater(0));
+  b.radius_multiplier = m.number_or("radius_multiplier", b.radius_multiplier, Range::open_closed(0, 1));
+  b.tensile_strength = m.number("tensile_strength", Range::greater(0));
+  b.shear_strength = m.number("shear_strength", Range::greater(0));
+  m.finish();
+  return b;
+}
+
 InteractionConfig read_interaction(const Value& v, const ParseState& state) {
   MapReader m(v);
   InteractionConfig c;
@@ -558,6 +601,8 @@ InteractionConfig read_interaction(const Value& v, const ParseState& state) {
   c.friction = m.number_or("friction", c.friction, Range::closed(0, 10));
   c.rolling_friction = m.number_or("rolling_friction", c.rolling_friction, Range::closed(0, 10));
   c.rolling_damping = m.number_or("rolling_damping", c.rolling_damping, Range::closed(0, 1));
+  if (const auto coh = m.find("cohesion")) c.cohesion = read_cohesion(*coh, c);
+  if (const auto bond = m.find("bond")) c.bond = read_bond(*bond);
   m.finish();
   return c;
 }
@@ -1173,7 +1218,8 @@ const std::vector<std::pair<std::string, SeriesQuantity>> kQuantities = {
     {"tool_torques", SeriesQuantity::tool_torques},
     {"tool_forces_body", SeriesQuantity::tool_forces_body},
     {"tool_work", SeriesQuantity::tool_work},
-    {"tool_fill", SeriesQuantity::tool_fill}};
+    {"tool_fill", SeriesQuantity::tool_fill},
+    {"broken_bonds", SeriesQuantity::broken_bonds}};
 
 std::string read_file_name(MapReader& m, const std::string& fallback) {
   const auto v = m.find("file");
@@ -1362,6 +1408,20 @@ SceneConfig read_scene(const Value& root) {
 
   if (scene.particles.empty()) throw_error(scene.source, "particles", "scene has no particles");
   check_pairs_covered(scene, state);
+  // A capillary bridge is evaluated between separated particles only; against a wall or tool
+  // it would act in contact and vanish on parting, a jump that creates energy.
+  for (std::size_t k = 0; k < scene.interactions.size(); ++k) {
+    const InteractionConfig& ic = scene.interactions[k];
+    if (ic.cohesion.model != CohesionModel::capillary) continue;
+    for (const auto* list : {&state.wall_materials, &state.tool_materials}) {
+      for (const auto& name : {ic.material_a, ic.material_b}) {
+        if (std::find(list->begin(), list->end(), name) != list->end())
+          throw_error(scene.source, "interactions." + std::to_string(k) + ".cohesion",
+                      "capillary cohesion acts between particles only, but material '" + name +
+                          "' is used by a " + (list == &state.wall_materials ? "wall" : "tool"));
+      }
+    }
+  }
   check_spheres_in_domain(scene, state);
   check_spheres_disjoint(scene, state);
   return scene;
