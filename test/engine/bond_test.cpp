@@ -6,10 +6,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
 #include <vector>
 
 #include "soil_dem/contact/bonds.h"
 #include "soil_dem/core/simulation.h"
+#include "soil_dem/io/timeseries_writer.h"
 #include "test_scenes.h"
 
 namespace soil_dem {
@@ -98,7 +102,7 @@ struct PullResult {
 
 // Sphere 1 leaves fixed sphere 0 at speed v along `dir`; the bond holds it back until it breaks.
 PullResult pull(const Vec3& dir, double sigma_c, double tau_c, bool shear_stress, double kn, double ks,
-                double dt) {
+                double dt, const std::string& csv = "") {
   scene::SceneConfig c;
   c.source = "bond_test";
   c.materials.push_back(test_scenes::material("rock", 2000, 1e7, 0.3));
@@ -127,6 +131,13 @@ PullResult pull(const Vec3& dir, double sigma_c, double tau_c, bool shear_stress
     const EnergyReport e = sim.energies();
     r.max_balance_error = std::max(r.max_balance_error, std::abs(e.balance() - r.ke0));
   }
+  if (!csv.empty()) {
+    scene::TimeSeriesOutput ts;
+    ts.interval = 1;
+    ts.quantities = {scene::SeriesQuantity::step, scene::SeriesQuantity::broken_bonds};
+    io::TimeSeriesWriter w(ts, csv, sim);
+    w.write(sim);
+  }
   r.ke_end = sim.energies().kinetic();
   r.released = sim.energies().fracture_energy;
   r.broken = sim.bonds().broken;
@@ -149,6 +160,19 @@ TEST(ParallelBond, BreaksAtTensileStrengthAndReleasesItsEnergy) {
   EXPECT_LE(r.released, e_break * (1 + 4 * kn * v * dt / sigma_c));
   EXPECT_NEAR(r.ke_end, r.ke0 - r.released, 1e-4 * r.ke0);
   EXPECT_LT(r.max_balance_error, 1e-4 * r.ke0);
+}
+
+TEST(ParallelBond, BrokenBondsAreInTheTimeSeries) {
+  const std::string path = (std::filesystem::temp_directory_path() / "soil_dem_bond_test_series.csv").string();
+  const PullResult r = pull(Vec3(1, 0, 0), 1e5, 1e15, false, 1e9, 1e9, 1e-7, path);
+  ASSERT_EQ(r.broken, 1);
+  std::ifstream in(path);
+  std::string header, row;
+  std::getline(in, header);
+  std::getline(in, row);
+  EXPECT_EQ(header, "step,broken_bonds");
+  EXPECT_EQ(row.substr(row.find(',')), ",1");
+  std::filesystem::remove(path);
 }
 
 TEST(ParallelBond, BreaksAtShearStrengthAndReleasesItsEnergy) {
