@@ -9,7 +9,9 @@
 
 #include "soil_dem/contact/contact_law.h"
 #include "soil_dem/contact/pair_params.h"
+#include "soil_dem/core/rng.h"
 #include "soil_dem/core/simulation.h"
+#include "soil_dem/neighbor/neighbor_list.h"
 #include "test_scenes.h"
 
 namespace soil_dem {
@@ -78,7 +80,7 @@ TEST(LudingCohesion, LoadUnloadPullCycleFollowsTheBranches) {
   c.m_eff = 1.0;
   c.v_rel = Vec3::Zero();  // no dashpot: the elastic branches alone
   c.dt = 1e-6;
-  const double dp = kK2 / (kK2 - kK1) * kPhi * 2.0 * c.r_eff;  // Luding eq. 4
+  const double dp = kK2 / (kK2 - kK1) * kPhi * 2.0 * c.r_eff;  // plastic limit overlap
   Reference ref{kK1, kK2, kKc, dp};
 
   // Path: load to 0.4 dp (k2 interpolated), unload through zero force into the pull until the
@@ -111,7 +113,7 @@ TEST(LudingCohesion, LoadUnloadPullCycleFollowsTheBranches) {
   }
   EXPECT_TRUE(saw_pull && saw_cohesive && saw_reload);
 
-  // Pull-off force of the last unloading, from k2max (d - delta0) = -kc d (Luding 2008, eq. 5):
+  // Pull-off force of the last unloading, from k2max (d - delta0) = -kc d:
   // f_min = -kc k2 delta0 / (k2 + kc), delta0 = (1 - k1/k2) delta_max.
   const double delta0 = (1 - kK1 / kK2) * 1.5 * dp;
   const double pull_off = -kKc * kK2 * delta0 / (kK2 + kKc);
@@ -121,7 +123,7 @@ TEST(LudingCohesion, LoadUnloadPullCycleFollowsTheBranches) {
 }
 
 // Head-on impact without dashpot and without adhesion: loading on k1 and unloading on k2 give
-// the restitution sqrt(k1/k2) (Luding 2008, section 2.2) once delta_max passes delta_p; the energy
+// the restitution sqrt(k1/k2) (Luding 2008) once delta_max passes delta_p; the energy
 // lost is booked as plastic work in friction_dissipation.
 TEST(LudingCohesion, ImpactRestitutionIsSqrtK1OverK2) {
   scene::SceneConfig c = luding_scene(0.0);
@@ -237,6 +239,46 @@ TEST(CapillaryCohesion, NoForceBeyondRupture) {
   for (int s = 0; s < 100; ++s) sim.step();
   EXPECT_EQ(sim.particles().velocity[0].norm(), 0.0);
   EXPECT_EQ(sim.energies().elastic, 0.0);
+}
+
+// The list must hold every pair whose gap is inside the bridge's reach at every step, not only
+// the touching ones: right after a build it is exactly the pairs with gap < d_r + skin.
+TEST(CapillaryCohesion, NeighbourListKeepsEveryPairInReach) {
+  scene::SceneConfig c = capillary_scene(0.0);
+  c.particles.clear();
+  scene::LatticeParticles lp;
+  lp.material = "silt";
+  lp.region = scene::BoxRegion{{0, 0, 0}, {0.06, 0.06, 0.06}};
+  lp.radius = 0.004;
+  lp.spacing = 0.01;  // gap 0.002 m, inside the 0.004 m reach
+  lp.jitter = 0.0005;
+  c.particles.push_back(lp);
+  c.simulation.skin = 5e-4;
+  c.simulation.time_step.fraction_of_critical = 0.2;
+  RunOptions opt;
+  opt.threads = 1;
+  Simulation sim(c, opt);
+  Rng rng(5);
+  for (auto& v : sim.mutable_particles().velocity) v = Vec3(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2));
+  sim.invalidate_neighbors();
+  const ParticleState& p = sim.particles();
+  long builds = -1, checked_builds = 0;
+  for (int step = 0; step < 300; ++step) {
+    sim.step();
+    const NeighborList& nl = sim.neighbors();
+    std::vector<std::pair<ParticleIndex, ParticleIndex>> listed;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (std::uint32_t k = nl.start[i]; k < nl.start[i + 1]; ++k) listed.emplace_back(i, nl.j[k]);
+    if (nl.builds != builds) {
+      builds = nl.builds;
+      ++checked_builds;
+      ASSERT_EQ(listed, brute_force_pairs(p, nl.skin + kRupture)) << "step " << step;
+    }
+    for (const auto& q : brute_force_pairs(p, kRupture))
+      ASSERT_TRUE(std::binary_search(listed.begin(), listed.end(), q)) << "step " << step << ": pair " << q.first
+                                                                       << "-" << q.second << " missing";
+  }
+  EXPECT_GT(checked_builds, 5);
 }
 
 TEST(ContactLawNames, CompositionIsNamed) {

@@ -1,5 +1,5 @@
 // Parallel bonds for cemented soil and rock (Potyondy & Cundall 2004, "A bonded-particle model for
-// rock", IJRMMS 41:1329, section 2.2; seed 000 ref. 4). A bond is a short elastic beam of circular
+// rock", IJRMMS 41:1329; seed 000 ref. 4). A bond is a short elastic beam of circular
 // cross-section between two particles, acting beside (not instead of) their contact law:
 //   radius  R = lambda min(r_i, r_j),  A = pi R^2,  I = pi R^4 / 4,  J = pi R^4 / 2
 //   normal  F_n = k_n A (d - d_0)          (tension positive; d_0 the centre distance when bonded)

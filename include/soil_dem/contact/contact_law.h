@@ -105,15 +105,16 @@ struct MixedNormal {
   }
 };
 
-// Luding's hysteretic spring with adhesion (Luding 2008, Granular Matter 10:235, eqs. 1-4; seed
+// Luding's hysteretic spring with adhesion (Luding 2008, Granular Matter 10:235, section 2; seed
 // 002 section 3.1 with K_n = k1, B_n = k2_max, B_t = k_c):
 //   loading           f = k1 delta                  while delta reaches a new maximum
 //   un/reloading      f = k2 (delta - delta0)       delta0 = (1 - k1/k2) delta_max
 //   cohesive limit    f = -kc delta                 where k2 (delta - delta0) would fall below it
 // with k2 growing with delta_max from k1 to k2_max at the plastic limit overlap
-// delta_p = k2_max / (k2_max - k1) phi_f 2 R*  (eq. 4), constant beyond. On the cohesive branch
+// delta_p = k2_max / (k2_max - k1) phi_f 2 R*, constant beyond. On the cohesive branch
 // delta_max shrinks so that the un/reloading line through the current point keeps the slope
-// k2(delta_max): the next reversal then follows a line, as in Luding's Fig. 1. History: delta_max.
+// k2(delta_max): the next reversal then follows a line, as in Luding's force-overlap diagram.
+// History: delta_max.
 // The Coulomb limit is mu (f + kc delta), so a tensile contact still has friction.
 struct LudingNormal {
   static constexpr int kHistory = 1;
@@ -389,16 +390,17 @@ struct ContactLaw {
     // tensile at the end of an impact (its restitution map accounts for this). The linear law
     // keeps the classical unclamped dashpot, whose closed forms are its verification reference.
     if (p.no_tension && fn < 0) fn = 0;
-    if constexpr (kObserve) {
-      out.normal_damping_work = (fn - nr.f_elastic) * approach * c.dt;  // the dashpot's share
-    }
-    // Coulomb and rolling limits see the compression plus the adhesion holding the contact
-    // together (Luding 2008, eq. 6), so an adhesive contact in tension still has friction.
-    double fn_limit = fn;
-    if constexpr (Normal::kCohesive) fn_limit += nr.adhesion;
+    const double fn_contact = fn;
     if constexpr (kLongRange) fn -= Cohesion::force(p, c.overlap);
     out.normal_force = fn;
     out.force_i = -fn * c.n;
+    if constexpr (kObserve) {
+      out.normal_damping_work = (fn_contact - nr.f_elastic) * approach * c.dt;  // the dashpot's share
+    }
+    // Coulomb and rolling limits see the compression plus the adhesion holding the contact
+    // together (as in Luding 2008), so an adhesive contact in tension still has friction.
+    double fn_limit = fn_contact;
+    if constexpr (Normal::kCohesive) fn_limit += nr.adhesion;
     if constexpr (kHasTangential) {
       Tangential::template apply<kObserve>(p, c, nr.kt, fn_limit, cn, h + kTangentialOffset, out);
     }
