@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <iterator>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -22,6 +23,7 @@
 #include "soil_dem/io/output_set.h"
 #include "soil_dem/io/timeseries_writer.h"
 #include "soil_dem/io/trace_writer.h"
+#include "soil_dem/io/xdmf_writer.h"
 
 namespace fs = std::filesystem;
 using namespace soil_dem;
@@ -720,4 +722,43 @@ TEST_F(OutputTest, RunStoppedByAnErrorLeavesReadableFiles) {
       &status);
   ASSERT_EQ(status, 0) << got;
   EXPECT_EQ(got, "3 (4, 3)\n");
+}
+
+// The XDMF sidecar lists every frame with its time, and every dataset it references exists in
+// the HDF5 file with the row count it states (so ParaView can open the series).
+TEST_F(OutputTest, XdmfSidecarReferencesEveryFrame) {
+  scene::SceneConfig sc = frames_scene(4, false);
+  Simulation sim(sc);
+  io::OutputSet out(sc.outputs, dir("xdmf"), sim);
+  run(sim, out, 200);
+  const std::string h5 = out.files()[0];
+  const std::string xmf = io::xdmf_path_for(h5);
+  ASSERT_TRUE(fs::exists(xmf)) << xmf;
+  std::ifstream in(xmf);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  H f(open_file(h5), H5Fclose);
+  ASSERT_GE(f.id, 0);
+  const std::int64_t frames = attr_i64(f, "frames", "frame_count");
+  ASSERT_GT(frames, 1);
+  std::size_t grids = 0, items = 0;
+  for (std::size_t at = text.find("<Grid Name=\"/frames/"); at != std::string::npos;
+       at = text.find("<Grid Name=\"/frames/", at + 1))
+    ++grids;
+  EXPECT_EQ(grids, static_cast<std::size_t>(frames));
+  // Every DataItem: Dimensions="N[ 3]">file:/path</DataItem>
+  const std::string file_name = fs::path(h5).filename().string();
+  for (std::size_t at = text.find("Dimensions=\""); at != std::string::npos; at = text.find("Dimensions=\"", at + 1)) {
+    const std::size_t q = text.find('"', at + 12);
+    const std::string dims = text.substr(at + 12, q - at - 12);
+    const std::size_t open = text.find('>', q) + 1, close = text.find("</DataItem>", open);
+    const std::string ref = text.substr(open, close - open);
+    ASSERT_EQ(ref.compare(0, file_name.size() + 1, file_name + ":"), 0) << ref;
+    const std::string path = ref.substr(file_name.size() + 2);  // without the leading '/'
+    const std::vector<hsize_t> d = dims_of(f, path.c_str());
+    ASSERT_FALSE(d.empty()) << path;
+    EXPECT_EQ(std::to_string(d[0]) + (d.size() > 1 ? " " + std::to_string(d[1]) : ""), dims) << path;
+    ++items;
+  }
+  EXPECT_EQ(items, static_cast<std::size_t>(frames) * 7);  // geometry + 6 attributes per frame
+  EXPECT_NE(text.find("<Time Value=\"0\"/>"), std::string::npos);
 }

@@ -1,6 +1,7 @@
 // rostest of soil_dem_node (test/ros/dig_node.test): a real master, robot_state_publisher and the
 // node on a 500-sphere version of the small dig, started paused. The cases run in order on the
-// one node: bed visible while paused, bad commands rejected, the dig through the command topic
+// one node (after a check that bad parameters stop a second node with a message naming them):
+// bed visible while paused, bad commands rejected, the dig through the command topic
 // (wrench, fill, joint_states and tf against the commanded trajectory, /clock), a replacement
 // trajectory taking over at its start time, pause/step/resume, reset restoring the bed, and
 // SIGINT leaving a complete HDF5 log.
@@ -20,6 +21,7 @@
 #include <XmlRpcClient.h>
 
 #include <signal.h>
+#include <sys/wait.h>
 #include <sys/types.h>
 
 #include <cmath>
@@ -178,6 +180,35 @@ Eigen::VectorXd DigNodeTest::start_q;
 std::string DigNodeTest::log_file, DigNodeTest::scene_file;
 sensor_msgs::PointCloud2 DigNodeTest::bed;
 
+// A second node started with a bad parameter stops at once with a message naming it.
+std::string run_node(const std::string& args, int* status) {
+  const std::string cmd = "rosrun soil_dem soil_dem_node __name:=bad_parameters " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (p && fgets(buf, sizeof buf, p)) out += buf;
+  const int st = p ? pclose(p) : -1;
+  *status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return out;
+}
+
+TEST_F(DigNodeTest, BadParametersAreFatalAndNamed) {
+  int status = 0;
+  std::string out = run_node("_scene:=" + scene_file + " _wrench_rate:=-5", &status);
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_NE(out.find("/bad_parameters/wrench_rate"), std::string::npos) << out;
+  EXPECT_NE(out.find("out of range"), std::string::npos) << out;
+  ros::param::del("/bad_parameters");
+  out = run_node("_scene:=" + scene_file + " _wrench_rat:=5", &status);
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_NE(out.find("wrench_rat: unknown parameter"), std::string::npos) << out;
+  ros::param::del("/bad_parameters");
+  out = run_node("_scene:=/no/such/scene.yaml", &status);
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_NE(out.find("/no/such/scene.yaml"), std::string::npos) << out;
+  ros::param::del("/bad_parameters");
+}
+
 TEST_F(DigNodeTest, PausedAtStartWithTheBedVisible) {
   ASSERT_TRUE(wait_for([] { return rec->clouds > 0 && !rec->joints.empty() && rec->clock >= 0; }, 240.0))
       << "no particles / joint_states / clock from soil_dem_node";
@@ -232,8 +263,10 @@ TEST_F(DigNodeTest, DigThroughTheCommandTopic) {
   // joint_states follow the commanded trajectory.
   EXPECT_GT(check_joints(ref, stamp - 0.2, end + 0.3, 1e-9), 200);
   // tf (robot_state_publisher from joint_states) gives the bucket pose of forward kinematics.
-  // tf at the stamp of a joint state (robot_state_publisher stamps the link transforms with it, so
-  // no interpolation is involved).
+  // tf at the stamp of a joint state. robot_state_publisher throttles to its publish_frequency,
+  // so that stamp may fall between two of its transforms and tf interpolates: over 20 ms of a
+  // bucket moving at ~0.5 m/s on a curved path that is a few micrometres, while a wrong joint,
+  // sign or frame would be off by centimetres.
   ros::Time probe;
   for (const auto& js : rec->joints)
     if (js.header.stamp.toSec() >= stamp + 2.0) {
@@ -244,13 +277,13 @@ TEST_F(DigNodeTest, DigThroughTheCommandTopic) {
   geometry_msgs::TransformStamped tf;
   ASSERT_NO_THROW(tf = tf_buffer->lookupTransform(model->base_link(), model->bucket_link(), probe, ros::Duration(5.0)));
   const Eigen::Isometry3d pose = model->bucket_pose(ref.sample(probe.toSec()).position);
-  EXPECT_NEAR(tf.transform.translation.x, pose.translation().x(), 1e-7);
-  EXPECT_NEAR(tf.transform.translation.y, pose.translation().y(), 1e-7);
-  EXPECT_NEAR(tf.transform.translation.z, pose.translation().z(), 1e-7);
+  EXPECT_NEAR(tf.transform.translation.x, pose.translation().x(), 1e-4);
+  EXPECT_NEAR(tf.transform.translation.y, pose.translation().y(), 1e-4);
+  EXPECT_NEAR(tf.transform.translation.z, pose.translation().z(), 1e-4);
   const Eigen::Quaterniond q(pose.linear());
   EXPECT_NEAR(std::abs(tf.transform.rotation.w * q.w() + tf.transform.rotation.x * q.x() +
                        tf.transform.rotation.y * q.y() + tf.transform.rotation.z * q.z()),
-              1.0, 1e-9);
+              1.0, 1e-8);
 
   // Wrench: zero in the air (before the lip reaches the bed, about 0.8 s in), rising in the soil.
   EXPECT_LT(max_force(stamp - 0.3, stamp + 0.5), 1.0);
@@ -378,6 +411,19 @@ TEST_F(DigNodeTest, SigintLeavesACompleteLog) {
   H5Dclose(force);
   H5Gclose(frames);
   H5Fclose(f);
+
+  // The offline reader (h5py) reads it and finds the dig in it.
+  const std::string cmd =
+      std::string("/usr/bin/python3 ") + SOIL_DEM_SOURCE_DIR + "/scripts/soil_dem_log.py " + log_file + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  char buf[4096];
+  while (fgets(buf, sizeof buf, p)) out += buf;
+  const int st = pclose(p);
+  EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << out;
+  EXPECT_NE(out.find("draft force      peak"), std::string::npos) << out;
+  EXPECT_NE(out.find("final fill"), std::string::npos) << out;
 }
 
 }  // namespace
