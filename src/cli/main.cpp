@@ -10,7 +10,7 @@ namespace {
 void usage(FILE* out) {
   std::fputs(
       "usage:\n"
-      "  soil_dem run SCENE.yaml [--out DIR] [--set key.path=value ...] [--threads N]\n"
+      "  soil_dem run SCENE.yaml [--out DIR] [--set key.path=value ...] [--threads N] [--save-bed BED.h5]\n"
       "  soil_dem check SCENE.yaml [--set key.path=value ...]\n"
       "  soil_dem bench settle [--particles N] [--steps S] [--window W] [--threads T]\n"
       "exit codes: 0 ok, 1 usage, 2 bad input, 3 run stopped by a stability guard\n",

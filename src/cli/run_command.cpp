@@ -76,7 +76,7 @@ void print_summary(const Simulation& sim, double wall, const io::OutputSet* outp
 int run_command(const std::vector<std::string>& raw) {
   ParsedArgs args;
   try {
-    args = parse_args(raw, {"out", "set", "threads"});
+    args = parse_args(raw, {"out", "set", "threads", "save-bed"});
     if (args.positional.size() != 1) throw std::invalid_argument("run needs exactly one SCENE.yaml");
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "soil_dem run: %s\n", e.what());
@@ -114,6 +114,12 @@ int run_command(const std::vector<std::string>& raw) {
     outputs->finish(*sim);
     progress.done(sim->time(), sim->step_count());
     print_summary(*sim, progress.wall_seconds(), outputs.get(), dig);
+    if (args.has("save-bed")) {
+      // The end state with its contact history: `particles: {from_file: ...}` continues from it.
+      const std::string bed = args.value("save-bed", "");
+      sim->save_bed(bed);
+      std::printf("  saved bed        %s (%zu particles)\n", bed.c_str(), sim->particles().size());
+    }
     return 0;
   } catch (const SimulationError& e) {
     // The outputs keep what was written before the guard fired; the bad state is not written.

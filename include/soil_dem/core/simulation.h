@@ -16,6 +16,7 @@
 #include "soil_dem/geometry/wall.h"
 #include "soil_dem/neighbor/neighbor_list.h"
 #include "soil_dem/scene/scene_config.h"
+#include "soil_dem/state/clump_state.h"
 #include "soil_dem/state/particle_state.h"
 #include "soil_dem/tool/fill.h"
 #include "soil_dem/tool/tool_body.h"
@@ -102,6 +103,10 @@ class Simulation {
   int threads() const { return threads_; }
 
   const ParticleState& particles() const { return state_; }
+  // Rigid clumps (empty for scenes without clumps); their members are particles above.
+  const ClumpState& clumps() const { return clumps_; }
+  // Writes the current state with its contact history to an HDF5 bed (io/bed_file.h).
+  void save_bed(const std::string& path) const;
   ParticleState& mutable_particles() { return state_; }  // tests and lab-test drivers
   const std::vector<Wall>& walls() const { return walls_; }
   void set_wall_controller(std::size_t wall, WallController controller);
@@ -143,6 +148,7 @@ class Simulation {
   RunOptions options_;
   PairTable pairs_;
   ParticleState state_;
+  ClumpState clumps_;
   std::vector<Wall> walls_;
   std::vector<WallController> controllers_;
   std::vector<ToolBody> tools_;

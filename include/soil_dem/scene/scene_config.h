@@ -222,6 +222,9 @@ struct SimulationConfig {
   double global_damping = 0; // Cundall lambda, -, [0, 1)
   int threads = 0;           // 0 = OpenMP default
   double blowup_factor = 10; // stop if total energy grows by this factor in 100 steps, > 1
+  // Plane strain (2-D): spheres on the y = 0 plane move in x-z and spin about y only
+  // (docs/particle-models.md). Generation places every centre at y = 0.
+  bool plane_strain = false;
 };
 
 struct DomainConfig {
@@ -284,6 +287,9 @@ struct SceneConfig {
   std::vector<MaterialConfig> materials;
   std::vector<InteractionConfig> interactions;
   std::vector<ParticleSource> particles;
+  // `particles: {from_file: bed.h5}`: the particles (and their contact history) come from a saved
+  // bed (io/bed_file.h) instead of `particles`; resolved path, empty when not used.
+  std::string bed_file;
   std::vector<WallConfig> walls;
   std::vector<ToolConfig> tools;
   DomainConfig domain;

@@ -9,6 +9,7 @@
 #include <variant>
 
 #include "soil_dem/generate/particle_generation.h"
+#include "soil_dem/io/bed_file.h"
 #include "soil_dem/tool/tool_setup.h"
 #include "soil_dem/core/parallel.h"
 #include "step_kernels.h"
@@ -65,6 +66,30 @@ std::string fmt(double v) {
 
 std::string fmt(const Vec3& v) { return "(" + fmt(v.x()) + ", " + fmt(v.y()) + ", " + fmt(v.z()) + ")"; }
 
+// Takes the particles of a saved bed, with the file's material ids mapped onto the scene's.
+void adopt_bed(io::BedData& bed, const scene::SceneConfig& scene, ParticleState& state, ClumpState& clumps) {
+  std::vector<bool> used(bed.material_names.size(), false);
+  for (MaterialId m : bed.particles.material) used[m] = true;
+  std::vector<MaterialId> map;
+  for (std::size_t k = 0; k < bed.material_names.size(); ++k) {
+    const std::string& name = bed.material_names[k];
+    MaterialId m = 0;
+    while (m < scene.materials.size() && scene.materials[m].name != name) ++m;
+    if (!used[k]) m = 0;  // no particle refers to it
+    else if (m == scene.materials.size())
+      throw Error(scene.source + ": particles.from_file: material '" + name + "' of bed '" + scene.bed_file +
+                  "' is not defined in materials");
+    map.push_back(m);
+  }
+  if (bed.plane_strain != scene.simulation.plane_strain)
+    throw Error(scene.source + ": particles.from_file: bed '" + scene.bed_file + "' was saved with plane_strain " +
+                (bed.plane_strain ? "true" : "false") + ", the scene has simulation.plane_strain " +
+                (scene.simulation.plane_strain ? "true" : "false"));
+  for (auto& m : bed.particles.material) m = map[m];
+  state = bed.particles;
+  clumps = bed.clumps;
+}
+
 }  // namespace
 
 struct Simulation::Impl {
@@ -83,7 +108,22 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
              : scene.simulation.threads > 0 ? scene.simulation.threads
                                             : omp_get_max_threads();
   pairs_ = build_pair_table(scene_);
-  generate_particles(scene_, state_);
+  std::optional<io::BedData> bed;
+  if (!scene_.bed_file.empty()) {
+    bed = io::read_bed(scene_.bed_file);
+    adopt_bed(*bed, scene_, state_, clumps_);
+  } else {
+    generate_particles(scene_, state_);
+  }
+  if (scene_.simulation.plane_strain) {
+    // The particle pass keeps these exactly zero from here on (step_kernels.h, kPlane).
+    for (std::size_t i = 0; i < state_.size(); ++i) {
+      state_.position[i].y() = 0.0;
+      state_.velocity[i].y() = 0.0;
+      state_.angular_velocity[i].x() = 0.0;
+      state_.angular_velocity[i].z() = 0.0;
+    }
+  }
   walls_ = build_walls(scene_);
   controllers_.resize(walls_.size());
   for (const auto& tc : scene_.tools) {
@@ -118,6 +158,12 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
 
   dt_report_ = compute_time_step(scene_, state_, pairs_, walls_);
   dt_ = dt_report_.dt;
+  // A bed continues with the step it was integrated with while that step is below this scene's
+  // critical step (the fraction_of_critical estimate depends on the current velocities, so a
+  // reloaded bed would otherwise get another step and not continue identically). An explicit
+  // simulation.time_step.dt wins.
+  if (bed && !scene_.simulation.time_step.dt && bed->dt > 0 && bed->dt <= dt_report_.critical)
+    dt_ = dt_report_.dt = bed->dt;
 
   impl_->law = select_law(scene_);
   neighbors_.history_stride = history_size(impl_->law);
@@ -137,9 +183,40 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   impl_->wall_works.assign(threads_, std::vector<double>(walls_.size(), 0.0));
 
   rebuild_neighbors();
+  bool restored = false;
+  if (bed) {
+    std::vector<std::string> wall_names;
+    for (const auto& w : walls_) wall_names.push_back(w.name);
+    // The contact history is meaningful only for the same law (history layout) and walls.
+    if (bed->neighbors.history_stride == neighbors_.history_stride && bed->wall_names == wall_names) {
+      NeighborList& nl = neighbors_;
+      nl.start = bed->neighbors.start;
+      nl.j = bed->neighbors.j;
+      nl.history = bed->neighbors.history;
+      nl.wall_start = bed->neighbors.wall_start;
+      nl.wall = bed->neighbors.wall;
+      nl.wall_history = bed->neighbors.wall_history;
+      nl.position_at_build = bed->neighbors.position_at_build;
+      restored = true;
+    }
+  }
   compute_forces(0.0);  // forces of the initial state, without advancing any history
+  if (restored) {
+    // The evaluation above projects the springs into the current tangent planes; the saved run
+    // had done that already, so put back its exact bits, and the forces of its last step.
+    neighbors_.history = bed->neighbors.history;
+    neighbors_.wall_history = bed->neighbors.wall_history;
+    state_.force = bed->particles.force;
+    state_.torque = bed->particles.torque;
+    if (clumps_.size() > 0) {
+      clumps_.force = bed->clumps.force;
+      clumps_.torque = bed->clumps.torque;
+    }
+  }
   reset_energy_counters();
 }
+
+void Simulation::save_bed(const std::string& path) const { io::write_bed(*this, path); }
 
 void Simulation::reset_energy_counters() {
   contact_damping_ = global_damping_ = contact_work_ = wall_work_ = 0;
@@ -226,6 +303,7 @@ void Simulation::compute_forces(double history_dt) {
   for (auto& wf : impl_->wall_forces) std::fill(wf.begin(), wf.end(), Vec3::Zero());
   for (auto& ww : impl_->wall_works) std::fill(ww.begin(), ww.end(), 0.0);
   const bool observe = options_.track_dissipation;
+  const bool plane = scene_.simulation.plane_strain;
   double tool_work = 0;
   std::visit(
       [&](const auto& law) {
@@ -233,11 +311,13 @@ void Simulation::compute_forces(double history_dt) {
         if (observe) {
           detail::pair_pass<Law, true>(c);
           for (auto& tool : tools_) detail::tool_pass<Law, true>(c, tool, tool_work);
-          detail::particle_pass<Law, true>(c);
+          if (plane) detail::particle_pass<Law, true, true>(c);
+          else detail::particle_pass<Law, true>(c);
         } else {
           detail::pair_pass<Law, false>(c);
           for (auto& tool : tools_) detail::tool_pass<Law, false>(c, tool, tool_work);
-          detail::particle_pass<Law, false>(c);
+          if (plane) detail::particle_pass<Law, false, true>(c);
+          else detail::particle_pass<Law, false>(c);
         }
       },
       impl_->law);

@@ -155,7 +155,10 @@ void pair_pass(StepContext& c) {
 
 // Sums the thread buffers, adds wall contacts, gravity and global damping, and applies the
 // second half kick. One pass over the particles.
-template <class Law, bool kObserve>
+// kPlane (plane strain): the force's y component and the torque's x and z components are dropped
+// before anything uses them, so a state that starts in the y = 0 plane with no out-of-plane
+// velocity keeps y, v_y, w_x and w_z exactly zero (the kicks add exact zeros).
+template <class Law, bool kObserve, bool kPlane = false>
 void particle_pass(StepContext& c) {
   ParticleState& s = *c.state;
   NeighborList& nl = *c.neighbors;
@@ -228,8 +231,14 @@ void particle_pass(StepContext& c) {
           acc.contact_damping += out.normal_damping_work + out.tangential_damping_work;
         }
       }
+      if constexpr (kPlane) {
+        f.y() = 0.0;
+        tq.x() = 0.0;
+        tq.z() = 0.0;
+      }
       const Vec3 f_contact = f;
       f += s.mass[i] * c.gravity;
+      if constexpr (kPlane) f.y() = 0.0;
       Vec3 fd = Vec3::Zero(), td = Vec3::Zero();
       if (c.global_damping > 0) {
         // Cundall's non-viscous damping (seed 003, eq. 5): each component of the force is reduced

@@ -53,7 +53,11 @@ class InsertionGrid {
   std::unordered_map<std::uint64_t, std::vector<std::size_t>> cells_;
 };
 
-double region_volume(const scene::Region& region) {
+// Plane strain measures amounts per x-z area: a disk's area against the region's area.
+double region_volume(const scene::Region& region, bool plane) {
+  if (const auto* b = std::get_if<scene::BoxRegion>(&region)) {
+    if (plane) return (b->max.x - b->min.x) * (b->max.z - b->min.z);
+  }
   if (const auto* b = std::get_if<scene::BoxRegion>(&region))
     return (b->max.x - b->min.x) * (b->max.y - b->min.y) * (b->max.z - b->min.z);
   const auto& c = std::get<scene::CylinderRegion>(region);
@@ -61,9 +65,15 @@ double region_volume(const scene::Region& region) {
 }
 
 // A centre that keeps a sphere of radius r inside the region; false if it cannot fit.
-bool sample_centre(const scene::Region& region, double r, Rng& rng, Vec3& x) {
+bool sample_centre(const scene::Region& region, double r, Rng& rng, Vec3& x, bool plane) {
   if (const auto* b = std::get_if<scene::BoxRegion>(&region)) {
     const Vec3 lo = to_vec(b->min) + Vec3::Constant(r), hi = to_vec(b->max) - Vec3::Constant(r);
+    if (plane) {  // disks on y = 0; the box's y extent does not constrain them
+      if (std::min(hi.x() - lo.x(), hi.z() - lo.z()) < 0) return false;
+      const double cx = rng.uniform(lo.x(), hi.x());
+      x = Vec3(cx, 0.0, rng.uniform(lo.z(), hi.z()));
+      return true;
+    }
     if ((hi - lo).minCoeff() < 0) return false;
     x = Vec3(rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()), rng.uniform(lo.z(), hi.z()));
     return true;
@@ -117,6 +127,7 @@ void generate_particles(const scene::SceneConfig& scene, ParticleState& state) {
   for (std::size_t i = 0; i < scene.materials.size(); ++i)
     materials[scene.materials[i].name] = {static_cast<MaterialId>(i), scene.materials[i].density};
   Rng rng(scene.simulation.seed);
+  const bool plane = scene.simulation.plane_strain;
 
   for (std::size_t src = 0; src < scene.particles.size(); ++src) {
     const auto& source = scene.particles[src];
@@ -135,6 +146,7 @@ void generate_particles(const scene::SceneConfig& scene, ParticleState& state) {
         n[a] = lat->counts ? (*lat->counts)[a]
                            : std::max(0, static_cast<int>(std::floor((hi[a] - lo[a]) / lat->spacing)));
       }
+      if (plane) n[1] = 1;  // one layer, on y = 0
       state.reserve(state.size() + static_cast<std::size_t>(n[0]) * n[1] * n[2]);
       // Same order as the peer scenes' generator: x fastest, then y, then z.
       for (int k = 0; k < n[2]; ++k)
@@ -142,6 +154,7 @@ void generate_particles(const scene::SceneConfig& scene, ParticleState& state) {
           for (int i = 0; i < n[0]; ++i) {
             Vec3 x = lo + lat->spacing * Vec3(i + 0.5, j + 0.5, k + 0.5);
             for (int a = 0; a < 3; ++a) x[a] += rng.uniform(-lat->jitter, lat->jitter);
+            if (plane) x.y() = 0.0;
             state.add(x, lat->radius, rho, mat, static_cast<std::int64_t>(state.size()));
           }
     } else {
@@ -151,11 +164,12 @@ void generate_particles(const scene::SceneConfig& scene, ParticleState& state) {
       if (rnd.count) {
         for (long c = 0; c < *rnd.count; ++c) diameters.push_back(sample_diameter(rnd.grading, rng));
       } else {
-        const double target = *rnd.solid_fraction * region_volume(rnd.region);
+        const double target = *rnd.solid_fraction * region_volume(rnd.region, plane);
         double volume = 0;
         while (volume < target) {
           diameters.push_back(sample_diameter(rnd.grading, rng));
-          volume += sphere_volume(diameters.back());
+          const double d = diameters.back();
+          volume += plane ? 0.25 * M_PI * d * d : sphere_volume(d);
         }
       }
       // Large spheres first: they are the hard ones to fit.
@@ -171,7 +185,7 @@ void generate_particles(const scene::SceneConfig& scene, ParticleState& state) {
         bool placed = false;
         Vec3 x;
         for (long attempt = 0; attempt < rnd.max_attempts_per_particle && !placed; ++attempt) {
-          if (!sample_centre(rnd.region, r, rng, x)) break;
+          if (!sample_centre(rnd.region, r, rng, x, plane)) break;
           placed = !grid.overlaps(x, r);
         }
         if (!placed) {

@@ -26,6 +26,7 @@
 #include <utility>
 
 #include "soil_dem/core/types.h"
+#include "soil_dem/io/bed_file.h"
 #include "soil_dem/tool/robot_model.h"
 #include "soil_dem/tool/trajectory.h"
 
@@ -1135,6 +1136,7 @@ SimulationConfig read_simulation(const Value& v) {
   s.global_damping = m.number_or("global_damping", s.global_damping, Range::closed_open(0, 1));
   s.threads = static_cast<int>(m.integer_or("threads", s.threads, Range::closed(0, 1e6)));
   s.blowup_factor = m.number_or("blowup_factor", s.blowup_factor, Range::greater(1));
+  s.plane_strain = m.boolean_or("plane_strain", s.plane_strain);
   m.finish();
   return s;
 }
@@ -1323,6 +1325,71 @@ void check_spheres_disjoint(const SceneConfig& scene, const ParseState& state) {
   }
 }
 
+// Plane strain keeps every centre on y = 0 and every velocity in plane: the domain must hold that
+// plane, generation regions must be boxes across it, and explicit spheres must lie in it.
+void check_plane_strain(const SceneConfig& scene) {
+  if (!scene.simulation.plane_strain) return;
+  const auto& d = scene.domain;
+  if (!(d.min.y < 0 && d.max.y > 0)) {
+    throw_error(scene.source, "domain",
+                "plane strain (simulation.plane_strain: true) needs a domain with min y < 0 < max y; got y in [" +
+                    format_number(d.min.y) + ", " + format_number(d.max.y) + "]");
+  }
+  for (std::size_t k = 0; k < scene.particles.size(); ++k) {
+    const std::string at = "particles." + std::to_string(k);
+    if (const auto* ex = std::get_if<ExplicitParticles>(&scene.particles[k])) {
+      for (std::size_t q = 0; q < ex->spheres.size(); ++q) {
+        const ExplicitSphere& sp = ex->spheres[q];
+        const std::string sat = at + ".explicit.spheres." + std::to_string(q);
+        if (sp.position.y != 0)
+          throw_error(scene.source, sat + ".position",
+                      "plane strain: y must be 0, got " + format_number(sp.position.y));
+        if (sp.velocity.y != 0)
+          throw_error(scene.source, sat + ".velocity",
+                      "plane strain: the y component must be 0, got " + format_number(sp.velocity.y));
+        if (sp.angular_velocity.x != 0 || sp.angular_velocity.z != 0)
+          throw_error(scene.source, sat + ".angular_velocity",
+                      "plane strain: only the y component may be non-zero, got " +
+                          format_vec3(sp.angular_velocity));
+      }
+    } else if (const auto* lat = std::get_if<LatticeParticles>(&scene.particles[k])) {
+      if (!(lat->region.min.y <= 0 && lat->region.max.y >= 0))
+        throw_error(scene.source, at + ".lattice.region",
+                    "plane strain: the region must contain the plane y = 0");
+    } else if (const auto* rnd = std::get_if<RandomParticles>(&scene.particles[k])) {
+      const auto* box = std::get_if<BoxRegion>(&rnd->region);
+      if (!box)
+        throw_error(scene.source, at + ".random.region",
+                    "plane strain: the region must be a box (disks are placed on y = 0)");
+      if (!(box->min.y <= 0 && box->max.y >= 0))
+        throw_error(scene.source, at + ".random.region.box",
+                    "plane strain: the box must contain the plane y = 0, got y in [" +
+                        format_number(box->min.y) + ", " + format_number(box->max.y) + "]");
+    }
+  }
+}
+
+// `particles: {from_file: bed.h5}`: a saved bed replaces the particle sources. The file is opened
+// here so that a missing or foreign file, or a material the scene lacks, is named by its key.
+void read_bed_source(const Value& v, ParseState& state, SceneConfig& scene) {
+  MapReader m(v);
+  const Value file = m.get("from_file");
+  m.finish();
+  scene.bed_file = read_existing_file(file, state);
+  std::vector<std::string> names;
+  try {
+    names = io::bed_material_names(scene.bed_file);
+  } catch (const Error& e) {
+    file.fail(std::string("cannot use bed: ") + e.what());
+  }
+  for (const auto& name : names) {
+    if (std::find(state.materials.begin(), state.materials.end(), name) == state.materials.end())
+      file.fail("bed material '" + name + "' is not defined in materials (defined: " +
+                join_quoted(state.materials) + ")");
+    add_unique(state.particle_materials, name);
+  }
+}
+
 // "dir/settle.yaml" -> "settle".
 std::string default_name(const std::string& source) {
   const auto slash = source.find_last_of("/\\");
@@ -1350,7 +1417,9 @@ SceneConfig read_scene(const Value& root) {
   if (const auto v = m.find("interactions")) scene.interactions = read_interactions(*v, state);
   scene.domain = read_domain(m.get("domain"));
   const auto particles = m.find("particles");
-  if (particles) {
+  if (particles && particles->node().IsMap()) {
+    read_bed_source(*particles, state, scene);
+  } else if (particles) {
     for (const Value& item : particles->list()) scene.particles.push_back(read_particle_source(item, state));
   }
   if (const auto v = m.find("walls")) scene.walls = read_walls(*v, state);
@@ -1360,10 +1429,12 @@ SceneConfig read_scene(const Value& root) {
   if (const auto v = m.find("outputs")) scene.outputs = read_outputs(*v);
   m.finish();
 
-  if (scene.particles.empty()) throw_error(scene.source, "particles", "scene has no particles");
+  if (scene.particles.empty() && scene.bed_file.empty())
+    throw_error(scene.source, "particles", "scene has no particles");
   check_pairs_covered(scene, state);
   check_spheres_in_domain(scene, state);
   check_spheres_disjoint(scene, state);
+  check_plane_strain(scene);
   return scene;
 }
 

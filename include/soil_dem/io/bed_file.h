@@ -1,0 +1,56 @@
+// A prepared bed saved to HDF5 and read back, so lab tests and digs start from the same sample.
+// Layout ("soil_dem bed 1"; every dataset contiguous, uncompressed, bit-exact doubles):
+//   /            attributes: format, scene_name, dt_s, time_s, plane_strain (0/1),
+//                material_names[] (the file's material ids index this list)
+//   /particles   position, velocity, angular_velocity, force, torque (N x 3; m, m/s, rad/s, N, N m),
+//                radius (m), mass (kg), inv_mass (1/kg), inv_inertia (1/(kg m^2)) (N),
+//                material (N, uint16), flags (N, uint8), id (N, int64), clump (N, int32: body
+//                index or -1)
+//   /contacts    attributes history_stride, wall_names[]; start (N + 1, uint32), j (E, uint32),
+//                history (E x stride), wall_start (N + 1), wall (W, uint16), wall_history
+//                (W x stride), position_at_build (N x 3, m)
+//   /clumps      (only with clumps) position, velocity, angular_momentum (B x 3; world frame),
+//                orientation (B x 4, quaternion w x y z, body to world), mass (B), inertia (B x 3,
+//                principal, kg m^2), member_start (B + 1, uint32), member (M, uint32 particle
+//                index), member_offset (M x 3, m, body frame)
+// Forces and contact history are stored as they were after the last step, so a scene that loads
+// the bed with the same contact law and walls continues exactly where the saved run stopped.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "soil_dem/neighbor/neighbor_list.h"
+#include "soil_dem/state/clump_state.h"
+#include "soil_dem/state/particle_state.h"
+
+namespace soil_dem {
+class Simulation;
+}
+
+namespace soil_dem::io {
+
+struct BedData {
+  std::string scene_name;
+  double dt = 0;    // s, of the run that wrote the bed
+  double time = 0;  // s, at saving
+  bool plane_strain = false;
+  std::vector<std::string> material_names;
+  ParticleState particles;  // material ids index material_names
+  NeighborList neighbors;   // start/j/history/wall lists, history_stride, position_at_build
+  std::vector<std::string> wall_names;
+  ClumpState clumps;
+};
+
+// Writes the simulation's current state; throws soil_dem::Error naming the file on failure.
+void write_bed(const Simulation& sim, const std::string& path);
+
+// Reads a bed; throws soil_dem::Error naming the file and what is missing or malformed.
+BedData read_bed(const std::string& path);
+
+// Names of the materials the bed's particles use (what the scene loader checks against the
+// scene's materials).
+std::vector<std::string> bed_material_names(const std::string& path);
+
+}  // namespace soil_dem::io

@@ -1,0 +1,364 @@
+#include "soil_dem/io/bed_file.h"
+
+#include <hdf5.h>
+
+#include <cstring>
+
+#include "soil_dem/core/simulation.h"
+
+namespace soil_dem::io {
+
+namespace {
+
+constexpr const char* kFormat = "soil_dem bed 1";
+
+// One HDF5 identifier, closed with the matching H5?close.
+class Id {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Id(hid_t id, Closer c) : id_(id), c_(c) {}
+  ~Id() {
+    if (id_ >= 0) c_(id_);
+  }
+  Id(const Id&) = delete;
+  Id& operator=(const Id&) = delete;
+  operator hid_t() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+
+ private:
+  hid_t id_;
+  Closer c_;
+};
+
+struct File {
+  std::string path;
+  [[noreturn]] void fail(const std::string& what) const { throw Error(path + ": " + what); }
+  hid_t check(hid_t id, const std::string& what) const {
+    if (id < 0) fail("HDF5 " + what + " failed");
+    return id;
+  }
+
+  // ---- writing ----
+  void data(hid_t g, const char* name, hid_t ftype, hid_t mtype, hsize_t rows, hsize_t cols,
+            const void* p) const {
+    const hsize_t dims[2] = {rows, cols};
+    Id space(check(H5Screate_simple(cols ? 2 : 1, dims, nullptr), std::string("H5Screate ") + name), H5Sclose);
+    Id dcpl(check(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate"), H5Pclose);
+    H5Pset_obj_track_times(dcpl, false);
+    Id ds(check(H5Dcreate2(g, name, ftype, space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
+                std::string("H5Dcreate2 ") + name),
+          H5Dclose);
+    if (rows > 0 && H5Dwrite(ds, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, p) < 0)
+      fail(std::string("HDF5 H5Dwrite ") + name + " failed");
+  }
+  void doubles(hid_t g, const char* name, const std::vector<double>& v, hsize_t cols = 0) const {
+    data(g, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, cols ? v.size() / cols : v.size(), cols, v.data());
+  }
+  void vec3s(hid_t g, const char* name, const std::vector<Vec3>& v) const {
+    std::vector<double> flat;
+    flat.reserve(3 * v.size());
+    for (const Vec3& x : v) flat.insert(flat.end(), {x.x(), x.y(), x.z()});
+    data(g, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, v.size(), 3, flat.data());
+  }
+  template <class T>
+  void ints(hid_t g, const char* name, const std::vector<T>& v, hid_t ftype, hid_t mtype) const {
+    data(g, name, ftype, mtype, v.size(), 0, v.data());
+  }
+  void attr(hid_t loc, const char* name, hid_t ftype, hid_t mtype, const void* p, hsize_t n = 0) const {
+    Id space(check(n ? H5Screate_simple(1, &n, nullptr) : H5Screate(H5S_SCALAR), "H5Screate"), H5Sclose);
+    Id a(check(H5Acreate2(loc, name, ftype, space, H5P_DEFAULT, H5P_DEFAULT), std::string("H5Acreate2 ") + name),
+         H5Aclose);
+    if (H5Awrite(a, mtype, p) < 0) fail(std::string("HDF5 H5Awrite ") + name + " failed");
+  }
+  hid_t string_type() const {
+    const hid_t t = check(H5Tcopy(H5T_C_S1), "H5Tcopy");
+    H5Tset_size(t, H5T_VARIABLE);
+    H5Tset_cset(t, H5T_CSET_UTF8);
+    return t;
+  }
+  void strings(hid_t loc, const char* name, const std::vector<std::string>& v) const {
+    Id t(string_type(), H5Tclose);
+    std::vector<const char*> p;
+    for (const auto& s : v) p.push_back(s.c_str());
+    const char* none = "";
+    // An empty list is written as a scalar "" with count 0 (HDF5 has no empty simple space).
+    if (v.empty()) {
+      attr(loc, name, t, t, &none);
+      const long long zero = 0;
+      attr(loc, (std::string(name) + "_count").c_str(), H5T_STD_I64LE, H5T_NATIVE_LLONG, &zero);
+      return;
+    }
+    attr(loc, name, t, t, p.data(), v.size());
+    const long long count = static_cast<long long>(v.size());
+    attr(loc, (std::string(name) + "_count").c_str(), H5T_STD_I64LE, H5T_NATIVE_LLONG, &count);
+  }
+
+  // ---- reading ----
+  hsize_t rows(hid_t g, const char* name, hsize_t want_cols) const {
+    if (H5Lexists(g, name, H5P_DEFAULT) <= 0) fail(std::string("not a complete bed file: dataset '") + name + "' is missing");
+    Id ds(check(H5Dopen2(g, name, H5P_DEFAULT), std::string("H5Dopen2 ") + name), H5Dclose);
+    Id space(check(H5Dget_space(ds), "H5Dget_space"), H5Sclose);
+    hsize_t dims[2] = {0, 0};
+    const int rank = H5Sget_simple_extent_ndims(space);
+    H5Sget_simple_extent_dims(space, dims, nullptr);
+    if (rank != (want_cols ? 2 : 1) || (want_cols && dims[1] != want_cols))
+      fail(std::string("dataset '") + name + "' has the wrong shape");
+    return dims[0];
+  }
+  void read(hid_t g, const char* name, hid_t mtype, void* p) const {
+    Id ds(check(H5Dopen2(g, name, H5P_DEFAULT), std::string("H5Dopen2 ") + name), H5Dclose);
+    if (H5Dread(ds, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, p) < 0) fail(std::string("HDF5 H5Dread ") + name + " failed");
+  }
+  std::vector<double> read_doubles(hid_t g, const char* name, hsize_t cols = 0) const {
+    const hsize_t n = rows(g, name, cols);
+    std::vector<double> v(n * (cols ? cols : 1));
+    if (n) read(g, name, H5T_NATIVE_DOUBLE, v.data());
+    return v;
+  }
+  std::vector<Vec3> read_vec3s(hid_t g, const char* name) const {
+    const auto flat = read_doubles(g, name, 3);
+    std::vector<Vec3> v(flat.size() / 3);
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = Vec3(flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]);
+    return v;
+  }
+  template <class T>
+  std::vector<T> read_ints(hid_t g, const char* name, hid_t mtype) const {
+    const hsize_t n = rows(g, name, 0);
+    std::vector<T> v(n);
+    if (n) read(g, name, mtype, v.data());
+    return v;
+  }
+  void read_attr(hid_t loc, const char* name, hid_t mtype, void* p) const {
+    if (H5Aexists(loc, name) <= 0) fail(std::string("not a bed file: attribute '") + name + "' is missing");
+    Id a(check(H5Aopen(loc, name, H5P_DEFAULT), std::string("H5Aopen ") + name), H5Aclose);
+    if (H5Aread(a, mtype, p) < 0) fail(std::string("HDF5 H5Aread ") + name + " failed");
+  }
+  std::string read_string(hid_t loc, const char* name) const {
+    Id t(string_type(), H5Tclose);
+    char* p = nullptr;
+    read_attr(loc, name, t, &p);
+    std::string s = p ? p : "";
+    if (p) H5free_memory(p);
+    return s;
+  }
+  std::vector<std::string> read_strings(hid_t loc, const char* name) const {
+    long long count = 0;
+    read_attr(loc, (std::string(name) + "_count").c_str(), H5T_NATIVE_LLONG, &count);
+    if (count == 0) return {};
+    Id t(string_type(), H5Tclose);
+    std::vector<char*> p(static_cast<std::size_t>(count), nullptr);
+    read_attr(loc, name, t, p.data());
+    std::vector<std::string> out;
+    for (char* s : p) {
+      out.emplace_back(s ? s : "");
+      if (s) H5free_memory(s);
+    }
+    return out;
+  }
+};
+
+hid_t open_bed(const File& f) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  {
+    std::FILE* probe = std::fopen(f.path.c_str(), "rb");
+    if (!probe) f.fail(std::string("cannot open bed file: ") + std::strerror(errno));
+    std::fclose(probe);
+  }
+  if (H5Fis_hdf5(f.path.c_str()) <= 0) f.fail("not a bed file (not HDF5)");
+  const hid_t file = H5Fopen(f.path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0) f.fail("cannot open bed file as HDF5");
+  return file;
+}
+
+void check_format(const File& f, hid_t file) {
+  if (H5Aexists(file, "format") <= 0) f.fail("not a bed file (no 'format' attribute; expected '" + std::string(kFormat) + "')");
+  const std::string format = f.read_string(file, "format");
+  if (format != kFormat) f.fail("not a bed file: format '" + format + "', expected '" + kFormat + "'");
+}
+
+}  // namespace
+
+void write_bed(const Simulation& sim, const std::string& path) {
+  File f{path};
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  Id fcpl(f.check(H5Pcreate(H5P_FILE_CREATE), "H5Pcreate"), H5Pclose);
+  H5Pset_obj_track_times(fcpl, false);
+  const hid_t raw = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
+  if (raw < 0) f.fail("cannot create bed file");
+  Id file(raw, H5Fclose);
+  const ParticleState& p = sim.particles();
+  const NeighborList& nl = sim.neighbors();
+  std::vector<std::string> materials, walls;
+  for (const auto& m : sim.scene().materials) materials.push_back(m.name);
+  for (const auto& w : sim.walls()) walls.push_back(w.name);
+  {
+    Id t(f.string_type(), H5Tclose);
+    const char* fmt = kFormat;
+    f.attr(file, "format", t, t, &fmt);
+    const char* name = sim.scene().name.c_str();
+    f.attr(file, "scene_name", t, t, &name);
+  }
+  const double dt = sim.dt(), time = sim.time();
+  const long long plane = sim.scene().simulation.plane_strain ? 1 : 0;
+  f.attr(file, "dt_s", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &dt);
+  f.attr(file, "time_s", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &time);
+  f.attr(file, "plane_strain", H5T_STD_I64LE, H5T_NATIVE_LLONG, &plane);
+  f.strings(file, "material_names", materials);
+
+  Id g(f.check(H5Gcreate2(file, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2"), H5Gclose);
+  f.vec3s(g, "position", p.position);
+  f.vec3s(g, "velocity", p.velocity);
+  f.vec3s(g, "angular_velocity", p.angular_velocity);
+  f.vec3s(g, "force", p.force);
+  f.vec3s(g, "torque", p.torque);
+  f.doubles(g, "radius", p.radius);
+  f.doubles(g, "mass", p.mass);
+  f.doubles(g, "inv_mass", p.inv_mass);
+  f.doubles(g, "inv_inertia", p.inv_inertia);
+  f.ints(g, "material", p.material, H5T_STD_U16LE, H5T_NATIVE_UINT16);
+  f.ints(g, "flags", p.flags, H5T_STD_U8LE, H5T_NATIVE_UINT8);
+  f.ints(g, "id", p.id, H5T_STD_I64LE, H5T_NATIVE_INT64);
+  std::vector<std::int32_t> clump(p.size(), -1);
+  const ClumpState& cs = sim.clumps();
+  for (std::size_t b = 0; b < cs.size(); ++b)
+    for (std::uint32_t k = cs.member_start[b]; k < cs.member_start[b + 1]; ++k)
+      clump[cs.member[k]] = static_cast<std::int32_t>(b);
+  f.ints(g, "clump", clump, H5T_STD_I32LE, H5T_NATIVE_INT32);
+
+  Id c(f.check(H5Gcreate2(file, "contacts", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2"), H5Gclose);
+  const long long stride = nl.history_stride;
+  f.attr(c, "history_stride", H5T_STD_I64LE, H5T_NATIVE_LLONG, &stride);
+  f.strings(c, "wall_names", walls);
+  f.ints(c, "start", nl.start, H5T_STD_U32LE, H5T_NATIVE_UINT32);
+  f.ints(c, "j", nl.j, H5T_STD_U32LE, H5T_NATIVE_UINT32);
+  f.doubles(c, "history", nl.history);
+  f.ints(c, "wall_start", nl.wall_start, H5T_STD_U32LE, H5T_NATIVE_UINT32);
+  f.ints(c, "wall", nl.wall, H5T_STD_U16LE, H5T_NATIVE_UINT16);
+  f.doubles(c, "wall_history", nl.wall_history);
+  f.vec3s(c, "position_at_build", nl.position_at_build);
+
+  if (cs.size() > 0) {
+    Id b(f.check(H5Gcreate2(file, "clumps", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2"), H5Gclose);
+    f.vec3s(b, "position", cs.position);
+    f.vec3s(b, "velocity", cs.velocity);
+    f.vec3s(b, "angular_momentum", cs.angular_momentum);
+    f.vec3s(b, "force", cs.force);
+    f.vec3s(b, "torque", cs.torque);
+    std::vector<double> q;
+    for (const auto& o : cs.orientation) q.insert(q.end(), {o.w(), o.x(), o.y(), o.z()});
+    f.doubles(b, "orientation", q, 4);
+    f.doubles(b, "mass", cs.mass);
+    f.vec3s(b, "inertia", cs.inertia);
+    f.ints(b, "member_start", cs.member_start, H5T_STD_U32LE, H5T_NATIVE_UINT32);
+    f.ints(b, "member", cs.member, H5T_STD_U32LE, H5T_NATIVE_UINT32);
+    f.vec3s(b, "member_offset", cs.member_offset);
+  }
+  if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) f.fail("HDF5 H5Fflush failed");
+}
+
+std::vector<std::string> bed_material_names(const std::string& path) {
+  File f{path};
+  Id file(open_bed(f), H5Fclose);
+  check_format(f, file);
+  const auto names = f.read_strings(file, "material_names");
+  if (H5Lexists(file, "particles", H5P_DEFAULT) <= 0) f.fail("not a complete bed file: group 'particles' is missing");
+  Id g(f.check(H5Gopen2(file, "particles", H5P_DEFAULT), "H5Gopen2 particles"), H5Gclose);
+  std::vector<bool> used(names.size(), false);
+  for (MaterialId m : f.read_ints<MaterialId>(g, "material", H5T_NATIVE_UINT16)) {
+    if (m >= names.size()) f.fail("particles/material: id " + std::to_string(m) + " has no name");
+    used[m] = true;
+  }
+  std::vector<std::string> out;
+  for (std::size_t k = 0; k < names.size(); ++k)
+    if (used[k]) out.push_back(names[k]);
+  return out;
+}
+
+BedData read_bed(const std::string& path) {
+  File f{path};
+  Id file(open_bed(f), H5Fclose);
+  check_format(f, file);
+  BedData bed;
+  bed.scene_name = f.read_string(file, "scene_name");
+  f.read_attr(file, "dt_s", H5T_NATIVE_DOUBLE, &bed.dt);
+  f.read_attr(file, "time_s", H5T_NATIVE_DOUBLE, &bed.time);
+  long long plane = 0;
+  f.read_attr(file, "plane_strain", H5T_NATIVE_LLONG, &plane);
+  bed.plane_strain = plane != 0;
+  bed.material_names = f.read_strings(file, "material_names");
+  if (H5Lexists(file, "particles", H5P_DEFAULT) <= 0) f.fail("not a complete bed file: group 'particles' is missing");
+  if (H5Lexists(file, "contacts", H5P_DEFAULT) <= 0) f.fail("not a complete bed file: group 'contacts' is missing");
+  Id g(f.check(H5Gopen2(file, "particles", H5P_DEFAULT), "H5Gopen2 particles"), H5Gclose);
+  ParticleState& p = bed.particles;
+  p.position = f.read_vec3s(g, "position");
+  const std::size_t n = p.position.size();
+  p.velocity = f.read_vec3s(g, "velocity");
+  p.angular_velocity = f.read_vec3s(g, "angular_velocity");
+  p.force = f.read_vec3s(g, "force");
+  p.torque = f.read_vec3s(g, "torque");
+  p.radius = f.read_doubles(g, "radius");
+  p.mass = f.read_doubles(g, "mass");
+  p.inv_mass = f.read_doubles(g, "inv_mass");
+  p.inv_inertia = f.read_doubles(g, "inv_inertia");
+  p.material = f.read_ints<MaterialId>(g, "material", H5T_NATIVE_UINT16);
+  p.flags = f.read_ints<std::uint8_t>(g, "flags", H5T_NATIVE_UINT8);
+  p.id = f.read_ints<std::int64_t>(g, "id", H5T_NATIVE_INT64);
+  for (std::size_t size : {p.velocity.size(), p.angular_velocity.size(), p.force.size(), p.torque.size(),
+                           p.radius.size(), p.mass.size(), p.inv_mass.size(), p.inv_inertia.size(),
+                           p.material.size(), p.flags.size(), p.id.size()})
+    if (size != n) f.fail("particles: datasets of different lengths");
+  if (n == 0) f.fail("bed has no particles");
+  for (MaterialId m : p.material)
+    if (m >= bed.material_names.size()) f.fail("particles/material: id " + std::to_string(m) + " has no name");
+
+  Id c(f.check(H5Gopen2(file, "contacts", H5P_DEFAULT), "H5Gopen2 contacts"), H5Gclose);
+  NeighborList& nl = bed.neighbors;
+  long long stride = 0;
+  f.read_attr(c, "history_stride", H5T_NATIVE_LLONG, &stride);
+  nl.history_stride = static_cast<int>(stride);
+  bed.wall_names = f.read_strings(c, "wall_names");
+  nl.start = f.read_ints<std::uint32_t>(c, "start", H5T_NATIVE_UINT32);
+  nl.j = f.read_ints<ParticleIndex>(c, "j", H5T_NATIVE_UINT32);
+  nl.history = f.read_doubles(c, "history");
+  nl.wall_start = f.read_ints<std::uint32_t>(c, "wall_start", H5T_NATIVE_UINT32);
+  nl.wall = f.read_ints<std::uint16_t>(c, "wall", H5T_NATIVE_UINT16);
+  nl.wall_history = f.read_doubles(c, "wall_history");
+  nl.position_at_build = f.read_vec3s(c, "position_at_build");
+  if (nl.start.size() != n + 1 || nl.wall_start.size() != n + 1 || nl.position_at_build.size() != n ||
+      nl.start.back() != nl.j.size() || nl.wall_start.back() != nl.wall.size() ||
+      nl.history.size() != nl.j.size() * static_cast<std::size_t>(stride) ||
+      nl.wall_history.size() != nl.wall.size() * static_cast<std::size_t>(stride))
+    f.fail("contacts: lists do not match the particles");
+  for (ParticleIndex j : nl.j)
+    if (j >= n) f.fail("contacts/j: particle index out of range");
+  for (std::uint16_t w : nl.wall)
+    if (w >= bed.wall_names.size()) f.fail("contacts/wall: wall index out of range");
+
+  if (H5Lexists(file, "clumps", H5P_DEFAULT) > 0) {
+    Id b(f.check(H5Gopen2(file, "clumps", H5P_DEFAULT), "H5Gopen2 clumps"), H5Gclose);
+    ClumpState& cs = bed.clumps;
+    cs.position = f.read_vec3s(b, "position");
+    cs.velocity = f.read_vec3s(b, "velocity");
+    cs.angular_momentum = f.read_vec3s(b, "angular_momentum");
+    cs.force = f.read_vec3s(b, "force");
+    cs.torque = f.read_vec3s(b, "torque");
+    const auto q = f.read_doubles(b, "orientation", 4);
+    for (std::size_t k = 0; k + 3 < q.size(); k += 4) cs.orientation.emplace_back(q[k], q[k + 1], q[k + 2], q[k + 3]);
+    cs.mass = f.read_doubles(b, "mass");
+    cs.inertia = f.read_vec3s(b, "inertia");
+    cs.member_start = f.read_ints<std::uint32_t>(b, "member_start", H5T_NATIVE_UINT32);
+    cs.member = f.read_ints<ParticleIndex>(b, "member", H5T_NATIVE_UINT32);
+    cs.member_offset = f.read_vec3s(b, "member_offset");
+    const std::size_t nb = cs.position.size();
+    if (cs.velocity.size() != nb || cs.angular_momentum.size() != nb || cs.orientation.size() != nb ||
+        cs.mass.size() != nb || cs.inertia.size() != nb || cs.force.size() != nb || cs.torque.size() != nb ||
+        cs.member_start.size() != nb + 1 || cs.member_start.back() != cs.member.size() ||
+        cs.member_offset.size() != cs.member.size())
+      f.fail("clumps: datasets do not match");
+    for (ParticleIndex m : cs.member)
+      if (m >= n) f.fail("clumps/member: particle index out of range");
+  }
+  return bed;
+}
+
+}  // namespace soil_dem::io
