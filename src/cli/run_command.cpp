@@ -10,6 +10,7 @@
 #include "options.h"
 #include "progress.h"
 #include "soil_dem/core/simulation.h"
+#include "soil_dem/generate/sample_preparation.h"
 #include "soil_dem/io/output_set.h"
 #include "soil_dem/scene/scene_loader.h"
 
@@ -94,7 +95,16 @@ int run_command(const std::vector<std::string>& raw) {
     std::printf("scene %s: %zu particles, %zu walls, %zu tools, dt %.4g s (critical %.4g s: %s), %d threads\n",
                 cfg.name.c_str(), sim->particles().size(), sim->walls().size(), sim->tools().size(), sim->dt(),
                 sim->time_step().critical, sim->time_step().critical_source.c_str(), sim->threads());
-    if (cfg.deposition.enabled) {
+    if (cfg.preparation.enabled) {
+      // Radius expansion, then a settle with the deposition settings (generate/sample_preparation.h).
+      const PreparationReport rep = prepare_sample(*sim, cfg.preparation.radius_expansion, cfg.deposition);
+      std::printf("preparation: radius expansion in %ld stages (radii x %.4g, %.4g s), porosity %.4f -> %.4f;"
+                  " settled in %.4g s: porosity %.4f (target %.4f) in [%.4g %.4g %.4g] - [%.4g %.4g %.4g] m\n",
+                  rep.stages, rep.radius_scale, rep.expansion_time, rep.initial_porosity, rep.expanded_porosity,
+                  rep.settle_time, rep.final_porosity, cfg.preparation.radius_expansion.target_porosity,
+                  rep.region_min.x(), rep.region_min.y(), rep.region_min.z(), rep.region_max.x(),
+                  rep.region_max.y(), rep.region_max.z());
+    } else if (cfg.deposition.enabled) {
       const double t = sim->deposit(cfg.deposition);
       std::printf("deposition: settled in %.4g s (mean kinetic energy %.3g J per particle)\n", t,
                   sim->energies().kinetic() / static_cast<double>(sim->particles().size()));

@@ -85,5 +85,110 @@ TEST(PlaneStrainKeys, RandomRegionMustBeABoxAcrossThePlane) {
             " got y in [0.01, 0.05]");
 }
 
+std::string expansion_scene(const std::string& expansion) {
+  return kMaterials +
+         "domain: {min: [0, 0, 0], max: [0.1, 0.1, 0.1]}\n"
+         "particles:\n"
+         "  - random: {material: sand, region: {box: {min: [0, 0, 0], max: [0.1, 0.1, 0.1]}},"
+         " grading: {uniform: {min_diameter: 0.004, max_diameter: 0.006}}, count: 10}\n"
+         "simulation: {duration: 0.1}\n"
+         "preparation: {radius_expansion: {" + expansion + "}}\n";
+}
+
+TEST(PreparationKeys, ValidExpansionLoads) {
+  const auto s = parse_scene_text(expansion_scene("target_porosity: 0.4, friction: 0.1, tolerance: 0.01,"
+                                                  " region: {min: [0.01, 0.01, 0.01], max: [0.09, 0.09, 0.05]}"),
+                                  "scene.yaml");
+  EXPECT_TRUE(s.preparation.enabled);
+  EXPECT_EQ(s.preparation.radius_expansion.target_porosity, 0.4);
+  EXPECT_EQ(s.preparation.radius_expansion.friction, 0.1);
+  ASSERT_TRUE(s.preparation.radius_expansion.region.has_value());
+  EXPECT_EQ(s.preparation.radius_expansion.region->max.z, 0.05);
+}
+
+TEST(PreparationKeys, TargetBelowRandomClosePacking) {
+  // Uniform 4-6 mm: delta = 0.1155, S = 0: phi_rcp = 0.6416, porosity 0.3584.
+  EXPECT_THAT(error_of(expansion_scene("target_porosity: 0.3")),
+              HasSubstr("scene.yaml: preparation.radius_expansion.target_porosity: value 0.3 cannot be reached: it"
+                        " is below the random close packing porosity 0.358"));
+}
+
+TEST(PreparationKeys, TargetAboveRandomLoosePacking) {
+  EXPECT_THAT(error_of(expansion_scene("target_porosity: 0.5")),
+              HasSubstr("scene.yaml: preparation.radius_expansion.target_porosity: value 0.5 cannot be reached: it"
+                        " is above the random loose packing porosity 0.445"));
+}
+
+TEST(PreparationKeys, RangesAndMissingTarget) {
+  EXPECT_EQ(error_of(expansion_scene("friction: 0")),
+            "scene.yaml: preparation.radius_expansion.target_porosity: missing required key");
+  EXPECT_EQ(error_of(expansion_scene("target_porosity: 0.4, tolerance: 0.2")),
+            "scene.yaml: preparation.radius_expansion.tolerance: value 0.2 is out of range (0, 0.05]");
+  EXPECT_EQ(error_of(expansion_scene("target_porosity: 1.2")),
+            "scene.yaml: preparation.radius_expansion.target_porosity: value 1.2 is out of range (0, 1)");
+}
+
+TEST(PreparationKeys, DepositionFrictionRange) {
+  EXPECT_EQ(error_of(kMaterials +
+                     "domain: {min: [0, 0, 0], max: [0.1, 0.1, 0.1]}\n"
+                     "particles: [{explicit: {material: sand, spheres: [{position: [0.05, 0.05, 0.05], radius: 0.005}]}}]\n"
+                     "simulation: {duration: 0.1}\n"
+                     "deposition: {friction: -1}\n"),
+            "scene.yaml: deposition.friction: value -1 is out of range [0, 10]");
+}
+
+std::string clump_scene(const std::string& tmpl, const std::string& extra = "") {
+  return kMaterials +
+         "domain: {min: [0, 0, 0], max: [0.1, 0.1, 0.1]}\n"
+         "particles: [{clumps: {material: sand, template: " + tmpl +
+         ", region: {min: [0, 0, 0], max: [0.1, 0.1, 0.1]}, count: 3" + extra + "}}]\n"
+         "simulation: {duration: 0.1}\n";
+}
+
+TEST(ClumpKeys, BuiltinAndGivenTemplatesLoad) {
+  const auto a = parse_scene_text(clump_scene("flat", ", scale: 0.01"), "scene.yaml");
+  const auto& ca = std::get<ClumpParticles>(a.particles[0]);
+  EXPECT_EQ(ca.template_name, "flat");
+  EXPECT_EQ(ca.scale, 0.01);
+  EXPECT_EQ(ca.count, 3);
+  const auto b = parse_scene_text(
+      clump_scene("{spheres: [{centre: [0, 0, 0], radius: 0.004}, {centre: [0.005, 0, 0], radius: 0.003}]}"),
+      "scene.yaml");
+  const auto& cb = std::get<ClumpParticles>(b.particles[0]);
+  ASSERT_EQ(cb.spheres.size(), 2u);
+  EXPECT_EQ(cb.spheres[1].centre.x, 0.005);
+  EXPECT_EQ(cb.spheres[1].radius, 0.003);
+}
+
+TEST(ClumpKeys, TemplateWithoutSpheres) {
+  EXPECT_EQ(error_of(clump_scene("{spheres: []}")),
+            "scene.yaml: particles.0.clumps.template.spheres: list must not be empty");
+}
+
+TEST(ClumpKeys, CoincidentSpheres) {
+  EXPECT_EQ(error_of(clump_scene("{spheres: [{centre: [0, 0, 0], radius: 0.004}, {centre: [0.001, 0, 0],"
+                                 " radius: 0.003}, {centre: [0, 0, 0], radius: 0.002}]}")),
+            "scene.yaml: particles.0.clumps.template.spheres.2: sphere at (0, 0, 0) coincides with sphere 0 of"
+            " the template (same centre); a clump needs distinct sphere centres");
+}
+
+TEST(ClumpKeys, UnknownTemplateAndBadRadius) {
+  EXPECT_EQ(error_of(clump_scene("cube")),
+            "scene.yaml: particles.0.clumps.template: unknown template 'cube' (built in: equant, flat; or give"
+            " {spheres: [...]})");
+  EXPECT_EQ(error_of(clump_scene("{spheres: [{centre: [0, 0, 0], radius: 0}]}")),
+            "scene.yaml: particles.0.clumps.template.spheres.0.radius: value 0 is out of range (0, inf)");
+}
+
+TEST(ClumpKeys, NotInPlaneStrainAndNotExpanded) {
+  std::string plane = clump_scene("equant");
+  plane.replace(plane.find("domain: {min: [0, 0, 0]"), 23, "domain: {min: [0, -1, 0]");
+  plane.replace(plane.find("{duration: 0.1}"), 15, "{duration: 0.1, plane_strain: true}");
+  EXPECT_EQ(error_of(plane), "scene.yaml: particles.0.clumps: clumps are 3-D bodies; plane strain takes spheres only");
+  EXPECT_EQ(error_of(clump_scene("equant") + "preparation: {radius_expansion: {target_porosity: 0.4}}\n"),
+            "scene.yaml: preparation.radius_expansion.target_porosity: radius expansion takes spheres; the scene"
+            " has clumps");
+}
+
 }  // namespace
 }  // namespace soil_dem::scene

@@ -729,7 +729,7 @@ TEST(SceneParticles, ExactlyOneSourceKind) {
   SceneText t;
   t.particles = "particles:\n  - {explicit: {material: sand, spheres: []}, lattice: {material: sand}}\n";
   EXPECT_EQ(error_of(t.str()),
-            "scene.yaml: particles.0: exactly one of 'explicit', 'lattice', 'random' is required");
+            "scene.yaml: particles.0: exactly one of 'explicit', 'lattice', 'random', 'clumps' is required");
 }
 
 TEST(SceneParticles, UnknownMaterial) {

@@ -105,6 +105,7 @@ class Simulation {
   const ParticleState& particles() const { return state_; }
   // Rigid clumps (empty for scenes without clumps); their members are particles above.
   const ClumpState& clumps() const { return clumps_; }
+  ClumpState& mutable_clumps() { return clumps_; }  // tests and drivers; call particles_edited() after
   // Writes the current state with its contact history to an HDF5 bed (io/bed_file.h).
   void save_bed(const std::string& path) const;
   ParticleState& mutable_particles() { return state_; }  // tests and lab-test drivers
@@ -132,6 +133,16 @@ class Simulation {
   // Forces the next step to rebuild the neighbour list (after external edits of the state).
   void invalidate_neighbors() { force_rebuild_ = true; }
 
+  // Preparation controls (generate/sample_preparation.h), used between steps.
+  const Vec3& gravity() const { return gravity_; }
+  void set_gravity(const Vec3& g) { gravity_ = g; }
+  PairTable& mutable_pairs() { return pairs_; }
+  void set_global_damping(double lambda) { scene_.simulation.global_damping = lambda; }
+  // After editing radii, masses, positions or clump states from outside (members are placed on
+  // their bodies again): rebuilds the neighbour list and
+  // re-evaluates the forces without advancing time, and restarts the blow-up guard from there.
+  void particles_edited();
+
   struct Impl;
 
  private:
@@ -142,6 +153,7 @@ class Simulation {
   void check_guards();
   void reset_energy_counters();
   void rebuild_neighbors();
+  void drop_intra_clump_pairs();
   StoredEnergies stored_energy() const;
 
   scene::SceneConfig scene_;

@@ -7,13 +7,16 @@
 
 #include "soil_dem/core/rng.h"
 #include "soil_dem/scene/scene_config.h"
+#include "soil_dem/state/clump_state.h"
 #include "soil_dem/state/particle_state.h"
 
 namespace soil_dem {
 
 // Appends every particle source of the scene to `state`, in file order; ids continue from the
 // current size. Throws Error (naming the source) when a random insertion cannot place its spheres.
-void generate_particles(const scene::SceneConfig& scene, ParticleState& state);
+// Clump sources add their member spheres to `state` (flag kClumpMember) and their bodies to
+// `clumps` (required when the scene has clump sources).
+void generate_particles(const scene::SceneConfig& scene, ParticleState& state, ClumpState* clumps = nullptr);
 
 // Diameters sampled from a grading (m). A sieve curve is by mass: size classes are drawn with
 // probability proportional to mass fraction / mean particle volume of the class, then a diameter

@@ -101,7 +101,24 @@ struct RandomParticles {
   long max_attempts_per_particle = 1000;
 };
 
-using ParticleSource = std::variant<ExplicitParticles, LatticeParticles, RandomParticles>;
+// Rigid clumps of overlapping spheres (seed 003) inserted at random positions and orientations
+// without overlap. The template is built in ("equant", "flat": longest dimension 1) or given as
+// spheres in its own frame; every length of the template is multiplied by `scale`.
+struct ClumpSphereConfig {
+  Vec3Config centre;  // m (before scale), template frame
+  double radius = 0;  // m (before scale), > 0
+};
+struct ClumpParticles {
+  std::string material;
+  std::string template_name;               // built-in name, or "" for `spheres`
+  std::vector<ClumpSphereConfig> spheres;  // the template when template_name is ""
+  double scale = 1;                        // -, > 0
+  BoxRegion region;                        // m, the clumps' bounding spheres stay inside
+  long count = 0;                          // clumps, >= 1
+  long max_attempts_per_clump = 1000;
+};
+
+using ParticleSource = std::variant<ExplicitParticles, LatticeParticles, RandomParticles, ClumpParticles>;
 
 // Prescribed motion of a wall or its servo law (the lab tests' stress-controlled walls).
 struct FixedMotion {};
@@ -205,6 +222,28 @@ struct DepositionConfig {
   double kinetic_energy_per_particle = 1e-9;  // J, > 0: settle until mean KE falls below
   double max_time = 10.0;                      // s, > 0
   double check_interval = 0.01;                // s, > 0
+  // mu, [0, 10]: friction of every pair while depositing (lower gives a denser bed); the scene's
+  // friction is restored afterwards. Unset: the scene's friction throughout.
+  std::optional<double> friction;
+};
+
+// Radius expansion to a target porosity (docs/particle-models.md): without gravity and with the
+// friction lowered, all radii are scaled in small stages, each followed by a relaxation, until the
+// porosity measured in `region` is the target; then friction and gravity are restored and the
+// sample is settled (deposition settings of the scene, or their defaults).
+struct RadiusExpansionConfig {
+  double target_porosity = 0;       // -, within the grading's reachable range (loader checks)
+  std::optional<BoxRegion> region;  // m, measurement box; default: the particles' bounding box
+                                    // shrunk by two largest diameters on every side
+  double friction = 0;              // mu during the expansion, [0, 10]
+  double tolerance = 0.005;         // -, (0, 0.05]: accepted |porosity - target| after the settle
+  double growth_per_stage = 0.005;  // -, (0, 0.1]: largest relative radius change per stage
+  long stage_steps = 200;           // steps of relaxation after each radius change, >= 1
+  double max_time = 5.0;            // s, > 0: simulated time allowed for the expansion
+};
+struct PreparationConfig {
+  bool enabled = false;
+  RadiusExpansionConfig radius_expansion;
 };
 
 struct TimeStepConfig {
@@ -295,6 +334,7 @@ struct SceneConfig {
   DomainConfig domain;
   SimulationConfig simulation;
   DepositionConfig deposition;
+  PreparationConfig preparation;
   OutputConfig outputs;
 };
 

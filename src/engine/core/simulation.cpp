@@ -12,6 +12,7 @@
 #include "soil_dem/io/bed_file.h"
 #include "soil_dem/tool/tool_setup.h"
 #include "soil_dem/core/parallel.h"
+#include "clump_kernels.h"
 #include "step_kernels.h"
 
 namespace soil_dem {
@@ -100,6 +101,7 @@ struct Simulation::Impl {
   std::vector<std::vector<Vec3>> wall_forces;
   std::vector<std::vector<double>> wall_works;
   Vec3 domain_min, domain_max;
+  std::vector<std::int32_t> clump_of;  // body of each particle, -1 for free spheres
 };
 
 Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
@@ -113,7 +115,7 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
     bed = io::read_bed(scene_.bed_file);
     adopt_bed(*bed, scene_, state_, clumps_);
   } else {
-    generate_particles(scene_, state_);
+    generate_particles(scene_, state_, &clumps_);
   }
   if (scene_.simulation.plane_strain) {
     // The particle pass keeps these exactly zero from here on (step_kernels.h, kPlane).
@@ -218,6 +220,18 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
 
 void Simulation::save_bed(const std::string& path) const { io::write_bed(*this, path); }
 
+void Simulation::particles_edited() {
+  if (clumps_.size() > 0) detail::place_members(clumps_, state_, true);
+  rebuild_neighbors();
+  for (std::size_t i = 0; i < state_.size(); ++i) {
+    state_.force[i].setZero();
+    state_.torque[i].setZero();
+  }
+  compute_forces(0.0);
+  guard_energy_ = energies().total();
+  guard_wall_work_ = wall_work_;
+}
+
 void Simulation::reset_energy_counters() {
   contact_damping_ = global_damping_ = contact_work_ = wall_work_ = 0;
   for (auto& w : walls_) w.work = 0;
@@ -262,6 +276,7 @@ std::size_t Simulation::add_tool(ToolBody tool, ToolDriver driver, std::optional
 
 void Simulation::rebuild_neighbors() {
   neighbors_.build(state_, walls_);
+  if (clumps_.size() > 0) drop_intra_clump_pairs();
   for (auto& wall : walls_) wall.displacement.setZero();
   for (auto& tool : tools_) {
     // Particles that can reach the dilated tool before the next rebuild.
@@ -276,6 +291,34 @@ void Simulation::rebuild_neighbors() {
     tool.displacement_bound = 0;
   }
   force_rebuild_ = false;
+}
+
+// Members of one clump overlap by construction and are held by the body, not by contacts.
+void Simulation::drop_intra_clump_pairs() {
+  if (impl_->clump_of.size() != state_.size()) {
+    impl_->clump_of.assign(state_.size(), -1);
+    for (std::size_t b = 0; b < clumps_.size(); ++b)
+      for (std::uint32_t k = clumps_.member_start[b]; k < clumps_.member_start[b + 1]; ++k)
+        impl_->clump_of[clumps_.member[k]] = static_cast<std::int32_t>(b);
+  }
+  const auto& body = impl_->clump_of;
+  NeighborList& nl = neighbors_;
+  const std::size_t stride = static_cast<std::size_t>(nl.history_stride);
+  std::uint32_t out = 0;
+  for (std::size_t i = 0; i < state_.size(); ++i) {
+    const std::uint32_t kb = nl.start[i], ke = nl.start[i + 1];
+    nl.start[i] = out;
+    for (std::uint32_t k = kb; k < ke; ++k) {
+      const ParticleIndex j = nl.j[k];
+      if (body[i] >= 0 && body[i] == body[j]) continue;
+      nl.j[out] = j;
+      for (std::size_t q = 0; q < stride; ++q) nl.history[out * stride + q] = nl.history[k * stride + q];
+      ++out;
+    }
+  }
+  nl.start[state_.size()] = out;
+  nl.j.resize(out);
+  nl.history.resize(out * stride);
 }
 
 void Simulation::set_wall_controller(std::size_t wall, WallController controller) {
@@ -304,6 +347,7 @@ void Simulation::compute_forces(double history_dt) {
   for (auto& ww : impl_->wall_works) std::fill(ww.begin(), ww.end(), 0.0);
   const bool observe = options_.track_dissipation;
   const bool plane = scene_.simulation.plane_strain;
+  const bool with_clumps = clumps_.size() > 0;
   double tool_work = 0;
   std::visit(
       [&](const auto& law) {
@@ -312,11 +356,13 @@ void Simulation::compute_forces(double history_dt) {
           detail::pair_pass<Law, true>(c);
           for (auto& tool : tools_) detail::tool_pass<Law, true>(c, tool, tool_work);
           if (plane) detail::particle_pass<Law, true, true>(c);
+          else if (with_clumps) detail::particle_pass<Law, true, false, true>(c);
           else detail::particle_pass<Law, true>(c);
         } else {
           detail::pair_pass<Law, false>(c);
           for (auto& tool : tools_) detail::tool_pass<Law, false>(c, tool, tool_work);
           if (plane) detail::particle_pass<Law, false, true>(c);
+          else if (with_clumps) detail::particle_pass<Law, false, false, true>(c);
           else detail::particle_pass<Law, false>(c);
         }
       },
@@ -333,8 +379,11 @@ void Simulation::compute_forces(double history_dt) {
     wall_work_ += work;
   }
   wall_work_ += tool_work;
+  detail::ClumpStepSums clump_sums;
+  if (with_clumps) clump_sums = detail::clump_gather_kick(clumps_, state_, gravity_, dt_, history_dt > 0);
   long bad = -1;
-  last_kinetic_ = 0;
+  last_kinetic_ = clump_sums.kinetic;
+  if (observe) contact_work_ += clump_sums.contact_work;
   for (const auto& a : impl_->accumulators) {
     last_kinetic_ += a.kinetic;
     contact_damping_ += a.contact_damping;
@@ -407,6 +456,8 @@ void Simulation::step() {
                           " s): particle " + std::to_string(state_.id[entered_bad]) +
                           " entered the step with a non-finite position or velocity (set from "
                           "outside the engine); no contact is involved");
+  if (clumps_.size() > 0)
+    max_disp2 = std::max(max_disp2, detail::clump_kick_drift(clumps_, state_, neighbors_.position_at_build, dt_));
   double max_wall_disp = 0;
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     Wall& wall = walls_[w];
@@ -488,6 +539,24 @@ double Simulation::deposit(const scene::DepositionConfig& cfg) {
     bool& flag;
     ~Release() { flag = false; }
   } release{hold_tools_};
+  // Temporary friction (deposition.friction): every pair, restored however deposition ends.
+  struct RestoreFriction {
+    PairTable& table;
+    std::vector<double> saved;
+    ~RestoreFriction() {
+      for (MaterialId a = 0; a < table.materials(); ++a)
+        for (MaterialId b = 0; b < table.materials(); ++b)
+          if (!saved.empty()) table.at(a, b).friction = saved[a * table.materials() + b];
+    }
+  } restore_friction{pairs_, {}};
+  if (cfg.friction) {
+    for (MaterialId a = 0; a < pairs_.materials(); ++a)
+      for (MaterialId b = 0; b < pairs_.materials(); ++b) {
+        restore_friction.saved.push_back(pairs_(a, b).friction);
+      }
+    for (MaterialId a = 0; a < pairs_.materials(); ++a)
+      for (MaterialId b = 0; b < pairs_.materials(); ++b) pairs_.at(a, b).friction = *cfg.friction;
+  }
   while (time_ - t0 < cfg.max_time) {
     run_until(time_ + cfg.check_interval);
     long now_moving = 0;
@@ -518,14 +587,21 @@ EnergyReport Simulation::energies() const {
   EnergyReport e;
   const long n = static_cast<long>(state_.size());
   const auto sums = ordered_sum<3>(n, threads_, [&](long i, std::array<double, 3>& acc) {
-    if (!state_.moving(i)) return;
+    if (!state_.moving(i) || (state_.flags[i] & kClumpMember)) return;
     const double m = state_.mass[i];
     acc[0] += 0.5 * m * state_.velocity[i].squaredNorm();
     if (state_.inv_inertia[i] > 0)
       acc[1] += 0.5 * state_.angular_velocity[i].squaredNorm() / state_.inv_inertia[i];
     acc[2] -= m * gravity_.dot(state_.position[i] - energy_reference_);
   });
-  const double kt = sums[0], kr = sums[1], pg = sums[2];
+  double kt = sums[0], kr = sums[1], pg = sums[2];
+  for (std::size_t b = 0; b < clumps_.size(); ++b) {  // the bodies carry their members' energy
+    const Vec3 w = detail::body_angular_velocity(clumps_.orientation[b], clumps_.angular_momentum[b],
+                                                 clumps_.inertia[b]);
+    kt += 0.5 * clumps_.mass[b] * clumps_.velocity[b].squaredNorm();
+    kr += 0.5 * clumps_.angular_momentum[b].dot(w);
+    pg -= clumps_.mass[b] * gravity_.dot(clumps_.position[b] - energy_reference_);
+  }
   e.kinetic_translational = kt;
   e.kinetic_rotational = kr;
   e.gravitational = pg;

@@ -158,7 +158,9 @@ void pair_pass(StepContext& c) {
 // kPlane (plane strain): the force's y component and the torque's x and z components are dropped
 // before anything uses them, so a state that starts in the y = 0 plane with no out-of-plane
 // velocity keeps y, v_y, w_x and w_z exactly zero (the kicks add exact zeros).
-template <class Law, bool kObserve, bool kPlane = false>
+// kClumps: a clump member keeps its contact force and torque for its body (clump_kernels.h) and
+// gets no gravity, damping or kick of its own.
+template <class Law, bool kObserve, bool kPlane = false, bool kClumps = false>
 void particle_pass(StepContext& c) {
   ParticleState& s = *c.state;
   NeighborList& nl = *c.neighbors;
@@ -229,6 +231,13 @@ void particle_pass(StepContext& c) {
         wall_work[nl.wall[e]] += out.force_i.dot(wall.velocity) * c.history_dt;
         if constexpr (kObserve) {
           acc.contact_damping += out.normal_damping_work + out.tangential_damping_work;
+        }
+      }
+      if constexpr (kClumps) {
+        if (s.flags[i] & kClumpMember) {
+          s.force[i] = f;
+          s.torque[i] = tq;
+          continue;
         }
       }
       if constexpr (kPlane) {

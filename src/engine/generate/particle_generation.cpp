@@ -5,6 +5,10 @@
 #include <map>
 #include <unordered_map>
 
+#include <Eigen/Geometry>
+
+#include "soil_dem/generate/clump_template.h"
+
 namespace soil_dem {
 
 namespace {
@@ -122,7 +126,95 @@ double percent_passing(const std::vector<double>& diameters, double d) {
   return total > 0 ? 100.0 * below / total : 0.0;
 }
 
-void generate_particles(const scene::SceneConfig& scene, ParticleState& state) {
+namespace {
+
+// Uniformly distributed rotation (Shoemake, Graphics Gems III, 1992).
+Eigen::Quaterniond random_rotation(Rng& rng) {
+  const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
+  const double a = std::sqrt(1 - u1), b = std::sqrt(u1);
+  return Eigen::Quaterniond(b * std::cos(2 * M_PI * u3), a * std::sin(2 * M_PI * u2), a * std::cos(2 * M_PI * u2),
+                            b * std::sin(2 * M_PI * u3));
+}
+
+// Clumps at random positions and orientations without overlap (members of one clump overlap each
+// other by design; they are checked against everything placed before).
+void generate_clumps(const scene::ClumpParticles& cl, MaterialId mat, double rho, const std::string& where,
+                     Rng& rng, ParticleState& state, ClumpState& clumps) {
+  std::vector<ClumpSphere> spheres;
+  if (cl.template_name.empty()) {
+    for (const auto& sc : cl.spheres) spheres.push_back({Vec3(sc.centre.x, sc.centre.y, sc.centre.z), sc.radius});
+  } else {
+    spheres = builtin_clump_template(cl.template_name).spheres;
+  }
+  for (auto& sp : spheres) {
+    sp.centre *= cl.scale;
+    sp.radius *= cl.scale;
+  }
+  const UnionMassProperties mp = union_mass_properties(spheres);
+  const double mass = rho * mp.volume;
+  const Vec3 inertia = rho * mp.principal;
+  std::vector<Vec3> offset;
+  double reach = 0, r_max = 0;
+  for (const auto& sp : spheres) {
+    offset.push_back(mp.axes.transpose() * (sp.centre - mp.centroid));
+    reach = std::max(reach, offset.back().norm() + sp.radius);
+    r_max = std::max(r_max, sp.radius);
+  }
+  double d_max = 2 * r_max;
+  for (std::size_t i = 0; i < state.size(); ++i) d_max = std::max(d_max, 2 * state.radius[i]);
+  InsertionGrid grid(std::max(d_max, 1e-9));
+  for (std::size_t i = 0; i < state.size(); ++i)
+    if (state.active(i)) grid.add(state.position[i], state.radius[i]);
+  const Vec3 lo = to_vec(cl.region.min) + Vec3::Constant(reach), hi = to_vec(cl.region.max) - Vec3::Constant(reach);
+  if ((hi - lo).minCoeff() < 0)
+    throw Error(where + ".clumps: the region is smaller than one clump (bounding radius " + std::to_string(reach) +
+                " m)");
+  const Eigen::Quaterniond principal(mp.axes);
+  std::vector<Vec3> x(spheres.size());
+  for (long c = 0; c < cl.count; ++c) {
+    bool placed = false;
+    Vec3 centre;
+    Eigen::Quaterniond q;
+    for (long attempt = 0; attempt < cl.max_attempts_per_clump && !placed; ++attempt) {
+      centre = Vec3(rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()), rng.uniform(lo.z(), hi.z()));
+      q = (random_rotation(rng) * principal).normalized();
+      placed = true;
+      for (std::size_t k = 0; k < spheres.size() && placed; ++k) {
+        x[k] = centre + q * offset[k];
+        placed = !grid.overlaps(x[k], spheres[k].radius);
+      }
+    }
+    if (!placed)
+      throw Error(where + ".clumps: placed " + std::to_string(c) + " of " + std::to_string(cl.count) +
+                  " clumps; the next found no free place in " + std::to_string(cl.max_attempts_per_clump) +
+                  " attempts (lower count or enlarge the region)");
+    clumps.position.push_back(centre);
+    clumps.velocity.push_back(Vec3::Zero());
+    clumps.angular_momentum.push_back(Vec3::Zero());
+    clumps.orientation.push_back(q);
+    clumps.mass.push_back(mass);
+    clumps.inertia.push_back(inertia);
+    clumps.force.push_back(Vec3::Zero());
+    clumps.torque.push_back(Vec3::Zero());
+    for (std::size_t k = 0; k < spheres.size(); ++k) {
+      grid.add(x[k], spheres[k].radius);
+      const std::size_t i = state.size();
+      state.add(x[k], spheres[k].radius, rho, mat, static_cast<std::int64_t>(i), Vec3::Zero(), Vec3::Zero(),
+                kClumpMember);
+      // Contacts see the body: effective masses and the rolling inertia come from it.
+      state.mass[i] = mass;
+      state.inv_mass[i] = 1.0 / mass;
+      state.inv_inertia[i] = 1.0 / inertia.maxCoeff();
+      clumps.member.push_back(static_cast<ParticleIndex>(i));
+      clumps.member_offset.push_back(offset[k]);
+    }
+    clumps.member_start.push_back(static_cast<std::uint32_t>(clumps.member.size()));
+  }
+}
+
+}  // namespace
+
+void generate_particles(const scene::SceneConfig& scene, ParticleState& state, ClumpState* clumps) {
   std::map<std::string, std::pair<MaterialId, double>> materials;
   for (std::size_t i = 0; i < scene.materials.size(); ++i)
     materials[scene.materials[i].name] = {static_cast<MaterialId>(i), scene.materials[i].density};
@@ -157,6 +249,10 @@ void generate_particles(const scene::SceneConfig& scene, ParticleState& state) {
             if (plane) x.y() = 0.0;
             state.add(x, lat->radius, rho, mat, static_cast<std::int64_t>(state.size()));
           }
+    } else if (const auto* cl = std::get_if<scene::ClumpParticles>(&source)) {
+      if (!clumps) throw Error(where + ".clumps: clumps need a ClumpState to generate into");
+      const auto [mat, rho] = materials.at(cl->material);
+      generate_clumps(*cl, mat, rho, where, rng, state, *clumps);
     } else {
       const auto& rnd = std::get<scene::RandomParticles>(source);
       const auto [mat, rho] = materials.at(rnd.material);

@@ -26,6 +26,8 @@
 #include <utility>
 
 #include "soil_dem/core/types.h"
+#include "soil_dem/generate/clump_template.h"
+#include "soil_dem/generate/sample_preparation.h"
 #include "soil_dem/io/bed_file.h"
 #include "soil_dem/tool/robot_model.h"
 #include "soil_dem/tool/trajectory.h"
@@ -755,9 +757,53 @@ RandomParticles read_random(const Value& v, const ParseState& state) {
   return p;
 }
 
+// A clump template: a built-in name or a list of spheres in the clump frame. Coincident spheres
+// (the same centre and radius) are rejected: they add nothing to the shape and usually are a typo.
+ClumpParticles read_clumps(const Value& v, const ParseState& state) {
+  MapReader m(v);
+  ClumpParticles p;
+  p.material = read_material_ref(m.get("material"), state);
+  const Value tmpl = m.get("template");
+  if (tmpl.node().IsScalar()) {
+    p.template_name = tmpl.string();
+    if (builtin_clump_template(p.template_name).spheres.empty())
+      tmpl.fail("unknown template '" + p.template_name + "' (built in: " +
+                join_plain(builtin_clump_template_names()) + "; or give {spheres: [...]})");
+  } else {
+    MapReader t(tmpl);
+    const Value list = t.get("spheres");
+    t.finish();
+    const auto items = list.non_empty_list();
+    for (const Value& item : items) {
+      MapReader sm(item);
+      ClumpSphereConfig sc;
+      sc.centre = sm.get("centre").vec3();
+      sc.radius = sm.number("radius", Range::greater(0));
+      sm.finish();
+      for (std::size_t k = 0; k < p.spheres.size(); ++k) {
+        const ClumpSphereConfig& o = p.spheres[k];
+        const double d = std::sqrt((o.centre.x - sc.centre.x) * (o.centre.x - sc.centre.x) +
+                                   (o.centre.y - sc.centre.y) * (o.centre.y - sc.centre.y) +
+                                   (o.centre.z - sc.centre.z) * (o.centre.z - sc.centre.z));
+        if (d <= 1e-9 * std::max(o.radius, sc.radius))
+          item.fail("sphere at " + format_vec3(sc.centre) + " coincides with sphere " + std::to_string(k) +
+                    " of the template (same centre); a clump needs distinct sphere centres");
+      }
+      p.spheres.push_back(sc);
+    }
+  }
+  p.scale = m.number_or("scale", p.scale, Range::greater(0));
+  p.region = read_box_region(m.get("region"));
+  p.count = static_cast<long>(m.get("count").integer(Range::at_least(1)));
+  p.max_attempts_per_clump =
+      static_cast<long>(m.integer_or("max_attempts_per_clump", p.max_attempts_per_clump, Range::at_least(1)));
+  m.finish();
+  return p;
+}
+
 ParticleSource read_particle_source(const Value& v, ParseState& state) {
   MapReader m(v);
-  const std::string kind = m.one_of({"explicit", "lattice", "random"});
+  const std::string kind = m.one_of({"explicit", "lattice", "random", "clumps"});
   const Value body = *m.find(kind);
   m.finish();
   ParticleSource source;
@@ -770,8 +816,12 @@ ParticleSource read_particle_source(const Value& v, ParseState& state) {
     auto p = read_lattice(body, state);
     material = p.material;
     source = std::move(p);
-  } else {
+  } else if (kind == "random") {
     auto p = read_random(body, state);
+    material = p.material;
+    source = std::move(p);
+  } else {
+    auto p = read_clumps(body, state);
     material = p.material;
     source = std::move(p);
   }
@@ -1149,8 +1199,29 @@ DepositionConfig read_deposition(const Value& v) {
       m.number_or("kinetic_energy_per_particle", d.kinetic_energy_per_particle, Range::greater(0));
   d.max_time = m.number_or("max_time", d.max_time, Range::greater(0));
   d.check_interval = m.number_or("check_interval", d.check_interval, Range::greater(0));
+  if (const auto f = m.find("friction")) d.friction = f->number(Range::closed(0, 10));
   m.finish();
   return d;
+}
+
+PreparationConfig read_preparation(const Value& v, std::optional<Value>& target_value) {
+  MapReader m(v);
+  PreparationConfig p;
+  p.enabled = true;
+  const Value re = m.get("radius_expansion");
+  m.finish();
+  MapReader r(re);
+  RadiusExpansionConfig& c = p.radius_expansion;
+  target_value = r.get("target_porosity");
+  c.target_porosity = target_value->number(Range{0.0, 1.0, true, true});
+  if (const auto reg = r.find("region")) c.region = read_box_region(*reg);
+  c.friction = r.number_or("friction", c.friction, Range::closed(0, 10));
+  c.tolerance = r.number_or("tolerance", c.tolerance, Range::open_closed(0, 0.05));
+  c.growth_per_stage = r.number_or("growth_per_stage", c.growth_per_stage, Range::open_closed(0, 0.1));
+  c.stage_steps = static_cast<long>(r.integer_or("stage_steps", c.stage_steps, Range::at_least(1)));
+  c.max_time = r.number_or("max_time", c.max_time, Range::greater(0));
+  r.finish();
+  return p;
 }
 
 const std::vector<std::pair<std::string, SeriesQuantity>> kQuantities = {
@@ -1356,6 +1427,8 @@ void check_plane_strain(const SceneConfig& scene) {
       if (!(lat->region.min.y <= 0 && lat->region.max.y >= 0))
         throw_error(scene.source, at + ".lattice.region",
                     "plane strain: the region must contain the plane y = 0");
+    } else if (std::holds_alternative<ClumpParticles>(scene.particles[k])) {
+      throw_error(scene.source, at + ".clumps", "clumps are 3-D bodies; plane strain takes spheres only");
     } else if (const auto* rnd = std::get_if<RandomParticles>(&scene.particles[k])) {
       const auto* box = std::get_if<BoxRegion>(&rnd->region);
       if (!box)
@@ -1367,6 +1440,20 @@ void check_plane_strain(const SceneConfig& scene) {
                         format_number(box->min.y) + ", " + format_number(box->max.y) + "]");
     }
   }
+}
+
+// The target must lie where a random packing of the grading can be: above random close packing
+// and below random loose packing (generate/sample_preparation.h states the bounds and sources).
+void check_target_porosity(const SceneConfig& scene, const Value& v) {
+  if (!scene.bed_file.empty()) v.fail("radius expansion needs generated particles, not a bed (particles.from_file)");
+  for (const auto& source : scene.particles)
+    if (std::holds_alternative<ClumpParticles>(source)) v.fail("radius expansion takes spheres; the scene has clumps");
+  const double target = scene.preparation.radius_expansion.target_porosity;
+  const auto bounds = reachable_porosity(grading_stats(scene_diameters(scene)), scene.simulation.plane_strain);
+  if (target < bounds.min)
+    v.fail("value " + format_number(target) + " cannot be reached: it is " + bounds.reason_min);
+  if (target > bounds.max)
+    v.fail("value " + format_number(target) + " cannot be reached: it is " + bounds.reason_max);
 }
 
 // `particles: {from_file: bed.h5}`: a saved bed replaces the particle sources. The file is opened
@@ -1426,6 +1513,8 @@ SceneConfig read_scene(const Value& root) {
   if (const auto v = m.find("tools")) scene.tools = read_tools(*v, state);
   scene.simulation = read_simulation(m.get("simulation"));
   if (const auto v = m.find("deposition")) scene.deposition = read_deposition(*v);
+  std::optional<Value> target_porosity;
+  if (const auto v = m.find("preparation")) scene.preparation = read_preparation(*v, target_porosity);
   if (const auto v = m.find("outputs")) scene.outputs = read_outputs(*v);
   m.finish();
 
@@ -1435,6 +1524,7 @@ SceneConfig read_scene(const Value& root) {
   check_spheres_in_domain(scene, state);
   check_spheres_disjoint(scene, state);
   check_plane_strain(scene);
+  if (target_porosity) check_target_porosity(scene, *target_porosity);
   return scene;
 }
 

@@ -1,0 +1,48 @@
+// Clump templates (rigid unions of overlapping spheres, seed 003) and their mass properties.
+// The union's volume, centre of mass and inertia are integrated over the union itself, so the
+// overlap of member spheres is counted once (a naive sum of sphere masses counts it twice).
+//
+// Shapes: a clump is one kind of body made of spheres. A convex polyhedron (seed 003, Elias's
+// volumetric law) would be another kind with its own template (vertices/faces) and its own mass
+// properties here, but not member spheres: see docs/particle-models.md, "Shapes".
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "soil_dem/core/types.h"
+
+namespace soil_dem {
+
+struct ClumpSphere {
+  Vec3 centre = Vec3::Zero();  // m, template frame
+  double radius = 0;           // m
+};
+
+struct ClumpTemplate {
+  std::string name;
+  std::vector<ClumpSphere> spheres;
+};
+
+// Properties per unit density (multiply by density for mass and inertia).
+struct UnionMassProperties {
+  double volume = 0;                  // m^3
+  Vec3 centroid = Vec3::Zero();       // m, template frame
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  // m^5, about the centroid, template frame
+  Vec3 principal = Vec3::Zero();      // m^5, principal moments, ascending
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  // columns: principal axes (det +1)
+};
+
+// Octree integration of the union: cells wholly inside one sphere or wholly outside all are
+// integrated exactly, boundary cells are split down to `depth` levels below the bounding cube
+// and then counted by their centre. Depth 8: volume and inertia within ~1e-4 relative.
+UnionMassProperties union_mass_properties(const std::vector<ClumpSphere>& spheres, int depth = 8);
+
+// Built-in gravel grains after seed 003, Fig. 2 (the figure gives no coordinates; these are our
+// reading of it): "equant" (bounding box 1 x 0.8 x 0.76) and "flat" (0.99 x 0.76 x 0.4),
+// longest dimension 1 (scale with the clump source's `scale`). Empty name list when unknown.
+ClumpTemplate builtin_clump_template(const std::string& name);
+std::vector<std::string> builtin_clump_template_names();
+
+}  // namespace soil_dem

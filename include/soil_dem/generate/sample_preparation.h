@@ -1,0 +1,66 @@
+// Sample preparation to a target porosity (radius expansion) and the porosity measurement used to
+// report it. docs/particle-models.md describes the method, its reachable range and its numbers.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "soil_dem/core/types.h"
+#include "soil_dem/scene/scene_config.h"
+#include "soil_dem/state/particle_state.h"
+
+namespace soil_dem {
+
+class Simulation;
+
+// Number statistics of a set of diameters (weights = how many particles each entry stands for).
+struct GradingStats {
+  double mean_diameter = 0;  // m
+  double delta = 0;          // -, polydispersity: standard deviation / mean
+  double skewness = 0;       // -, third standardised moment
+  double count = 0;
+};
+GradingStats grading_stats(const std::vector<std::pair<double, double>>& diameter_weight);
+
+// Diameters (with weights) the scene's particle sources produce; random sources are sampled.
+std::vector<std::pair<double, double>> scene_diameters(const scene::SceneConfig& scene);
+
+// Porosities a prepared sample of this grading can hold. 3-D: from random close packing,
+// phi_rcp = 0.634 + 0.0658 delta + 0.0857 S delta^2 (Desmond & Weeks, PRE 90, 022204, 2014), up
+// to the random loose packing limit phi_rlp = 0.555 (Onoda & Liniger, PRL 64, 2727, 1990).
+// 2-D (disks): 0.14 (frictionless random close packing of polydisperse disks, phi ~0.84-0.86,
+// O'Hern et al. 2003) to 0.25 (frictional jamming, phi ~0.75-0.77, Shundyak et al. 2007).
+struct PorosityBounds {
+  double min = 0, max = 1;
+  std::string reason_min, reason_max;
+};
+PorosityBounds reachable_porosity(const GradingStats& g, bool plane_strain);
+
+// 1 - solid volume (2-D: area) of the active particles inside [lo, hi] over the box volume (area);
+// grains cut by the box count with the part inside it. Keep the box a few diameters away from
+// walls and free surfaces, where the packing thins out.
+double porosity_in_box(const ParticleState& p, const Vec3& lo, const Vec3& hi, bool plane_strain);
+
+// The default measurement box: the bounding box of the active centres shrunk by two largest
+// diameters on every side (x and z only in plane strain).
+std::pair<Vec3, Vec3> default_measurement_box(const ParticleState& p, bool plane_strain);
+
+struct PreparationReport {
+  double initial_porosity = 0;   // -, before the expansion
+  double expanded_porosity = 0;  // -, at the end of the expansion (no gravity, friction lowered)
+  double final_porosity = 0;     // -, after restoring friction and gravity and settling
+  double radius_scale = 1;       // -, product of all radius changes
+  long stages = 0;
+  double expansion_time = 0;     // s, simulated
+  double settle_time = 0;        // s, simulated
+  Vec3 region_min = Vec3::Zero(), region_max = Vec3::Zero();  // m
+};
+
+// Runs the radius expansion of `cfg` on the simulation, then restores the scene's friction,
+// gravity and damping and settles with `settle` (a DepositionConfig; its friction, if set, is
+// used while settling). Throws soil_dem::Error when the sample holds clumps.
+PreparationReport prepare_sample(Simulation& sim, const scene::RadiusExpansionConfig& cfg,
+                                 const scene::DepositionConfig& settle);
+
+}  // namespace soil_dem

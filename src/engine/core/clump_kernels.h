@@ -1,0 +1,103 @@
+// Rigid-body integration of clumps, around the particle passes of a step. Internal to the engine:
+// included by simulation.cpp only, and called only when the scene has clumps.
+//
+// Scheme: velocity Verlet for the centre of mass; for the rotation, half kicks of the world-frame
+// angular momentum by the torque and, between them, the free rotation of the asymmetric body
+// split into exact rotations about its principal axes, 1(h/2) 2(h/2) 3(h) 2(h/2) 1(h/2)
+// (Dullweber, Leimkuhler & McLachlan, J. Chem. Phys. 107, 5840, 1997). Each sub-rotation leaves
+// the world-frame angular momentum unchanged, so with no torque it is conserved to round-off; the
+// splitting is symplectic and time-reversible, so the kinetic energy error stays bounded.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <algorithm>
+
+#include "soil_dem/state/clump_state.h"
+#include "soil_dem/state/particle_state.h"
+
+namespace soil_dem::detail {
+
+// Free rotation over h: q maps body (principal) to world, l_world is the angular momentum.
+inline void rotate_free(Eigen::Quaterniond& q, const Vec3& l_world, const Vec3& inertia, double h) {
+  Vec3 l_body = q.conjugate() * l_world;
+  auto about = [&](int k, double t) {
+    const double angle = t * l_body[k] / inertia[k];
+    const Eigen::Quaterniond dq(Eigen::AngleAxisd(angle, Vec3::Unit(k)));
+    q = q * dq;
+    l_body = dq.conjugate() * l_body;
+  };
+  about(0, 0.5 * h);
+  about(1, 0.5 * h);
+  about(2, h);
+  about(1, 0.5 * h);
+  about(0, 0.5 * h);
+  q.normalize();
+}
+
+inline Vec3 body_angular_velocity(const Eigen::Quaterniond& q, const Vec3& l_world, const Vec3& inertia) {
+  const Vec3 l_body = q.conjugate() * l_world;
+  return q * Vec3(l_body.cwiseQuotient(inertia));
+}
+
+// Sets the members' positions (optionally) and velocities from their bodies.
+inline void place_members(const ClumpState& c, ParticleState& s, bool positions) {
+  for (std::size_t b = 0; b < c.size(); ++b) {
+    const Vec3 w = body_angular_velocity(c.orientation[b], c.angular_momentum[b], c.inertia[b]);
+    for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1]; ++k) {
+      const ParticleIndex i = c.member[k];
+      const Vec3 arm = c.orientation[b] * c.member_offset[k];
+      if (positions) s.position[i] = c.position[b] + arm;
+      s.velocity[i] = c.velocity[b] + w.cross(arm);
+      s.angular_velocity[i] = w;
+    }
+  }
+}
+
+// First half kick and drift of every body; members follow. Returns the largest squared member
+// displacement since the last neighbour build (the generic drift moved them meaninglessly).
+inline double clump_kick_drift(ClumpState& c, ParticleState& s, const std::vector<Vec3>& at_build, double dt) {
+  const double h = 0.5 * dt;
+  for (std::size_t b = 0; b < c.size(); ++b) {
+    c.velocity[b] += h / c.mass[b] * c.force[b];
+    c.angular_momentum[b] += h * c.torque[b];
+    c.position[b] += dt * c.velocity[b];
+    rotate_free(c.orientation[b], c.angular_momentum[b], c.inertia[b], dt);
+  }
+  place_members(c, s, true);
+  double max_disp2 = 0;
+  for (ParticleIndex i : c.member) max_disp2 = std::max(max_disp2, (s.position[i] - at_build[i]).squaredNorm());
+  return max_disp2;
+}
+
+struct ClumpStepSums {
+  double kinetic = 0;       // J after the step
+  double contact_work = 0;  // J, contact forces and torques on the bodies, with v(n+1)
+};
+
+// Gathers the members' contact forces to their bodies (plus gravity), then the second half kick.
+inline ClumpStepSums clump_gather_kick(ClumpState& c, ParticleState& s, const Vec3& gravity, double dt,
+                                       bool kick) {
+  ClumpStepSums sums;
+  const double h = 0.5 * dt;
+  for (std::size_t b = 0; b < c.size(); ++b) {
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1]; ++k) {
+      const ParticleIndex i = c.member[k];
+      if (!s.active(i)) continue;
+      f += s.force[i];
+      t += (s.position[i] - c.position[b]).cross(s.force[i]) + s.torque[i];
+    }
+    c.force[b] = f + c.mass[b] * gravity;
+    c.torque[b] = t;
+    if (!kick) continue;
+    c.velocity[b] += h / c.mass[b] * c.force[b];
+    c.angular_momentum[b] += h * c.torque[b];
+    const Vec3 w = body_angular_velocity(c.orientation[b], c.angular_momentum[b], c.inertia[b]);
+    sums.contact_work += (f.dot(c.velocity[b]) + t.dot(w)) * dt;
+    sums.kinetic += 0.5 * c.mass[b] * c.velocity[b].squaredNorm() + 0.5 * c.angular_momentum[b].dot(w);
+  }
+  if (kick) place_members(c, s, false);
+  return sums;
+}
+
+}  // namespace soil_dem::detail

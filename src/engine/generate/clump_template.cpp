@@ -1,0 +1,104 @@
+#include "soil_dem/generate/clump_template.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+namespace soil_dem {
+
+namespace {
+
+struct Moments {
+  double v = 0;
+  Vec3 first = Vec3::Zero();                          // integral of x
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();  // integral of x x^T
+  void add_box(const Vec3& c, double s) {
+    const double vol = s * s * s;
+    v += vol;
+    first += vol * c;
+    Eigen::Matrix3d cc = c * c.transpose();
+    cc.diagonal().array() += s * s / 12.0;
+    second += vol * cc;
+  }
+};
+
+void integrate(const std::vector<ClumpSphere>& spheres, const std::vector<int>& candidates,
+               const Vec3& lo, double s, int depth, Moments& m) {
+  const Vec3 c = lo + Vec3::Constant(0.5 * s);
+  std::vector<int> touching;
+  touching.reserve(candidates.size());
+  for (int k : candidates) {
+    const ClumpSphere& sp = spheres[k];
+    // Farthest corner inside the sphere: the cell is inside the union.
+    const Vec3 far = (c - sp.centre).cwiseAbs() + Vec3::Constant(0.5 * s);
+    if (far.squaredNorm() <= sp.radius * sp.radius) {
+      m.add_box(c, s);
+      return;
+    }
+    // Nearest point of the cell to the centre.
+    const Vec3 near = ((c - sp.centre).cwiseAbs() - Vec3::Constant(0.5 * s)).cwiseMax(0.0);
+    if (near.squaredNorm() < sp.radius * sp.radius) touching.push_back(k);
+  }
+  if (touching.empty()) return;
+  if (depth == 0) {
+    for (int k : touching)
+      if ((c - spheres[k].centre).squaredNorm() < spheres[k].radius * spheres[k].radius) {
+        m.add_box(c, s);
+        return;
+      }
+    return;
+  }
+  const double h = 0.5 * s;
+  for (int q = 0; q < 8; ++q) {
+    const Vec3 sub = lo + h * Vec3(q & 1, (q >> 1) & 1, (q >> 2) & 1);
+    integrate(spheres, touching, sub, h, depth - 1, m);
+  }
+}
+
+}  // namespace
+
+UnionMassProperties union_mass_properties(const std::vector<ClumpSphere>& spheres, int depth) {
+  UnionMassProperties out;
+  if (spheres.empty()) return out;
+  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+  for (const auto& sp : spheres) {
+    lo = lo.cwiseMin(sp.centre - Vec3::Constant(sp.radius));
+    hi = hi.cwiseMax(sp.centre + Vec3::Constant(sp.radius));
+  }
+  const double side = (hi - lo).maxCoeff() * (1 + 1e-9);
+  std::vector<int> all(spheres.size());
+  for (std::size_t k = 0; k < spheres.size(); ++k) all[k] = static_cast<int>(k);
+  Moments m;
+  integrate(spheres, all, lo, side, depth, m);
+  out.volume = m.v;
+  out.centroid = m.first / m.v;
+  const Eigen::Matrix3d sc = m.second - m.v * out.centroid * out.centroid.transpose();
+  out.inertia = sc.trace() * Eigen::Matrix3d::Identity() - sc;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(out.inertia);
+  out.principal = eig.eigenvalues();
+  out.axes = eig.eigenvectors();
+  if (out.axes.determinant() < 0) out.axes.col(2) *= -1.0;
+  return out;
+}
+
+std::vector<std::string> builtin_clump_template_names() { return {"equant", "flat"}; }
+
+ClumpTemplate builtin_clump_template(const std::string& name) {
+  ClumpTemplate t;
+  t.name = name;
+  if (name == "equant") {
+    // Four unequal spheres at the corners of a squat tetrahedron: a rounded river pebble.
+    t.spheres = {{Vec3(-0.22, -0.10, -0.08), 0.28}, {Vec3(0.24, -0.12, -0.06), 0.26},
+                 {Vec3(0.00, 0.17, -0.10), 0.25}, {Vec3(0.02, 0.00, 0.13), 0.27}};
+  } else if (name == "flat") {
+    // Five spheres in one plane, the middle one largest: a flat pebble (thickness/length ~0.4).
+    t.spheres = {{Vec3(0.0, 0.0, 0.0), 0.20},   {Vec3(-0.32, 0.05, 0.0), 0.17},
+                 {Vec3(0.32, -0.04, 0.0), 0.18}, {Vec3(0.05, 0.22, 0.0), 0.17},
+                 {Vec3(-0.04, -0.21, 0.0), 0.16}};
+  } else {
+    t.spheres.clear();
+  }
+  return t;
+}
+
+}  // namespace soil_dem
