@@ -154,6 +154,23 @@ TEST_F(Cli, CheckPrintsParticleCountAndCriticalStep) {
   EXPECT_FALSE(fs::exists(dir_ / "out")) << "check must not write outputs";
 }
 
+TEST_F(Cli, SaveBedThenContinueFromIt) {
+  const Scene s;
+  const std::string path = write("small.yaml", s.str());
+  const std::string bed = (dir_ / "bed.h5").string();
+  const CliResult r = run_cli("run '" + path + "' --out '" + (dir_ / "a").string() + "' --save-bed '" + bed + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("saved bed        " + bed + " (125 particles)"));
+  Scene from_bed = s;
+  from_bed.particles = "particles: {from_file: bed.h5}\n";  // relative to the scene file
+  const std::string path2 = write("continue.yaml", from_bed.str());
+  const CliResult r2 = run_cli("run '" + path2 + "' --out '" + (dir_ / "b").string() + "'");
+  ASSERT_EQ(r2.code, 0) << r2.output;
+  EXPECT_THAT(r2.output, ::testing::ContainsRegex("particles +125 "));
+  const CliResult bad = run_cli("run '" + path + "' --save-bed");
+  EXPECT_EQ(bad.code, 1) << bad.output;
+}
+
 TEST_F(Cli, RunWritesOutputsAndPrintsASummary) {
   const Scene s;
   const std::string path = write("small.yaml", s.str());
