@@ -43,6 +43,9 @@ void print_summary(const Simulation& sim, double wall, const io::OutputSet* outp
   std::printf("  kinetic energy   %.6g J (rotational %.3g J)\n", e.kinetic(), e.kinetic_rotational);
   std::printf("  contacts         %ld particle-particle, %ld wall; coordination %.3f; max overlap/R* %.3g\n",
               cs.contacts, cs.wall_contacts, cs.coordination, cs.max_overlap_ratio);
+  if (sim.bonds().created > 0)
+    std::printf("  bonds            %ld made, %ld broken (%.5g J released), %zu intact\n", sim.bonds().created,
+                sim.bonds().broken, e.fracture_energy, sim.bonds().bonds.size());
   for (const auto& w : sim.walls())
     std::printf("  wall %-12s force (%.5g, %.5g, %.5g) N\n", w.name.c_str(), w.force.x(), w.force.y(),
                 w.force.z());
@@ -58,9 +61,9 @@ void print_summary(const Simulation& sim, double wall, const io::OutputSet* outp
                   " (horizontal force magnitude)\n",
                   d.peak_N, d.peak_time_s, d.mean_N(), d.contact_steps, d.steps);
     }
-    std::printf("    final fill     %ld particles, %.5g kg, solid volume %.5g m3"
-                " (bulk volume = solid / (1 - bed porosity); the bed porosity is not measured)\n",
-                fill.count, fill.mass, fill.solid_volume);
+    std::printf("    final fill     %ld particles, %.5g kg, solid volume %.5g m3; bulk volume %.5g m3"
+                " (%.3g of struck, %.3g of heaped capacity)\n",
+                fill.count, fill.mass, fill.solid_volume, fill.bulk_volume, fill.ratio_struck, fill.ratio_heaped);
     const double epv = energy_per_volume(t.work, fill.solid_volume);
     if (std::isfinite(epv))
       std::printf("    energy         work %.5g J, per excavated solid volume %.5g J/m3 (%.4g kJ/m3)\n", t.work,
