@@ -17,6 +17,7 @@
 #include "soil_dem/geometry/wall.h"
 #include "soil_dem/neighbor/neighbor_list.h"
 #include "soil_dem/scene/scene_config.h"
+#include "soil_dem/state/clump_state.h"
 #include "soil_dem/state/particle_state.h"
 #include "soil_dem/tool/fill.h"
 #include "soil_dem/tool/tool_body.h"
@@ -106,6 +107,11 @@ class Simulation {
   int threads() const { return threads_; }
 
   const ParticleState& particles() const { return state_; }
+  // Rigid clumps (empty for scenes without clumps); their members are particles above.
+  const ClumpState& clumps() const { return clumps_; }
+  ClumpState& mutable_clumps() { return clumps_; }  // tests and drivers; call particles_edited() after
+  // Writes the current state with its contact history to an HDF5 bed (io/bed_file.h).
+  void save_bed(const std::string& path) const;
   ParticleState& mutable_particles() { return state_; }  // tests and lab-test drivers
   const std::vector<Wall>& walls() const { return walls_; }
   void set_wall_controller(std::size_t wall, WallController controller);
@@ -140,6 +146,16 @@ class Simulation {
   // Forces the next step to rebuild the neighbour list (after external edits of the state).
   void invalidate_neighbors() { force_rebuild_ = true; }
 
+  // Preparation controls (generate/sample_preparation.h), used between steps.
+  const Vec3& gravity() const { return gravity_; }
+  void set_gravity(const Vec3& g) { gravity_ = g; }
+  PairTable& mutable_pairs() { return pairs_; }
+  void set_global_damping(double lambda) { scene_.simulation.global_damping = lambda; }
+  // After editing radii, masses, positions or clump states from outside (members are placed on
+  // their bodies again): rebuilds the neighbour list and
+  // re-evaluates the forces without advancing time, and restarts the blow-up guard from there.
+  void particles_edited();
+
   struct Impl;
 
  private:
@@ -151,6 +167,7 @@ class Simulation {
   void check_guards();
   void reset_energy_counters();
   void rebuild_neighbors();
+  void drop_intra_clump_pairs();
   void make_bonds();
   StoredEnergies stored_energy() const;
 
@@ -158,6 +175,7 @@ class Simulation {
   RunOptions options_;
   PairTable pairs_;
   ParticleState state_;
+  ClumpState clumps_;
   std::vector<Wall> walls_;
   std::vector<WallController> controllers_;
   std::vector<ToolBody> tools_;

@@ -128,7 +128,24 @@ struct RandomParticles {
   long max_attempts_per_particle = 1000;
 };
 
-using ParticleSource = std::variant<ExplicitParticles, LatticeParticles, RandomParticles>;
+// Rigid clumps of overlapping spheres (seed 003) inserted at random positions and orientations
+// without overlap. The template is built in ("equant", "flat": longest dimension 1) or given as
+// spheres in its own frame; every length of the template is multiplied by `scale`.
+struct ClumpSphereConfig {
+  Vec3Config centre;  // m (before scale), template frame
+  double radius = 0;  // m (before scale), > 0
+};
+struct ClumpParticles {
+  std::string material;
+  std::string template_name;               // built-in name, or "" for `spheres`
+  std::vector<ClumpSphereConfig> spheres;  // the template when template_name is ""
+  double scale = 1;                        // -, > 0
+  BoxRegion region;                        // m, the clumps' bounding spheres stay inside
+  long count = 0;                          // clumps, >= 1
+  long max_attempts_per_clump = 1000;
+};
+
+using ParticleSource = std::variant<ExplicitParticles, LatticeParticles, RandomParticles, ClumpParticles>;
 
 // Prescribed motion of a wall or its servo law (the lab tests' stress-controlled walls).
 struct FixedMotion {};
@@ -232,6 +249,28 @@ struct DepositionConfig {
   double kinetic_energy_per_particle = 1e-9;  // J, > 0: settle until mean KE falls below
   double max_time = 10.0;                      // s, > 0
   double check_interval = 0.01;                // s, > 0
+  // mu, [0, 10]: friction of every pair while depositing (lower gives a denser bed); the scene's
+  // friction is restored afterwards. Unset: the scene's friction throughout.
+  std::optional<double> friction;
+};
+
+// Radius expansion to a target porosity (docs/particle-models.md): without gravity and with the
+// friction lowered, all radii are scaled in small stages, each followed by a relaxation, until the
+// porosity measured in `region` is the target; then friction and gravity are restored and the
+// sample is settled (deposition settings of the scene, or their defaults).
+struct RadiusExpansionConfig {
+  double target_porosity = 0;       // -, within the grading's reachable range (loader checks)
+  std::optional<BoxRegion> region;  // m, measurement box; default: the particles' bounding box
+                                    // shrunk by two largest diameters on every side
+  double friction = 0;              // mu during the expansion, [0, 10]
+  double tolerance = 0.005;         // -, (0, 0.05]: accepted |porosity - target| after the settle
+  double growth_per_stage = 0.005;  // -, (0, 0.1]: largest relative radius change per stage
+  long stage_steps = 200;           // steps of relaxation after each radius change, >= 1
+  double max_time = 5.0;            // s, > 0: simulated time allowed for the expansion
+};
+struct PreparationConfig {
+  bool enabled = false;
+  RadiusExpansionConfig radius_expansion;
 };
 
 struct TimeStepConfig {
@@ -249,6 +288,9 @@ struct SimulationConfig {
   double global_damping = 0; // Cundall lambda, -, [0, 1)
   int threads = 0;           // 0 = OpenMP default
   double blowup_factor = 10; // stop if total energy grows by this factor in 100 steps, > 1
+  // Plane strain (2-D): spheres on the y = 0 plane move in x-z and spin about y only
+  // (docs/particle-models.md). Generation places every centre at y = 0.
+  bool plane_strain = false;
 };
 
 struct DomainConfig {
@@ -316,11 +358,15 @@ struct SceneConfig {
   std::vector<MaterialConfig> materials;
   std::vector<InteractionConfig> interactions;
   std::vector<ParticleSource> particles;
+  // `particles: {from_file: bed.h5}`: the particles (and their contact history) come from a saved
+  // bed (io/bed_file.h) instead of `particles`; resolved path, empty when not used.
+  std::string bed_file;
   std::vector<WallConfig> walls;
   std::vector<ToolConfig> tools;
   DomainConfig domain;
   SimulationConfig simulation;
   DepositionConfig deposition;
+  PreparationConfig preparation;
   OutputConfig outputs;
 };
 

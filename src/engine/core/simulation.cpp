@@ -9,8 +9,10 @@
 #include <variant>
 
 #include "soil_dem/generate/particle_generation.h"
+#include "soil_dem/io/bed_file.h"
 #include "soil_dem/tool/tool_setup.h"
 #include "soil_dem/core/parallel.h"
+#include "clump_kernels.h"
 #include "step_kernels.h"
 
 namespace soil_dem {
@@ -77,6 +79,30 @@ std::string fmt(double v) {
 
 std::string fmt(const Vec3& v) { return "(" + fmt(v.x()) + ", " + fmt(v.y()) + ", " + fmt(v.z()) + ")"; }
 
+// Takes the particles of a saved bed, with the file's material ids mapped onto the scene's.
+void adopt_bed(io::BedData& bed, const scene::SceneConfig& scene, ParticleState& state, ClumpState& clumps) {
+  std::vector<bool> used(bed.material_names.size(), false);
+  for (MaterialId m : bed.particles.material) used[m] = true;
+  std::vector<MaterialId> map;
+  for (std::size_t k = 0; k < bed.material_names.size(); ++k) {
+    const std::string& name = bed.material_names[k];
+    MaterialId m = 0;
+    while (m < scene.materials.size() && scene.materials[m].name != name) ++m;
+    if (!used[k]) m = 0;  // no particle refers to it
+    else if (m == scene.materials.size())
+      throw Error(scene.source + ": particles.from_file: material '" + name + "' of bed '" + scene.bed_file +
+                  "' is not defined in materials");
+    map.push_back(m);
+  }
+  if (bed.plane_strain != scene.simulation.plane_strain)
+    throw Error(scene.source + ": particles.from_file: bed '" + scene.bed_file + "' was saved with plane_strain " +
+                (bed.plane_strain ? "true" : "false") + ", the scene has simulation.plane_strain " +
+                (scene.simulation.plane_strain ? "true" : "false"));
+  for (auto& m : bed.particles.material) m = map[m];
+  state = bed.particles;
+  clumps = bed.clumps;
+}
+
 }  // namespace
 
 struct Simulation::Impl {
@@ -88,6 +114,7 @@ struct Simulation::Impl {
   std::vector<std::vector<Vec3>> wall_forces;
   std::vector<std::vector<double>> wall_works;
   Vec3 domain_min, domain_max;
+  std::vector<std::int32_t> clump_of;  // body of each particle, -1 for free spheres
 };
 
 Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
@@ -96,7 +123,22 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
              : scene.simulation.threads > 0 ? scene.simulation.threads
                                             : omp_get_max_threads();
   pairs_ = build_pair_table(scene_);
-  generate_particles(scene_, state_);
+  std::optional<io::BedData> bed;
+  if (!scene_.bed_file.empty()) {
+    bed = io::read_bed(scene_.bed_file);
+    adopt_bed(*bed, scene_, state_, clumps_);
+  } else {
+    generate_particles(scene_, state_, &clumps_);
+  }
+  if (scene_.simulation.plane_strain) {
+    // The particle pass keeps these exactly zero from here on (step_kernels.h, kPlane).
+    for (std::size_t i = 0; i < state_.size(); ++i) {
+      state_.position[i].y() = 0.0;
+      state_.velocity[i].y() = 0.0;
+      state_.angular_velocity[i].x() = 0.0;
+      state_.angular_velocity[i].z() = 0.0;
+    }
+  }
   walls_ = build_walls(scene_);
   controllers_.resize(walls_.size());
   for (const auto& tc : scene_.tools) {
@@ -131,6 +173,12 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
 
   dt_report_ = compute_time_step(scene_, state_, pairs_, walls_);
   dt_ = dt_report_.dt;
+  // A bed continues with the step it was integrated with while that step is below this scene's
+  // critical step (the fraction_of_critical estimate depends on the current velocities, so a
+  // reloaded bed would otherwise get another step and not continue identically). An explicit
+  // simulation.time_step.dt wins.
+  if (bed && !scene_.simulation.time_step.dt && bed->dt > 0 && bed->dt <= dt_report_.critical)
+    dt_ = dt_report_.dt = bed->dt;
 
   impl_->law = select_law(scene_);
   for (const PairParams& p : pairs_.all()) impl_->luding |= p.cohesion == scene::CohesionModel::luding;
@@ -154,9 +202,52 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   impl_->wall_works.assign(threads_, std::vector<double>(walls_.size(), 0.0));
 
   rebuild_neighbors();
+  bool restored = false;
+  if (bed) {
+    std::vector<std::string> wall_names;
+    for (const auto& w : walls_) wall_names.push_back(w.name);
+    // The contact history is meaningful only for the same law (history layout) and walls.
+    if (bed->neighbors.history_stride == neighbors_.history_stride && bed->wall_names == wall_names) {
+      NeighborList& nl = neighbors_;
+      nl.start = bed->neighbors.start;
+      nl.j = bed->neighbors.j;
+      nl.history = bed->neighbors.history;
+      nl.wall_start = bed->neighbors.wall_start;
+      nl.wall = bed->neighbors.wall;
+      nl.wall_history = bed->neighbors.wall_history;
+      nl.position_at_build = bed->neighbors.position_at_build;
+      restored = true;
+    }
+  }
   if (!scene_.deposition.enabled) make_bonds();
   compute_forces(0.0);  // forces of the initial state, without advancing any history
+  if (restored) {
+    // The evaluation above projects the springs into the current tangent planes; the saved run
+    // had done that already, so put back its exact bits, and the forces of its last step.
+    neighbors_.history = bed->neighbors.history;
+    neighbors_.wall_history = bed->neighbors.wall_history;
+    state_.force = bed->particles.force;
+    state_.torque = bed->particles.torque;
+    if (clumps_.size() > 0) {
+      clumps_.force = bed->clumps.force;
+      clumps_.torque = bed->clumps.torque;
+    }
+  }
   reset_energy_counters();
+}
+
+void Simulation::save_bed(const std::string& path) const { io::write_bed(*this, path); }
+
+void Simulation::particles_edited() {
+  if (clumps_.size() > 0) detail::place_members(clumps_, state_, true);
+  rebuild_neighbors();
+  for (std::size_t i = 0; i < state_.size(); ++i) {
+    state_.force[i].setZero();
+    state_.torque[i].setZero();
+  }
+  compute_forces(0.0);
+  guard_energy_ = energies().total();
+  guard_wall_work_ = wall_work_;
 }
 
 void Simulation::make_bonds() {
@@ -232,6 +323,7 @@ std::size_t Simulation::add_tool(ToolBody tool, ToolDriver driver, std::optional
 
 void Simulation::rebuild_neighbors() {
   neighbors_.build(state_, walls_);
+  if (clumps_.size() > 0) drop_intra_clump_pairs();
   if (neighbors_.range > 0) {
     // The most the listed capillary bridges can release before the next rebuild: f_c over the
     // rupture distance plus an overlap of the smaller radius (beyond that the run is lost anyway).
@@ -261,6 +353,34 @@ void Simulation::rebuild_neighbors() {
   force_rebuild_ = false;
 }
 
+// Members of one clump overlap by construction and are held by the body, not by contacts.
+void Simulation::drop_intra_clump_pairs() {
+  if (impl_->clump_of.size() != state_.size()) {
+    impl_->clump_of.assign(state_.size(), -1);
+    for (std::size_t b = 0; b < clumps_.size(); ++b)
+      for (std::uint32_t k = clumps_.member_start[b]; k < clumps_.member_start[b + 1]; ++k)
+        impl_->clump_of[clumps_.member[k]] = static_cast<std::int32_t>(b);
+  }
+  const auto& body = impl_->clump_of;
+  NeighborList& nl = neighbors_;
+  const std::size_t stride = static_cast<std::size_t>(nl.history_stride);
+  std::uint32_t out = 0;
+  for (std::size_t i = 0; i < state_.size(); ++i) {
+    const std::uint32_t kb = nl.start[i], ke = nl.start[i + 1];
+    nl.start[i] = out;
+    for (std::uint32_t k = kb; k < ke; ++k) {
+      const ParticleIndex j = nl.j[k];
+      if (body[i] >= 0 && body[i] == body[j]) continue;
+      nl.j[out] = j;
+      for (std::size_t q = 0; q < stride; ++q) nl.history[out * stride + q] = nl.history[k * stride + q];
+      ++out;
+    }
+  }
+  nl.start[state_.size()] = out;
+  nl.j.resize(out);
+  nl.history.resize(out * stride);
+}
+
 void Simulation::set_wall_controller(std::size_t wall, WallController controller) {
   controllers_.at(wall) = std::move(controller);
 }
@@ -286,6 +406,8 @@ void Simulation::compute_forces(double history_dt) {
   for (auto& wf : impl_->wall_forces) std::fill(wf.begin(), wf.end(), Vec3::Zero());
   for (auto& ww : impl_->wall_works) std::fill(ww.begin(), ww.end(), 0.0);
   const bool observe = options_.track_dissipation;
+  const bool plane = scene_.simulation.plane_strain;
+  const bool with_clumps = clumps_.size() > 0;
   double tool_work = 0;
   std::vector<BrokenBondLoad> broken_loads;
   std::visit(
@@ -295,12 +417,16 @@ void Simulation::compute_forces(double history_dt) {
           detail::pair_pass<Law, true>(c);
           for (auto& tool : tools_) detail::tool_pass<Law, true>(c, tool, tool_work);
           if (!bonds_.empty()) bond_pass(state_, bonds_, history_dt, &broken_loads);
-          detail::particle_pass<Law, true>(c);
+          if (plane) detail::particle_pass<Law, true, true>(c);
+          else if (with_clumps) detail::particle_pass<Law, true, false, true>(c);
+          else detail::particle_pass<Law, true>(c);
         } else {
           detail::pair_pass<Law, false>(c);
           for (auto& tool : tools_) detail::tool_pass<Law, false>(c, tool, tool_work);
           if (!bonds_.empty()) bond_pass(state_, bonds_, history_dt, &broken_loads);
-          detail::particle_pass<Law, false>(c);
+          if (plane) detail::particle_pass<Law, false, true>(c);
+          else if (with_clumps) detail::particle_pass<Law, false, false, true>(c);
+          else detail::particle_pass<Law, false>(c);
         }
       },
       impl_->law);
@@ -322,8 +448,11 @@ void Simulation::compute_forces(double history_dt) {
     wall_work_ += work;
   }
   wall_work_ += tool_work;
+  detail::ClumpStepSums clump_sums;
+  if (with_clumps) clump_sums = detail::clump_gather_kick(clumps_, state_, gravity_, dt_, history_dt > 0);
   long bad = -1;
-  last_kinetic_ = 0;
+  last_kinetic_ = clump_sums.kinetic;
+  if (observe) contact_work_ += clump_sums.contact_work;
   for (const auto& a : impl_->accumulators) {
     last_kinetic_ += a.kinetic;
     contact_damping_ += a.contact_damping;
@@ -396,6 +525,8 @@ void Simulation::step() {
                           " s): particle " + std::to_string(state_.id[entered_bad]) +
                           " entered the step with a non-finite position or velocity (set from "
                           "outside the engine); no contact is involved");
+  if (clumps_.size() > 0)
+    max_disp2 = std::max(max_disp2, detail::clump_kick_drift(clumps_, state_, neighbors_.position_at_build, dt_));
   double max_wall_disp = 0;
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     Wall& wall = walls_[w];
@@ -480,6 +611,24 @@ double Simulation::deposit(const scene::DepositionConfig& cfg) {
     bool& flag;
     ~Release() { flag = false; }
   } release{hold_tools_};
+  // Temporary friction (deposition.friction): every pair, restored however deposition ends.
+  struct RestoreFriction {
+    PairTable& table;
+    std::vector<double> saved;
+    ~RestoreFriction() {
+      for (MaterialId a = 0; a < table.materials(); ++a)
+        for (MaterialId b = 0; b < table.materials(); ++b)
+          if (!saved.empty()) table.at(a, b).friction = saved[a * table.materials() + b];
+    }
+  } restore_friction{pairs_, {}};
+  if (cfg.friction) {
+    for (MaterialId a = 0; a < pairs_.materials(); ++a)
+      for (MaterialId b = 0; b < pairs_.materials(); ++b) {
+        restore_friction.saved.push_back(pairs_(a, b).friction);
+      }
+    for (MaterialId a = 0; a < pairs_.materials(); ++a)
+      for (MaterialId b = 0; b < pairs_.materials(); ++b) pairs_.at(a, b).friction = *cfg.friction;
+  }
   while (time_ - t0 < cfg.max_time) {
     run_until(time_ + cfg.check_interval);
     long now_moving = 0;
@@ -515,14 +664,21 @@ EnergyReport Simulation::energies() const {
   EnergyReport e;
   const long n = static_cast<long>(state_.size());
   const auto sums = ordered_sum<3>(n, threads_, [&](long i, std::array<double, 3>& acc) {
-    if (!state_.moving(i)) return;
+    if (!state_.moving(i) || (state_.flags[i] & kClumpMember)) return;
     const double m = state_.mass[i];
     acc[0] += 0.5 * m * state_.velocity[i].squaredNorm();
     if (state_.inv_inertia[i] > 0)
       acc[1] += 0.5 * state_.angular_velocity[i].squaredNorm() / state_.inv_inertia[i];
     acc[2] -= m * gravity_.dot(state_.position[i] - energy_reference_);
   });
-  const double kt = sums[0], kr = sums[1], pg = sums[2];
+  double kt = sums[0], kr = sums[1], pg = sums[2];
+  for (std::size_t b = 0; b < clumps_.size(); ++b) {  // the bodies carry their members' energy
+    const Vec3 w = detail::body_angular_velocity(clumps_.orientation[b], clumps_.angular_momentum[b],
+                                                 clumps_.inertia[b]);
+    kt += 0.5 * clumps_.mass[b] * clumps_.velocity[b].squaredNorm();
+    kr += 0.5 * clumps_.angular_momentum[b].dot(w);
+    pg -= clumps_.mass[b] * gravity_.dot(clumps_.position[b] - energy_reference_);
+  }
   e.kinetic_translational = kt;
   e.kinetic_rotational = kr;
   e.gravitational = pg;

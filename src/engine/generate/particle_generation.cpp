@@ -5,6 +5,10 @@
 #include <map>
 #include <unordered_map>
 
+#include <Eigen/Geometry>
+
+#include "soil_dem/generate/clump_template.h"
+
 namespace soil_dem {
 
 namespace {
@@ -53,7 +57,11 @@ class InsertionGrid {
   std::unordered_map<std::uint64_t, std::vector<std::size_t>> cells_;
 };
 
-double region_volume(const scene::Region& region) {
+// Plane strain measures amounts per x-z area: a disk's area against the region's area.
+double region_volume(const scene::Region& region, bool plane) {
+  if (const auto* b = std::get_if<scene::BoxRegion>(&region)) {
+    if (plane) return (b->max.x - b->min.x) * (b->max.z - b->min.z);
+  }
   if (const auto* b = std::get_if<scene::BoxRegion>(&region))
     return (b->max.x - b->min.x) * (b->max.y - b->min.y) * (b->max.z - b->min.z);
   const auto& c = std::get<scene::CylinderRegion>(region);
@@ -61,9 +69,15 @@ double region_volume(const scene::Region& region) {
 }
 
 // A centre that keeps a sphere of radius r inside the region; false if it cannot fit.
-bool sample_centre(const scene::Region& region, double r, Rng& rng, Vec3& x) {
+bool sample_centre(const scene::Region& region, double r, Rng& rng, Vec3& x, bool plane) {
   if (const auto* b = std::get_if<scene::BoxRegion>(&region)) {
     const Vec3 lo = to_vec(b->min) + Vec3::Constant(r), hi = to_vec(b->max) - Vec3::Constant(r);
+    if (plane) {  // disks on y = 0; the box's y extent does not constrain them
+      if (std::min(hi.x() - lo.x(), hi.z() - lo.z()) < 0) return false;
+      const double cx = rng.uniform(lo.x(), hi.x());
+      x = Vec3(cx, 0.0, rng.uniform(lo.z(), hi.z()));
+      return true;
+    }
     if ((hi - lo).minCoeff() < 0) return false;
     x = Vec3(rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()), rng.uniform(lo.z(), hi.z()));
     return true;
@@ -112,11 +126,100 @@ double percent_passing(const std::vector<double>& diameters, double d) {
   return total > 0 ? 100.0 * below / total : 0.0;
 }
 
-void generate_particles(const scene::SceneConfig& scene, ParticleState& state) {
+namespace {
+
+// Uniformly distributed rotation (Shoemake, Graphics Gems III, 1992).
+Eigen::Quaterniond random_rotation(Rng& rng) {
+  const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
+  const double a = std::sqrt(1 - u1), b = std::sqrt(u1);
+  return Eigen::Quaterniond(b * std::cos(2 * M_PI * u3), a * std::sin(2 * M_PI * u2), a * std::cos(2 * M_PI * u2),
+                            b * std::sin(2 * M_PI * u3));
+}
+
+// Clumps at random positions and orientations without overlap (members of one clump overlap each
+// other by design; they are checked against everything placed before).
+void generate_clumps(const scene::ClumpParticles& cl, MaterialId mat, double rho, const std::string& where,
+                     Rng& rng, ParticleState& state, ClumpState& clumps) {
+  std::vector<ClumpSphere> spheres;
+  if (cl.template_name.empty()) {
+    for (const auto& sc : cl.spheres) spheres.push_back({Vec3(sc.centre.x, sc.centre.y, sc.centre.z), sc.radius});
+  } else {
+    spheres = builtin_clump_template(cl.template_name).spheres;
+  }
+  for (auto& sp : spheres) {
+    sp.centre *= cl.scale;
+    sp.radius *= cl.scale;
+  }
+  const UnionMassProperties mp = union_mass_properties(spheres);
+  const double mass = rho * mp.volume;
+  const Vec3 inertia = rho * mp.principal;
+  std::vector<Vec3> offset;
+  double reach = 0, r_max = 0;
+  for (const auto& sp : spheres) {
+    offset.push_back(mp.axes.transpose() * (sp.centre - mp.centroid));
+    reach = std::max(reach, offset.back().norm() + sp.radius);
+    r_max = std::max(r_max, sp.radius);
+  }
+  double d_max = 2 * r_max;
+  for (std::size_t i = 0; i < state.size(); ++i) d_max = std::max(d_max, 2 * state.radius[i]);
+  InsertionGrid grid(std::max(d_max, 1e-9));
+  for (std::size_t i = 0; i < state.size(); ++i)
+    if (state.active(i)) grid.add(state.position[i], state.radius[i]);
+  const Vec3 lo = to_vec(cl.region.min) + Vec3::Constant(reach), hi = to_vec(cl.region.max) - Vec3::Constant(reach);
+  if ((hi - lo).minCoeff() < 0)
+    throw Error(where + ".clumps: the region is smaller than one clump (bounding radius " + std::to_string(reach) +
+                " m)");
+  const Eigen::Quaterniond principal(mp.axes);
+  std::vector<Vec3> x(spheres.size());
+  for (long c = 0; c < cl.count; ++c) {
+    bool placed = false;
+    Vec3 centre;
+    Eigen::Quaterniond q;
+    for (long attempt = 0; attempt < cl.max_attempts_per_clump && !placed; ++attempt) {
+      centre = Vec3(rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()), rng.uniform(lo.z(), hi.z()));
+      q = (random_rotation(rng) * principal).normalized();
+      placed = true;
+      for (std::size_t k = 0; k < spheres.size() && placed; ++k) {
+        x[k] = centre + q * offset[k];
+        placed = !grid.overlaps(x[k], spheres[k].radius);
+      }
+    }
+    if (!placed)
+      throw Error(where + ".clumps: placed " + std::to_string(c) + " of " + std::to_string(cl.count) +
+                  " clumps; the next found no free place in " + std::to_string(cl.max_attempts_per_clump) +
+                  " attempts (lower count or enlarge the region)");
+    clumps.position.push_back(centre);
+    clumps.velocity.push_back(Vec3::Zero());
+    clumps.angular_momentum.push_back(Vec3::Zero());
+    clumps.orientation.push_back(q);
+    clumps.mass.push_back(mass);
+    clumps.inertia.push_back(inertia);
+    clumps.force.push_back(Vec3::Zero());
+    clumps.torque.push_back(Vec3::Zero());
+    for (std::size_t k = 0; k < spheres.size(); ++k) {
+      grid.add(x[k], spheres[k].radius);
+      const std::size_t i = state.size();
+      state.add(x[k], spheres[k].radius, rho, mat, static_cast<std::int64_t>(i), Vec3::Zero(), Vec3::Zero(),
+                kClumpMember);
+      // Contacts see the body: effective masses and the rolling inertia come from it.
+      state.mass[i] = mass;
+      state.inv_mass[i] = 1.0 / mass;
+      state.inv_inertia[i] = 1.0 / inertia.maxCoeff();
+      clumps.member.push_back(static_cast<ParticleIndex>(i));
+      clumps.member_offset.push_back(offset[k]);
+    }
+    clumps.member_start.push_back(static_cast<std::uint32_t>(clumps.member.size()));
+  }
+}
+
+}  // namespace
+
+void generate_particles(const scene::SceneConfig& scene, ParticleState& state, ClumpState* clumps) {
   std::map<std::string, std::pair<MaterialId, double>> materials;
   for (std::size_t i = 0; i < scene.materials.size(); ++i)
     materials[scene.materials[i].name] = {static_cast<MaterialId>(i), scene.materials[i].density};
   Rng rng(scene.simulation.seed);
+  const bool plane = scene.simulation.plane_strain;
 
   for (std::size_t src = 0; src < scene.particles.size(); ++src) {
     const auto& source = scene.particles[src];
@@ -135,6 +238,7 @@ void generate_particles(const scene::SceneConfig& scene, ParticleState& state) {
         n[a] = lat->counts ? (*lat->counts)[a]
                            : std::max(0, static_cast<int>(std::floor((hi[a] - lo[a]) / lat->spacing)));
       }
+      if (plane) n[1] = 1;  // one layer, on y = 0
       state.reserve(state.size() + static_cast<std::size_t>(n[0]) * n[1] * n[2]);
       // Same order as the peer scenes' generator: x fastest, then y, then z.
       for (int k = 0; k < n[2]; ++k)
@@ -142,8 +246,13 @@ void generate_particles(const scene::SceneConfig& scene, ParticleState& state) {
           for (int i = 0; i < n[0]; ++i) {
             Vec3 x = lo + lat->spacing * Vec3(i + 0.5, j + 0.5, k + 0.5);
             for (int a = 0; a < 3; ++a) x[a] += rng.uniform(-lat->jitter, lat->jitter);
+            if (plane) x.y() = 0.0;
             state.add(x, lat->radius, rho, mat, static_cast<std::int64_t>(state.size()));
           }
+    } else if (const auto* cl = std::get_if<scene::ClumpParticles>(&source)) {
+      if (!clumps) throw Error(where + ".clumps: clumps need a ClumpState to generate into");
+      const auto [mat, rho] = materials.at(cl->material);
+      generate_clumps(*cl, mat, rho, where, rng, state, *clumps);
     } else {
       const auto& rnd = std::get<scene::RandomParticles>(source);
       const auto [mat, rho] = materials.at(rnd.material);
@@ -151,11 +260,12 @@ void generate_particles(const scene::SceneConfig& scene, ParticleState& state) {
       if (rnd.count) {
         for (long c = 0; c < *rnd.count; ++c) diameters.push_back(sample_diameter(rnd.grading, rng));
       } else {
-        const double target = *rnd.solid_fraction * region_volume(rnd.region);
+        const double target = *rnd.solid_fraction * region_volume(rnd.region, plane);
         double volume = 0;
         while (volume < target) {
           diameters.push_back(sample_diameter(rnd.grading, rng));
-          volume += sphere_volume(diameters.back());
+          const double d = diameters.back();
+          volume += plane ? 0.25 * M_PI * d * d : sphere_volume(d);
         }
       }
       // Large spheres first: they are the hard ones to fit.
@@ -171,7 +281,7 @@ void generate_particles(const scene::SceneConfig& scene, ParticleState& state) {
         bool placed = false;
         Vec3 x;
         for (long attempt = 0; attempt < rnd.max_attempts_per_particle && !placed; ++attempt) {
-          if (!sample_centre(rnd.region, r, rng, x)) break;
+          if (!sample_centre(rnd.region, r, rng, x, plane)) break;
           placed = !grid.overlaps(x, r);
         }
         if (!placed) {

@@ -26,6 +26,9 @@
 #include <utility>
 
 #include "soil_dem/core/types.h"
+#include "soil_dem/generate/clump_template.h"
+#include "soil_dem/generate/sample_preparation.h"
+#include "soil_dem/io/bed_file.h"
 #include "soil_dem/tool/robot_model.h"
 #include "soil_dem/tool/trajectory.h"
 
@@ -799,9 +802,53 @@ RandomParticles read_random(const Value& v, const ParseState& state) {
   return p;
 }
 
+// A clump template: a built-in name or a list of spheres in the clump frame. Coincident spheres
+// (the same centre and radius) are rejected: they add nothing to the shape and usually are a typo.
+ClumpParticles read_clumps(const Value& v, const ParseState& state) {
+  MapReader m(v);
+  ClumpParticles p;
+  p.material = read_material_ref(m.get("material"), state);
+  const Value tmpl = m.get("template");
+  if (tmpl.node().IsScalar()) {
+    p.template_name = tmpl.string();
+    if (builtin_clump_template(p.template_name).spheres.empty())
+      tmpl.fail("unknown template '" + p.template_name + "' (built in: " +
+                join_plain(builtin_clump_template_names()) + "; or give {spheres: [...]})");
+  } else {
+    MapReader t(tmpl);
+    const Value list = t.get("spheres");
+    t.finish();
+    const auto items = list.non_empty_list();
+    for (const Value& item : items) {
+      MapReader sm(item);
+      ClumpSphereConfig sc;
+      sc.centre = sm.get("centre").vec3();
+      sc.radius = sm.number("radius", Range::greater(0));
+      sm.finish();
+      for (std::size_t k = 0; k < p.spheres.size(); ++k) {
+        const ClumpSphereConfig& o = p.spheres[k];
+        const double d = std::sqrt((o.centre.x - sc.centre.x) * (o.centre.x - sc.centre.x) +
+                                   (o.centre.y - sc.centre.y) * (o.centre.y - sc.centre.y) +
+                                   (o.centre.z - sc.centre.z) * (o.centre.z - sc.centre.z));
+        if (d <= 1e-9 * std::max(o.radius, sc.radius))
+          item.fail("sphere at " + format_vec3(sc.centre) + " coincides with sphere " + std::to_string(k) +
+                    " of the template (same centre); a clump needs distinct sphere centres");
+      }
+      p.spheres.push_back(sc);
+    }
+  }
+  p.scale = m.number_or("scale", p.scale, Range::greater(0));
+  p.region = read_box_region(m.get("region"));
+  p.count = static_cast<long>(m.get("count").integer(Range::at_least(1)));
+  p.max_attempts_per_clump =
+      static_cast<long>(m.integer_or("max_attempts_per_clump", p.max_attempts_per_clump, Range::at_least(1)));
+  m.finish();
+  return p;
+}
+
 ParticleSource read_particle_source(const Value& v, ParseState& state) {
   MapReader m(v);
-  const std::string kind = m.one_of({"explicit", "lattice", "random"});
+  const std::string kind = m.one_of({"explicit", "lattice", "random", "clumps"});
   const Value body = *m.find(kind);
   m.finish();
   ParticleSource source;
@@ -814,8 +861,12 @@ ParticleSource read_particle_source(const Value& v, ParseState& state) {
     auto p = read_lattice(body, state);
     material = p.material;
     source = std::move(p);
-  } else {
+  } else if (kind == "random") {
     auto p = read_random(body, state);
+    material = p.material;
+    source = std::move(p);
+  } else {
+    auto p = read_clumps(body, state);
     material = p.material;
     source = std::move(p);
   }
@@ -1180,6 +1231,7 @@ SimulationConfig read_simulation(const Value& v) {
   s.global_damping = m.number_or("global_damping", s.global_damping, Range::closed_open(0, 1));
   s.threads = static_cast<int>(m.integer_or("threads", s.threads, Range::closed(0, 1e6)));
   s.blowup_factor = m.number_or("blowup_factor", s.blowup_factor, Range::greater(1));
+  s.plane_strain = m.boolean_or("plane_strain", s.plane_strain);
   m.finish();
   return s;
 }
@@ -1192,8 +1244,29 @@ DepositionConfig read_deposition(const Value& v) {
       m.number_or("kinetic_energy_per_particle", d.kinetic_energy_per_particle, Range::greater(0));
   d.max_time = m.number_or("max_time", d.max_time, Range::greater(0));
   d.check_interval = m.number_or("check_interval", d.check_interval, Range::greater(0));
+  if (const auto f = m.find("friction")) d.friction = f->number(Range::closed(0, 10));
   m.finish();
   return d;
+}
+
+PreparationConfig read_preparation(const Value& v, std::optional<Value>& target_value) {
+  MapReader m(v);
+  PreparationConfig p;
+  p.enabled = true;
+  const Value re = m.get("radius_expansion");
+  m.finish();
+  MapReader r(re);
+  RadiusExpansionConfig& c = p.radius_expansion;
+  target_value = r.get("target_porosity");
+  c.target_porosity = target_value->number(Range{0.0, 1.0, true, true});
+  if (const auto reg = r.find("region")) c.region = read_box_region(*reg);
+  c.friction = r.number_or("friction", c.friction, Range::closed(0, 10));
+  c.tolerance = r.number_or("tolerance", c.tolerance, Range::open_closed(0, 0.05));
+  c.growth_per_stage = r.number_or("growth_per_stage", c.growth_per_stage, Range::open_closed(0, 0.1));
+  c.stage_steps = static_cast<long>(r.integer_or("stage_steps", c.stage_steps, Range::at_least(1)));
+  c.max_time = r.number_or("max_time", c.max_time, Range::greater(0));
+  r.finish();
+  return p;
 }
 
 const std::vector<std::pair<std::string, SeriesQuantity>> kQuantities = {
@@ -1373,6 +1446,87 @@ void check_spheres_disjoint(const SceneConfig& scene, const ParseState& state) {
   }
 }
 
+// Plane strain keeps every centre on y = 0 and every velocity in plane: the domain must hold that
+// plane, generation regions must be boxes across it, and explicit spheres must lie in it.
+void check_plane_strain(const SceneConfig& scene) {
+  if (!scene.simulation.plane_strain) return;
+  const auto& d = scene.domain;
+  if (!(d.min.y < 0 && d.max.y > 0)) {
+    throw_error(scene.source, "domain",
+                "plane strain (simulation.plane_strain: true) needs a domain with min y < 0 < max y; got y in [" +
+                    format_number(d.min.y) + ", " + format_number(d.max.y) + "]");
+  }
+  for (std::size_t k = 0; k < scene.particles.size(); ++k) {
+    const std::string at = "particles." + std::to_string(k);
+    if (const auto* ex = std::get_if<ExplicitParticles>(&scene.particles[k])) {
+      for (std::size_t q = 0; q < ex->spheres.size(); ++q) {
+        const ExplicitSphere& sp = ex->spheres[q];
+        const std::string sat = at + ".explicit.spheres." + std::to_string(q);
+        if (sp.position.y != 0)
+          throw_error(scene.source, sat + ".position",
+                      "plane strain: y must be 0, got " + format_number(sp.position.y));
+        if (sp.velocity.y != 0)
+          throw_error(scene.source, sat + ".velocity",
+                      "plane strain: the y component must be 0, got " + format_number(sp.velocity.y));
+        if (sp.angular_velocity.x != 0 || sp.angular_velocity.z != 0)
+          throw_error(scene.source, sat + ".angular_velocity",
+                      "plane strain: only the y component may be non-zero, got " +
+                          format_vec3(sp.angular_velocity));
+      }
+    } else if (const auto* lat = std::get_if<LatticeParticles>(&scene.particles[k])) {
+      if (!(lat->region.min.y <= 0 && lat->region.max.y >= 0))
+        throw_error(scene.source, at + ".lattice.region",
+                    "plane strain: the region must contain the plane y = 0");
+    } else if (std::holds_alternative<ClumpParticles>(scene.particles[k])) {
+      throw_error(scene.source, at + ".clumps", "clumps are 3-D bodies; plane strain takes spheres only");
+    } else if (const auto* rnd = std::get_if<RandomParticles>(&scene.particles[k])) {
+      const auto* box = std::get_if<BoxRegion>(&rnd->region);
+      if (!box)
+        throw_error(scene.source, at + ".random.region",
+                    "plane strain: the region must be a box (disks are placed on y = 0)");
+      if (!(box->min.y <= 0 && box->max.y >= 0))
+        throw_error(scene.source, at + ".random.region.box",
+                    "plane strain: the box must contain the plane y = 0, got y in [" +
+                        format_number(box->min.y) + ", " + format_number(box->max.y) + "]");
+    }
+  }
+}
+
+// The target must lie where a random packing of the grading can be: above random close packing
+// and below random loose packing (generate/sample_preparation.h states the bounds and sources).
+void check_target_porosity(const SceneConfig& scene, const Value& v) {
+  if (!scene.bed_file.empty()) v.fail("radius expansion needs generated particles, not a bed (particles.from_file)");
+  for (const auto& source : scene.particles)
+    if (std::holds_alternative<ClumpParticles>(source)) v.fail("radius expansion takes spheres; the scene has clumps");
+  const double target = scene.preparation.radius_expansion.target_porosity;
+  const auto bounds = reachable_porosity(grading_stats(scene_diameters(scene)), scene.simulation.plane_strain);
+  if (target < bounds.min)
+    v.fail("value " + format_number(target) + " cannot be reached: it is " + bounds.reason_min);
+  if (target > bounds.max)
+    v.fail("value " + format_number(target) + " cannot be reached: it is " + bounds.reason_max);
+}
+
+// `particles: {from_file: bed.h5}`: a saved bed replaces the particle sources. The file is opened
+// here so that a missing or foreign file, or a material the scene lacks, is named by its key.
+void read_bed_source(const Value& v, ParseState& state, SceneConfig& scene) {
+  MapReader m(v);
+  const Value file = m.get("from_file");
+  m.finish();
+  scene.bed_file = read_existing_file(file, state);
+  std::vector<std::string> names;
+  try {
+    names = io::bed_material_names(scene.bed_file);
+  } catch (const Error& e) {
+    file.fail(std::string("cannot use bed: ") + e.what());
+  }
+  for (const auto& name : names) {
+    if (std::find(state.materials.begin(), state.materials.end(), name) == state.materials.end())
+      file.fail("bed material '" + name + "' is not defined in materials (defined: " +
+                join_quoted(state.materials) + ")");
+    add_unique(state.particle_materials, name);
+  }
+}
+
 // "dir/settle.yaml" -> "settle".
 std::string default_name(const std::string& source) {
   const auto slash = source.find_last_of("/\\");
@@ -1400,17 +1554,22 @@ SceneConfig read_scene(const Value& root) {
   if (const auto v = m.find("interactions")) scene.interactions = read_interactions(*v, state);
   scene.domain = read_domain(m.get("domain"));
   const auto particles = m.find("particles");
-  if (particles) {
+  if (particles && particles->node().IsMap()) {
+    read_bed_source(*particles, state, scene);
+  } else if (particles) {
     for (const Value& item : particles->list()) scene.particles.push_back(read_particle_source(item, state));
   }
   if (const auto v = m.find("walls")) scene.walls = read_walls(*v, state);
   if (const auto v = m.find("tools")) scene.tools = read_tools(*v, state);
   scene.simulation = read_simulation(m.get("simulation"));
   if (const auto v = m.find("deposition")) scene.deposition = read_deposition(*v);
+  std::optional<Value> target_porosity;
+  if (const auto v = m.find("preparation")) scene.preparation = read_preparation(*v, target_porosity);
   if (const auto v = m.find("outputs")) scene.outputs = read_outputs(*v);
   m.finish();
 
-  if (scene.particles.empty()) throw_error(scene.source, "particles", "scene has no particles");
+  if (scene.particles.empty() && scene.bed_file.empty())
+    throw_error(scene.source, "particles", "scene has no particles");
   check_pairs_covered(scene, state);
   // A capillary bridge is evaluated between separated particles only; against a wall or tool
   // it would act in contact and vanish on parting, a jump that creates energy.
@@ -1428,6 +1587,8 @@ SceneConfig read_scene(const Value& root) {
   }
   check_spheres_in_domain(scene, state);
   check_spheres_disjoint(scene, state);
+  check_plane_strain(scene);
+  if (target_porosity) check_target_porosity(scene, *target_porosity);
   return scene;
 }
 
