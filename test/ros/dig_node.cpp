@@ -22,6 +22,7 @@
 
 #include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 #include <sys/types.h>
 
 #include <cmath>
@@ -181,8 +182,18 @@ std::string DigNodeTest::log_file, DigNodeTest::scene_file;
 sensor_msgs::PointCloud2 DigNodeTest::bed;
 
 // A second node started with a bad parameter stops at once with a message naming it.
+// The node's executable lies beside this test's (devel/lib/soil_dem/); rosrun is not used, because
+// it searches the source folder too and can pick a stale or non-executable match there.
+std::string node_executable() {
+  char self[4096];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  std::string dir = n > 0 ? std::string(self, static_cast<std::size_t>(n)) : std::string();
+  dir = dir.substr(0, dir.find_last_of('/'));
+  return dir + "/soil_dem_node";
+}
+
 std::string run_node(const std::string& args, int* status) {
-  const std::string cmd = "rosrun soil_dem soil_dem_node __name:=bad_parameters " + args + " 2>&1";
+  const std::string cmd = node_executable() + " __name:=bad_parameters " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
