@@ -268,3 +268,68 @@ TEST(ClumpDynamics, ClumpBedReloadsAndContinuesIdentically) {
 
 }  // namespace
 }  // namespace soil_dem
+
+namespace soil_dem {
+namespace {
+
+// Cundall damping acts on the body: a spinning clump in free fall with lambda = 0.3 falls with
+// (1 - lambda) g exactly (the force component is reduced by lambda |F| against the velocity),
+// keeps its spin (no torque, nothing to damp) and the dissipation closes the energy balance.
+TEST(ClumpDynamics, GlobalDampingSlowsTheBodyAsItSlowsASphere) {
+  const double lambda = 0.3, g = 9.81;
+  Simulation sim(scene::parse_scene_text(
+      kHead +
+          "domain: {min: [-1, -1, -10], max: [1, 1, 1]}\n"
+          "particles: [{clumps: {material: gravel, template: equant, scale: 0.02,"
+          " region: {min: [-0.05, -0.05, -0.05], max: [0.05, 0.05, 0.05]}, count: 1}}]\n"
+          "simulation: {duration: 1, threads: 1, global_damping: 0.3, time_step: {dt: 1e-4}}\n",
+      "damped.yaml"));
+  ClumpState& c = sim.mutable_clumps();
+  const Vec3 spin_body(0.0, 0.0, 20.0);  // rad/s about a principal axis: steady
+  c.angular_momentum[0] = c.orientation[0] * Vec3(c.inertia[0].cwiseProduct(spin_body));
+  sim.particles_edited();
+  const Vec3 l0 = c.angular_momentum[0];
+  const double balance0 = sim.energies().balance();
+  sim.run_until(0.5);
+  EXPECT_NEAR(c.velocity[0].z(), -(1 - lambda) * g * sim.time(), 1e-9);
+  EXPECT_EQ(c.velocity[0].x(), 0.0);
+  EXPECT_LT((c.angular_momentum[0] - l0).norm(), 1e-12 * l0.norm());
+  const EnergyReport e = sim.energies();
+  // lambda of the potential energy released went into damping: lambda m g d.
+  const double drop = -0.5 * (1 - lambda) * g * sim.time() * sim.time();
+  EXPECT_NEAR(e.damping_dissipation, lambda * c.mass[0] * g * -drop, 1e-3 * c.mass[0] * g * -drop);
+  // The dissipation is counted as F_d . v(n+1) dt, as for spheres: first order in dt, here
+  // lambda (1 - lambda) m g^2 dt t / 2 = 2.7e-6 J, 6e-5 of the energy released.
+  EXPECT_NEAR(e.balance(), balance0, 1e-4 * c.mass[0] * g * -drop);
+  // The members move with the body, undamped on their own.
+  EXPECT_NEAR(sim.particles().velocity[0].z(), c.velocity[0].z() + 0.0, 20.0 * 0.03);
+}
+
+// A colliding bed of clumps with global damping: the damping dissipates and the energy balance
+// stays closed.
+TEST(ClumpDynamics, GlobalDampingSettlesAClumpBedWithAClosedBalance) {
+  const auto bed = [](double lambda) {
+    return scene::parse_scene_text(
+        kHead + "domain: {min: [-0.01, -0.01, -0.01], max: [0.07, 0.07, 0.2]}\n"
+                "particles: [{clumps: {material: gravel, template: flat, scale: 0.015, region: {min: [0, 0, 0],"
+                " max: [0.06, 0.06, 0.1]}, count: 25}}]\n"
+                "walls: [{name: box, material: steel, box: {min: [0, 0, 0], max: [0.06, 0.06, 0.2],"
+                " faces: [xmin, xmax, ymin, ymax, zmin]}}]\n"
+                "simulation: {duration: 1, threads: 1, global_damping: " + std::to_string(lambda) +
+                ", time_step: {fraction_of_critical: 0.2}}\n",
+        "bed.yaml");
+  };
+  Simulation plain(bed(0.0)), damped(bed(0.4));
+  const double b0 = damped.energies().balance();
+  plain.run_until(0.3);
+  damped.run_until(0.3);
+  const EnergyReport e = damped.energies();
+  // Global damping takes its share of what the dashpots took alone (and slows the fall, so with
+  // restitution 0.5 the damped bed is not the quicker to come to rest).
+  EXPECT_GT(e.damping_dissipation, 1.1 * plain.energies().damping_dissipation);
+  const double scale = std::abs(e.gravitational - damped.energies().gravitational) + e.damping_dissipation;
+  EXPECT_NEAR(e.balance(), b0, 0.02 * scale) << "dissipated " << e.damping_dissipation << " J";
+}
+
+}  // namespace
+}  // namespace soil_dem

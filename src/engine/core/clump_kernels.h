@@ -11,6 +11,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 
 #include "soil_dem/state/clump_state.h"
 #include "soil_dem/state/particle_state.h"
@@ -70,13 +71,21 @@ inline double clump_kick_drift(ClumpState& c, ParticleState& s, const std::vecto
 }
 
 struct ClumpStepSums {
-  double kinetic = 0;       // J after the step
-  double contact_work = 0;  // J, contact forces and torques on the bodies, with v(n+1)
+  double kinetic = 0;         // J after the step
+  double contact_work = 0;    // J, contact forces and torques on the bodies, with v(n+1)
+  double global_damping = 0;  // J, dissipated by Cundall damping of the bodies this step
+  long bad_body = -1;         // first body with a non-finite state, -1 if none
 };
 
+inline double sign_of(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
+
 // Gathers the members' contact forces to their bodies (plus gravity), then the second half kick.
+// Global damping acts on the body as on a sphere (step_kernels.h particle_pass): each component
+// of the total force and torque is reduced by lambda |F| against the sign of the velocity and
+// angular velocity estimated at the end of the step. The members get none of their own: the
+// body is what moves.
 inline ClumpStepSums clump_gather_kick(ClumpState& c, ParticleState& s, const Vec3& gravity, double dt,
-                                       bool kick) {
+                                       bool kick, double global_damping) {
   ClumpStepSums sums;
   const double h = 0.5 * dt;
   for (std::size_t b = 0; b < c.size(); ++b) {
@@ -87,13 +96,27 @@ inline ClumpStepSums clump_gather_kick(ClumpState& c, ParticleState& s, const Ve
       f += s.force[i];
       t += (s.position[i] - c.position[b]).cross(s.force[i]) + s.torque[i];
     }
-    c.force[b] = f + c.mass[b] * gravity;
-    c.torque[b] = t;
+    Vec3 total = f + c.mass[b] * gravity;
+    Vec3 fd = Vec3::Zero(), td = Vec3::Zero();
+    if (global_damping > 0) {
+      const Vec3 v_est = c.velocity[b] + h / c.mass[b] * total;
+      const Vec3 w_est = body_angular_velocity(c.orientation[b], c.angular_momentum[b] + h * t, c.inertia[b]);
+      for (int a = 0; a < 3; ++a) {
+        fd[a] = -global_damping * std::abs(total[a]) * sign_of(v_est[a]);
+        td[a] = -global_damping * std::abs(t[a]) * sign_of(w_est[a]);
+      }
+    }
+    c.force[b] = total + fd;
+    c.torque[b] = t + td;
+    const double check = c.force[b].sum() + c.torque[b].sum() + c.velocity[b].sum() +
+                         c.angular_momentum[b].sum() + c.position[b].sum();
+    if (!std::isfinite(check) && sums.bad_body < 0) sums.bad_body = static_cast<long>(b);
     if (!kick) continue;
     c.velocity[b] += h / c.mass[b] * c.force[b];
     c.angular_momentum[b] += h * c.torque[b];
     const Vec3 w = body_angular_velocity(c.orientation[b], c.angular_momentum[b], c.inertia[b]);
     sums.contact_work += (f.dot(c.velocity[b]) + t.dot(w)) * dt;
+    sums.global_damping -= (fd.dot(c.velocity[b]) + td.dot(w)) * dt;
     sums.kinetic += 0.5 * c.mass[b] * c.velocity[b].squaredNorm() + 0.5 * c.angular_momentum[b].dot(w);
   }
   if (kick) place_members(c, s, false);

@@ -449,10 +449,13 @@ void Simulation::compute_forces(double history_dt) {
   }
   wall_work_ += tool_work;
   detail::ClumpStepSums clump_sums;
-  if (with_clumps) clump_sums = detail::clump_gather_kick(clumps_, state_, gravity_, dt_, history_dt > 0);
+  if (with_clumps)
+    clump_sums = detail::clump_gather_kick(clumps_, state_, gravity_, dt_, history_dt > 0,
+                                           scene_.simulation.global_damping);
   long bad = -1;
   last_kinetic_ = clump_sums.kinetic;
   if (observe) contact_work_ += clump_sums.contact_work;
+  global_damping_ += clump_sums.global_damping;
   for (const auto& a : impl_->accumulators) {
     last_kinetic_ += a.kinetic;
     contact_damping_ += a.contact_damping;
@@ -461,6 +464,13 @@ void Simulation::compute_forces(double history_dt) {
     wall_work_ += a.prescribed_work;
     if (a.bad_particle >= 0 && (bad < 0 || a.bad_particle < bad)) bad = a.bad_particle;
   }
+  std::string body;
+  if (bad < 0 && clump_sums.bad_body >= 0) {
+    const auto b = static_cast<std::size_t>(clump_sums.bad_body);
+    bad = clumps_.member[clumps_.member_start[b]];
+    body = " (a member of clump " + std::to_string(b) + ", whose force is " + fmt(clumps_.force[b]) +
+           " N and torque " + fmt(clumps_.torque[b]) + " N m)";
+  }
   if (bad >= 0) {
     std::ostringstream msg;
     // Called before the step counter advances: name the step being taken.
@@ -468,7 +478,7 @@ void Simulation::compute_forces(double history_dt) {
     msg << "step " << steps_ + (stepping ? 1 : 0) << " (t = " << fmt(time_ + (stepping ? dt_ : 0.0))
         << " s): particle " << state_.id[bad]
         << " has a non-finite state: x = " << fmt(state_.position[bad])
-        << " m, v = " << fmt(state_.velocity[bad]) << " m/s, F = " << fmt(state_.force[bad]) << " N";
+        << " m, v = " << fmt(state_.velocity[bad]) << " m/s, F = " << fmt(state_.force[bad]) << " N" << body;
     // Name the contact that most likely produced it: the deepest (or non-finite) overlap.
     double worst = -1;
     std::string contact = "no contact";
