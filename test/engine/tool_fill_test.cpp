@@ -5,6 +5,8 @@
 #include <vector>
 
 #include "soil_dem/core/simulation.h"
+#include "soil_dem/generate/clump_template.h"
+#include "soil_dem/scene/scene_loader.h"
 #include "soil_dem/tool/fill.h"
 #include "soil_dem/tool/mesh.h"
 #include "soil_dem/tool/tool_setup.h"
@@ -307,6 +309,56 @@ TEST(ToolFill, StillBucketCarriesTheFillWeight) {
   const Vec3 F = sim.tools()[0].force_world;
   EXPECT_NEAR(-F.z(), weight, 0.02 * weight) << "F = " << F.transpose() << ", fill " << f.count;
   EXPECT_LT(std::hypot(F.x(), F.y()), 0.02 * weight);
+}
+
+// A clump is one grain of the fill: counted once, inside when its centre of mass is, with its
+// mass and its union volume (its members, which carry the body's mass for the contacts, do not
+// count on their own).
+TEST(ToolFill, ClumpsCountAsWholeGrains) {
+  const double lx = 0.6, ly = 0.4, lz = 0.32, scale = 0.06, density = 2650;
+  Simulation sim(scene::parse_scene_text(
+      "materials: [{name: gravel, density: 2650, youngs_modulus: 1e8, poisson_ratio: 0.25},\n"
+      "            {name: steel, density: 7800, youngs_modulus: 2e11, poisson_ratio: 0.3}]\n"
+      "interactions:\n"
+      "  - {materials: [gravel, gravel], normal: linear, normal_stiffness: 1e5, restitution: 0.5, friction: 0.5}\n"
+      "  - {materials: [gravel, steel], normal: linear, normal_stiffness: 1e5, restitution: 0.5, friction: 0.5}\n"
+      "domain: {min: [-1, -1, -1], max: [2, 2, 2]}\n"
+      "particles: [{clumps: {material: gravel, template: equant, scale: 0.06,"
+      " region: {min: [0.03, 0.03, 0.03], max: [0.57, 0.37, 0.29]}, count: 40}}]\n"
+      "simulation: {duration: 1, threads: 1, gravity: [0, 0, 0], time_step: {fraction_of_critical: 0.2}}\n",
+      "clump_fill.yaml"));
+  const tool::TriangleMesh mesh = open_box(lx, ly, lz);
+  const tool::CavityTest box(mesh, Vec3(0, 0, lz), Vec3::UnitZ());
+  sim.add_tool(ToolBody("box", mesh, 0.001, 1), [](double) { return ToolState{}; }, box);
+  std::vector<ClumpSphere> tmpl = builtin_clump_template("equant").spheres;
+  for (auto& sp : tmpl) {
+    sp.centre *= scale;
+    sp.radius *= scale;
+  }
+  const UnionMassProperties mp = union_mass_properties(tmpl);
+  const ClumpState& c = sim.clumps();
+  ASSERT_EQ(c.size(), 40u);
+  ASSERT_EQ(sim.particles().size(), 40u * tmpl.size());
+  const tool::FillResult all = sim.tool_fill(0);
+  EXPECT_EQ(all.count, 40);
+  EXPECT_NEAR(all.mass, 40 * density * mp.volume, 1e-12 * all.mass);
+  EXPECT_NEAR(all.solid_volume, 40 * mp.volume, 1e-12 * all.solid_volume);
+  double sphere_sum = 0;
+  for (const auto& sp : tmpl) sphere_sum += 4.0 / 3.0 * M_PI * std::pow(sp.radius, 3);
+  EXPECT_LT(all.solid_volume, 40 * sphere_sum) << "the union, not the sum of the overlapping members";
+  EXPECT_GT(all.bulk_volume, all.solid_volume);
+  // The box shifted by half its length: the clumps whose centre of mass stays inside (the same
+  // function the simulation calls, with the volumes it derives from mass and density).
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = Vec3(0.5 * lx, 0, 0);
+  long expected = 0;
+  for (std::size_t b = 0; b < c.size(); ++b) expected += box.inside(pose.inverse() * c.position[b]) ? 1 : 0;
+  ASSERT_GT(expected, 5);
+  ASSERT_LT(expected, 35);
+  const std::vector<double> volume(c.size(), mp.volume);
+  const tool::FillResult half = tool::fill_inside(box, pose, sim.particles(), tool::ClumpGrains{&c, &volume});
+  EXPECT_EQ(half.count, expected);
+  EXPECT_NEAR(half.mass, expected * density * mp.volume, 1e-12 * all.mass);
 }
 
 }  // namespace

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "soil_dem/core/types.h"
+#include "soil_dem/state/clump_state.h"
 #include "soil_dem/state/particle_state.h"
 #include "soil_dem/tool/mesh.h"
 
@@ -106,5 +107,16 @@ FillResult fill_inside(const TriangleMesh& mesh_body, const Vec3& strike_plane_p
                        const ParticleState& particles);
 FillResult fill_inside(const CavityTest& cavity, const Eigen::Isometry3d& T_world_body,
                        const ParticleState& particles);
+
+// Rigid clumps in the fill: a clump is one grain, inside when its centre of mass is, counted with
+// its mass and its solid (union) volume; its member spheres are not counted on their own, and
+// the members of every clump whose centre is in the cavity or the heap envelope enter the bulk
+// volume.
+struct ClumpGrains {
+  const ClumpState* clumps = nullptr;
+  const std::vector<double>* volume = nullptr;  // m^3 per body, union volume
+};
+FillResult fill_inside(const CavityTest& cavity, const Eigen::Isometry3d& T_world_body,
+                       const ParticleState& particles, const ClumpGrains& grains);
 
 }  // namespace soil_dem::tool

@@ -115,6 +115,7 @@ struct Simulation::Impl {
   std::vector<std::vector<double>> wall_works;
   Vec3 domain_min, domain_max;
   std::vector<std::int32_t> clump_of;  // body of each particle, -1 for free spheres
+  std::vector<double> clump_volume;    // m^3 per body (mass over the members' density), for fills
 };
 
 Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
@@ -293,7 +294,15 @@ Simulation::~Simulation() = default;
 tool::FillResult Simulation::tool_fill(std::size_t k) const {
   if (k >= tools_.size()) throw Error("tool_fill: no tool " + std::to_string(k));
   if (!tool_cavities_[k]) return {};
-  return tool::fill_inside(*tool_cavities_[k], tools_[k].state().T_world_body, state_);
+  if (clumps_.size() == 0) return tool::fill_inside(*tool_cavities_[k], tools_[k].state().T_world_body, state_);
+  std::vector<double>& volume = impl_->clump_volume;
+  if (volume.size() != clumps_.size()) {  // bodies keep their mass: computed once
+    volume.resize(clumps_.size());
+    for (std::size_t b = 0; b < clumps_.size(); ++b)
+      volume[b] = clumps_.mass[b] / scene_.materials[state_.material[clumps_.member[clumps_.member_start[b]]]].density;
+  }
+  return tool::fill_inside(*tool_cavities_[k], tools_[k].state().T_world_body, state_,
+                           tool::ClumpGrains{&clumps_, &volume});
 }
 
 std::size_t Simulation::add_tool(ToolBody tool, ToolDriver driver, std::optional<tool::CavityTest> cavity) {

@@ -352,27 +352,49 @@ bool CavityTest::inside(const Vec3& p) const {
 
 FillResult fill_inside(const CavityTest& cavity, const Eigen::Isometry3d& T_world_body,
                        const ParticleState& s) {
+  return fill_inside(cavity, T_world_body, s, ClumpGrains{});
+}
+
+FillResult fill_inside(const CavityTest& cavity, const Eigen::Isometry3d& T_world_body,
+                       const ParticleState& s, const ClumpGrains& grains) {
   FillResult r;
   const Eigen::Isometry3d T_inv = T_world_body.inverse();
   const long n = static_cast<long>(s.size());
-  // 1: centre in the cavity, 2: in the heap envelope.
+  const ClumpState* clumps = grains.clumps && grains.clumps->size() > 0 ? grains.clumps : nullptr;
+  if (clumps && (!grains.volume || grains.volume->size() != clumps->size()))
+    throw Error("fill_inside: the clump volumes do not match the clumps");
+  const auto classify = [&](const Vec3& world) -> std::uint8_t {
+    const Vec3 p = T_inv * world;
+    return cavity.inside(p) ? 1 : cavity.in_heap(p) ? 2 : 0;
+  };
+  // 1: centre in the cavity, 2: in the heap envelope. Members take their body's place.
   std::vector<std::uint8_t> where(static_cast<std::size_t>(n), 0);
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i) {
-    if (!s.moving(i)) continue;
-    const Vec3 p = T_inv * Vec3(s.position[i]);
-    where[i] = cavity.inside(p) ? 1 : cavity.in_heap(p) ? 2 : 0;
+    if (!s.moving(i) || (clumps && (s.flags[i] & kClumpMember))) continue;
+    where[i] = classify(s.position[i]);
+  }
+  std::vector<std::uint8_t> body_where(clumps ? clumps->size() : 0, 0);
+  for (std::size_t b = 0; b < body_where.size(); ++b) {
+    body_where[b] = classify(clumps->position[b]);
+    for (std::uint32_t k = clumps->member_start[b]; k < clumps->member_start[b + 1]; ++k)
+      if (s.moving(clumps->member[k])) where[clumps->member[k]] = body_where[b];
   }
   // Ordered sum: the fill is an output and must be bit-identical run to run.
   const auto sums = ordered_sum<3>(n, omp_get_max_threads(), [&](long i, std::array<double, 3>& acc) {
-    if (where[i] != 1) return;
+    if (where[i] != 1 || (clumps && (s.flags[i] & kClumpMember))) return;
     acc[0] += 1.0;
     acc[1] += s.mass[i];
     acc[2] += 4.0 / 3.0 * M_PI * s.radius[i] * s.radius[i] * s.radius[i];
   });
-  const long count = static_cast<long>(sums[0]);
-  const double mass = sums[1], volume = sums[2];
-  r.count = count;
+  double count = sums[0], mass = sums[1], volume = sums[2];
+  for (std::size_t b = 0; b < body_where.size(); ++b) {
+    if (body_where[b] != 1) continue;
+    count += 1.0;
+    mass += clumps->mass[b];
+    volume += (*grains.volume)[b];
+  }
+  r.count = static_cast<long>(count);
   r.mass = mass;
   r.solid_volume = volume;
   std::vector<Vec3> centres;
