@@ -180,11 +180,23 @@ TEST(ClumpKeys, UnknownTemplateAndBadRadius) {
             "scene.yaml: particles.0.clumps.template.spheres.0.radius: value 0 is out of range (0, inf)");
 }
 
-TEST(ClumpKeys, NotInPlaneStrainAndNotExpanded) {
-  std::string plane = clump_scene("equant");
-  plane.replace(plane.find("domain: {min: [0, 0, 0]"), 23, "domain: {min: [0, -1, 0]");
-  plane.replace(plane.find("{duration: 0.1}"), 15, "{duration: 0.1, plane_strain: true}");
-  EXPECT_EQ(error_of(plane), "scene.yaml: particles.0.clumps: clumps are 3-D bodies; plane strain takes spheres only");
+TEST(ClumpKeys, PlanarOnlyInPlaneStrainAndNotExpanded) {
+  const auto plane = [](const std::string& tmpl) {
+    std::string text = clump_scene(tmpl);
+    text.replace(text.find("domain: {min: [0, 0, 0]"), 23, "domain: {min: [0, -1, 0]");
+    text.replace(text.find("{duration: 0.1}"), 15, "{duration: 0.1, plane_strain: true}");
+    return text;
+  };
+  EXPECT_EQ(error_of(plane("equant")),
+            "scene.yaml: particles.0.clumps.template: plane strain takes planar clumps only (every sphere centre in"
+            " one plane, e.g. the built-in 'flat'); 'equant' is not planar");
+  EXPECT_EQ(error_of(plane("{spheres: [{centre: [0, 0, 0], radius: 0.004}, {centre: [0.005, 0, 0], radius: 0.003},"
+                           " {centre: [0, 0.004, 0], radius: 0.003}, {centre: [0, 0, 0.004], radius: 0.003}]}")),
+            "scene.yaml: particles.0.clumps.template: plane strain takes planar clumps only (every sphere centre in"
+            " one plane, e.g. the built-in 'flat'); the given spheres are not planar");
+  EXPECT_NO_THROW(parse_scene_text(plane("flat"), "scene.yaml"));  // its plane is turned onto x-z
+  EXPECT_NO_THROW(parse_scene_text(plane("{spheres: [{centre: [0, 0, 0], radius: 0.004}, {centre: [0.005, 0.002, 0],"
+                                         " radius: 0.003}]}"), "scene.yaml"));  // two centres: a line
   EXPECT_EQ(error_of(clump_scene("equant") + "preparation: {radius_expansion: {target_porosity: 0.4}}\n"),
             "scene.yaml: preparation.radius_expansion.target_porosity: radius expansion takes spheres; the scene"
             " has clumps");

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "soil_dem/core/simulation.h"
+#include "soil_dem/generate/clump_template.h"
 #include "soil_dem/scene/scene_loader.h"
 
 namespace soil_dem {
@@ -102,6 +103,83 @@ TEST(PlaneStrain, SettledPolydisperseDisksReachTheRandom2DPorosity) {
   EXPECT_GT(n, 0.15);
   EXPECT_LT(n, 0.23);
   for (std::size_t i = 0; i < p.size(); ++i) ASSERT_EQ(p.position[i].y(), 0.0);
+}
+
+}  // namespace
+}  // namespace soil_dem
+
+namespace soil_dem {
+namespace {
+
+// Planar clumps in plane strain: the built-in 'flat' grain (its plane turned onto x-z) dropped
+// into the 2-D box with mixed disks. The bodies translate in x-z and turn about y only, and the
+// members stay exactly on y = 0 with exactly in-plane velocities.
+TEST(PlaneStrain, PlanarClumpsStayExactlyInThePlane) {
+  std::string text = disk_scene(0.5, 0.1, 60);
+  text.replace(text.find("simulation:"), 0,
+               "  - clumps: {material: grain, template: flat, scale: 0.03, region: {min: [0, -0.01, 0.2],"
+               " max: [0.3, 0.01, 0.9]}, count: 30}\n");
+  // The clumps go after the disks in the list: move the walls block below them.
+  const auto walls_at = text.find("walls:"), clumps_at = text.find("  - clumps:");
+  const std::string walls = text.substr(walls_at, clumps_at - walls_at);
+  text.erase(walls_at, walls.size());
+  text.insert(text.find("simulation:"), walls);
+  Simulation sim(scene::parse_scene_text(text, "clumps2d.yaml"));
+  ASSERT_EQ(sim.clumps().size(), 30u);
+  const double b0 = sim.energies().balance();
+  sim.run_until(0.5);
+  const ParticleState& p = sim.particles();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    ASSERT_EQ(p.position[i].y(), 0.0) << "particle " << i;
+    ASSERT_EQ(p.velocity[i].y(), 0.0) << "particle " << i;
+    ASSERT_EQ(p.angular_velocity[i].x(), 0.0) << "particle " << i;
+    ASSERT_EQ(p.angular_velocity[i].z(), 0.0) << "particle " << i;
+  }
+  const ClumpState& c = sim.clumps();
+  double max_turn = 0;
+  for (std::size_t b = 0; b < c.size(); ++b) {
+    ASSERT_EQ(c.orientation[b].x(), 0.0) << "clump " << b;
+    ASSERT_EQ(c.orientation[b].z(), 0.0) << "clump " << b;
+    ASSERT_EQ(c.angular_momentum[b].x(), 0.0) << "clump " << b;
+    ASSERT_EQ(c.angular_momentum[b].z(), 0.0) << "clump " << b;
+    max_turn = std::max(max_turn, std::abs(c.angular_velocity(b).y()));
+  }
+  EXPECT_GT(max_turn, 0.1) << "the bodies collided and turned";
+  // Every member is where its body puts it: rigid, in plane.
+  for (std::size_t b = 0; b < c.size(); ++b)
+    for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1]; ++k)
+      ASSERT_LT((p.position[c.member[k]] - (c.position[b] + c.orientation[b] * c.member_offset[k])).norm(), 1e-12);
+  const EnergyReport e = sim.energies();
+  EXPECT_NEAR(e.balance(), b0, 0.02 * (e.damping_dissipation + e.friction_dissipation));
+}
+
+// A planar clump spinning freely in plane strain turns at the constant rate L_y / I_y, with the
+// moment of inertia of its union about the plane's normal.
+TEST(PlaneStrain, FreePlanarClumpTurnsAtItsMomentOfInertia) {
+  const std::string text =
+      "materials: [{name: grain, density: 2600, youngs_modulus: 5e7, poisson_ratio: 0.3}]\n"
+      "interactions: [{materials: [grain, grain], normal: linear, normal_stiffness: 2e4, restitution: 0.3}]\n"
+      "domain: {min: [-1, -1, -1], max: [1, 1, 1]}\n"
+      "particles: [{clumps: {material: grain, template: {spheres: [{centre: [0, 0, 0], radius: 0.01},"
+      " {centre: [0.012, 0, 0], radius: 0.01}]}, region: {min: [-0.1, -0.1, -0.1], max: [0.1, 0.1, 0.1]}, count: 1}}]\n"
+      "simulation: {duration: 1, threads: 1, plane_strain: true, gravity: [0, 0, 0], time_step: {dt: 1e-4}}\n";
+  Simulation sim(scene::parse_scene_text(text, "spin2d.yaml"));
+  ClumpState& c = sim.mutable_clumps();
+  const double w = 7.0;  // rad/s
+  c.angular_momentum[0] = Vec3(0, c.inertia[0].y() * w, 0);
+  sim.particles_edited();
+  const Vec3 arm0 = sim.particles().position[1] - sim.particles().position[0];
+  sim.run_until(1.0);
+  const Vec3 arm = sim.particles().position[1] - sim.particles().position[0];
+  // Turned by w t about y (the sign: a positive turn about y takes x towards -z).
+  const double turned = std::atan2(-(arm0.x() * arm.z() - arm0.z() * arm.x()), arm0.dot(arm));
+  EXPECT_NEAR(turned, std::remainder(w * sim.time(), 2 * M_PI), 1e-9);
+  EXPECT_EQ(arm.y(), 0.0);
+  // The moment is the union's about y through its centroid (union_mass_properties, checked
+  // against the lens closed form in clump_test.cpp), the perpendicular principal moment here.
+  const UnionMassProperties mp = union_mass_properties({{Vec3(0, 0, 0), 0.01}, {Vec3(0.012, 0, 0), 0.01}});
+  EXPECT_NEAR(c.inertia[0].y(), 2600 * mp.inertia(1, 1), 1e-12 * c.inertia[0].y());
+  EXPECT_NEAR(c.inertia[0].y(), 2600 * mp.principal[2], 1e-9 * c.inertia[0].y());
 }
 
 }  // namespace

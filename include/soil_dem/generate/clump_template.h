@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,13 @@ struct UnionMassProperties {
 // integrated exactly, boundary cells are split down to `depth` levels below the bounding cube
 // and then counted by their centre. Depth 8: volume and inertia within ~1e-4 relative.
 UnionMassProperties union_mass_properties(const std::vector<ClumpSphere>& spheres, int depth = 8);
+
+// The unit normal of a plane through every sphere centre, if there is one (plane strain takes
+// only such templates: the union is then mirror-symmetric about that plane, so its normal is a
+// principal axis and the body can turn about it alone). The template's y axis is preferred when
+// it qualifies (a line or a single sphere lies in many planes). Coplanar within 1e-9 of the
+// template's extent.
+std::optional<Vec3> template_plane_normal(const std::vector<ClumpSphere>& spheres);
 
 // Built-in gravel grains after seed 003, Fig. 2 (the figure gives no coordinates; these are our
 // reading of it): "equant" (bounding box 1 x 0.8 x 0.76) and "flat" (0.99 x 0.76 x 0.4),

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "soil_dem/core/rng.h"
+#include "soil_dem/generate/clump_template.h"
 #include "soil_dem/scene/scene_config.h"
 #include "soil_dem/state/clump_state.h"
 #include "soil_dem/state/particle_state.h"
@@ -17,6 +18,9 @@ namespace soil_dem {
 // Clump sources add their member spheres to `state` (flag kClumpMember) and their bodies to
 // `clumps` (required when the scene has clump sources).
 void generate_particles(const scene::SceneConfig& scene, ParticleState& state, ClumpState* clumps = nullptr);
+
+// The spheres of a clump source's template (built-in or given), scaled by its `scale`.
+std::vector<ClumpSphere> clump_source_spheres(const scene::ClumpParticles& source);
 
 // Diameters sampled from a grading (m). A sieve curve is by mass: size classes are drawn with
 // probability proportional to mass fraction / mean particle volume of the class, then a diameter

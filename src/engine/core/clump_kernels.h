@@ -56,13 +56,23 @@ inline void place_members(const ClumpState& c, ParticleState& s, bool positions)
 
 // First half kick and drift of every body; members follow. Returns the largest squared member
 // displacement since the last neighbour build (the generic drift moved them meaninglessly).
-inline double clump_kick_drift(ClumpState& c, ParticleState& s, const std::vector<Vec3>& at_build, double dt) {
+// Plane strain: the body turns about y alone (its y axis is a principal axis, set up by the
+// generator), by the exact angle dt L_y / I_y; products of turns about y keep the quaternion's x
+// and z parts exactly zero, so the members stay exactly on y = 0.
+inline double clump_kick_drift(ClumpState& c, ParticleState& s, const std::vector<Vec3>& at_build, double dt,
+                               bool plane) {
   const double h = 0.5 * dt;
   for (std::size_t b = 0; b < c.size(); ++b) {
     c.velocity[b] += h / c.mass[b] * c.force[b];
     c.angular_momentum[b] += h * c.torque[b];
     c.position[b] += dt * c.velocity[b];
-    rotate_free(c.orientation[b], c.angular_momentum[b], c.inertia[b], dt);
+    if (plane) {
+      const double angle = dt * c.angular_momentum[b].y() / c.inertia[b].y();
+      c.orientation[b] = Eigen::Quaterniond(Eigen::AngleAxisd(angle, Vec3::UnitY())) * c.orientation[b];
+      c.orientation[b].normalize();
+    } else {
+      rotate_free(c.orientation[b], c.angular_momentum[b], c.inertia[b], dt);
+    }
   }
   place_members(c, s, true);
   double max_disp2 = 0;
@@ -85,7 +95,7 @@ inline double sign_of(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
 // angular velocity estimated at the end of the step. The members get none of their own: the
 // body is what moves.
 inline ClumpStepSums clump_gather_kick(ClumpState& c, ParticleState& s, const Vec3& gravity, double dt,
-                                       bool kick, double global_damping) {
+                                       bool kick, double global_damping, bool plane) {
   ClumpStepSums sums;
   const double h = 0.5 * dt;
   for (std::size_t b = 0; b < c.size(); ++b) {
@@ -96,7 +106,13 @@ inline ClumpStepSums clump_gather_kick(ClumpState& c, ParticleState& s, const Ve
       f += s.force[i];
       t += (s.position[i] - c.position[b]).cross(s.force[i]) + s.torque[i];
     }
+    if (plane) {  // as the sphere pass does (step_kernels.h, kPlane)
+      f.y() = 0.0;
+      t.x() = 0.0;
+      t.z() = 0.0;
+    }
     Vec3 total = f + c.mass[b] * gravity;
+    if (plane) total.y() = 0.0;
     Vec3 fd = Vec3::Zero(), td = Vec3::Zero();
     if (global_damping > 0) {
       const Vec3 v_est = c.velocity[b] + h / c.mass[b] * total;

@@ -139,6 +139,12 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
       state_.angular_velocity[i].x() = 0.0;
       state_.angular_velocity[i].z() = 0.0;
     }
+    for (std::size_t b = 0; b < clumps_.size(); ++b) {  // bodies: in plane, turning about y
+      clumps_.position[b].y() = 0.0;
+      clumps_.velocity[b].y() = 0.0;
+      clumps_.angular_momentum[b].x() = 0.0;
+      clumps_.angular_momentum[b].z() = 0.0;
+    }
   }
   walls_ = build_walls(scene_);
   controllers_.resize(walls_.size());
@@ -426,14 +432,16 @@ void Simulation::compute_forces(double history_dt) {
           detail::pair_pass<Law, true>(c);
           for (auto& tool : tools_) detail::tool_pass<Law, true>(c, tool, tool_work);
           if (!bonds_.empty()) bond_pass(state_, bonds_, history_dt, &broken_loads);
-          if (plane) detail::particle_pass<Law, true, true>(c);
+          if (plane && with_clumps) detail::particle_pass<Law, true, true, true>(c);
+          else if (plane) detail::particle_pass<Law, true, true>(c);
           else if (with_clumps) detail::particle_pass<Law, true, false, true>(c);
           else detail::particle_pass<Law, true>(c);
         } else {
           detail::pair_pass<Law, false>(c);
           for (auto& tool : tools_) detail::tool_pass<Law, false>(c, tool, tool_work);
           if (!bonds_.empty()) bond_pass(state_, bonds_, history_dt, &broken_loads);
-          if (plane) detail::particle_pass<Law, false, true>(c);
+          if (plane && with_clumps) detail::particle_pass<Law, false, true, true>(c);
+          else if (plane) detail::particle_pass<Law, false, true>(c);
           else if (with_clumps) detail::particle_pass<Law, false, false, true>(c);
           else detail::particle_pass<Law, false>(c);
         }
@@ -460,7 +468,7 @@ void Simulation::compute_forces(double history_dt) {
   detail::ClumpStepSums clump_sums;
   if (with_clumps)
     clump_sums = detail::clump_gather_kick(clumps_, state_, gravity_, dt_, history_dt > 0,
-                                           scene_.simulation.global_damping);
+                                           scene_.simulation.global_damping, plane);
   long bad = -1;
   last_kinetic_ = clump_sums.kinetic;
   if (observe) contact_work_ += clump_sums.contact_work;
@@ -545,7 +553,8 @@ void Simulation::step() {
                           " entered the step with a non-finite position or velocity (set from "
                           "outside the engine); no contact is involved");
   if (clumps_.size() > 0)
-    max_disp2 = std::max(max_disp2, detail::clump_kick_drift(clumps_, state_, neighbors_.position_at_build, dt_));
+    max_disp2 = std::max(max_disp2, detail::clump_kick_drift(clumps_, state_, neighbors_.position_at_build, dt_,
+                                                                 scene_.simulation.plane_strain));
   double max_wall_disp = 0;
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     Wall& wall = walls_[w];

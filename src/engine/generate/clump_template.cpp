@@ -81,6 +81,31 @@ UnionMassProperties union_mass_properties(const std::vector<ClumpSphere>& sphere
   return out;
 }
 
+std::optional<Vec3> template_plane_normal(const std::vector<ClumpSphere>& spheres) {
+  if (spheres.empty()) return std::nullopt;
+  Vec3 mean = Vec3::Zero();
+  for (const auto& sp : spheres) mean += sp.centre;
+  mean /= static_cast<double>(spheres.size());
+  double extent = 0;
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const auto& sp : spheres) {
+    const Vec3 d = sp.centre - mean;
+    scatter += d * d.transpose();
+    extent = std::max(extent, d.norm() + sp.radius);
+  }
+  const double tol = 1e-9 * extent;
+  const auto off_plane = [&](const Vec3& n) {
+    double worst = 0;
+    for (const auto& sp : spheres) worst = std::max(worst, std::abs(n.dot(sp.centre - mean)));
+    return worst;
+  };
+  if (off_plane(Vec3::UnitY()) <= tol) return Vec3::UnitY();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+  const Vec3 n = eig.eigenvectors().col(0).normalized();  // smallest spread
+  if (off_plane(n) <= tol) return n;
+  return std::nullopt;
+}
+
 std::vector<std::string> builtin_clump_template_names() { return {"equant", "flat"}; }
 
 ClumpTemplate builtin_clump_template(const std::string& name) {

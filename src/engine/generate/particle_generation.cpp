@@ -78,7 +78,7 @@ bool sample_centre(const scene::Region& region, double r, Rng& rng, Vec3& x, boo
       x = Vec3(cx, 0.0, rng.uniform(lo.z(), hi.z()));
       return true;
     }
-    if ((hi - lo).minCoeff() < 0) return false;
+    if ((hi - lo).x() < 0 || (hi - lo).z() < 0 || (!plane && (hi - lo).y() < 0)) return false;
     x = Vec3(rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()), rng.uniform(lo.z(), hi.z()));
     return true;
   }
@@ -138,25 +138,34 @@ Eigen::Quaterniond random_rotation(Rng& rng) {
 
 // Clumps at random positions and orientations without overlap (members of one clump overlap each
 // other by design; they are checked against everything placed before).
+// Plane strain: the template's plane is turned onto x-z (its normal onto y, a principal axis of
+// the mirror-symmetric union), the body frame is that turned template frame, centres lie on
+// y = 0 and orientations are turns about y, so the members lie exactly in the plane; only the
+// moment about y is used (clump_kernels.h).
 void generate_clumps(const scene::ClumpParticles& cl, MaterialId mat, double rho, const std::string& where,
-                     Rng& rng, ParticleState& state, ClumpState& clumps) {
-  std::vector<ClumpSphere> spheres;
-  if (cl.template_name.empty()) {
-    for (const auto& sc : cl.spheres) spheres.push_back({Vec3(sc.centre.x, sc.centre.y, sc.centre.z), sc.radius});
-  } else {
-    spheres = builtin_clump_template(cl.template_name).spheres;
-  }
-  for (auto& sp : spheres) {
-    sp.centre *= cl.scale;
-    sp.radius *= cl.scale;
+                     bool plane, Rng& rng, ParticleState& state, ClumpState& clumps) {
+  std::vector<ClumpSphere> spheres = clump_source_spheres(cl);
+  if (plane) {
+    const std::optional<Vec3> normal = template_plane_normal(spheres);
+    if (!normal) throw Error(where + ".clumps.template: plane strain needs a planar template (all centres in one plane)");
+    const Eigen::Matrix3d onto_xz = Eigen::Quaterniond::FromTwoVectors(*normal, Vec3::UnitY()).toRotationMatrix();
+    for (auto& sp : spheres) sp.centre = onto_xz * sp.centre;
   }
   const UnionMassProperties mp = union_mass_properties(spheres);
   const double mass = rho * mp.volume;
-  const Vec3 inertia = rho * mp.principal;
+  Vec3 inertia = rho * mp.principal;
+  Eigen::Matrix3d axes = mp.axes;
+  Vec3 centroid = mp.centroid;
+  if (plane) {
+    axes.setIdentity();
+    inertia = rho * mp.inertia.diagonal();
+    centroid.y() = spheres.front().centre.y();  // the plane itself (the octree's is within 1e-4 R)
+  }
   std::vector<Vec3> offset;
   double reach = 0, r_max = 0;
   for (const auto& sp : spheres) {
-    offset.push_back(mp.axes.transpose() * (sp.centre - mp.centroid));
+    offset.push_back(axes.transpose() * (sp.centre - centroid));
+    if (plane) offset.back().y() = 0.0;
     reach = std::max(reach, offset.back().norm() + sp.radius);
     r_max = std::max(r_max, sp.radius);
   }
@@ -166,18 +175,23 @@ void generate_clumps(const scene::ClumpParticles& cl, MaterialId mat, double rho
   for (std::size_t i = 0; i < state.size(); ++i)
     if (state.active(i)) grid.add(state.position[i], state.radius[i]);
   const Vec3 lo = to_vec(cl.region.min) + Vec3::Constant(reach), hi = to_vec(cl.region.max) - Vec3::Constant(reach);
-  if ((hi - lo).minCoeff() < 0)
+  if ((hi - lo).x() < 0 || (hi - lo).z() < 0 || (!plane && (hi - lo).y() < 0))
     throw Error(where + ".clumps: the region is smaller than one clump (bounding radius " + std::to_string(reach) +
                 " m)");
-  const Eigen::Quaterniond principal(mp.axes);
+  const Eigen::Quaterniond principal(axes);
   std::vector<Vec3> x(spheres.size());
   for (long c = 0; c < cl.count; ++c) {
     bool placed = false;
     Vec3 centre;
     Eigen::Quaterniond q;
     for (long attempt = 0; attempt < cl.max_attempts_per_clump && !placed; ++attempt) {
-      centre = Vec3(rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()), rng.uniform(lo.z(), hi.z()));
-      q = (random_rotation(rng) * principal).normalized();
+      if (plane) {
+        centre = Vec3(rng.uniform(lo.x(), hi.x()), 0.0, rng.uniform(lo.z(), hi.z()));
+        q = Eigen::Quaterniond(Eigen::AngleAxisd(rng.uniform(-M_PI, M_PI), Vec3::UnitY()));
+      } else {
+        centre = Vec3(rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()), rng.uniform(lo.z(), hi.z()));
+        q = (random_rotation(rng) * principal).normalized();
+      }
       placed = true;
       for (std::size_t k = 0; k < spheres.size() && placed; ++k) {
         x[k] = centre + q * offset[k];
@@ -213,6 +227,20 @@ void generate_clumps(const scene::ClumpParticles& cl, MaterialId mat, double rho
 }
 
 }  // namespace
+
+std::vector<ClumpSphere> clump_source_spheres(const scene::ClumpParticles& cl) {
+  std::vector<ClumpSphere> spheres;
+  if (cl.template_name.empty()) {
+    for (const auto& sc : cl.spheres) spheres.push_back({Vec3(sc.centre.x, sc.centre.y, sc.centre.z), sc.radius});
+  } else {
+    spheres = builtin_clump_template(cl.template_name).spheres;
+  }
+  for (auto& sp : spheres) {
+    sp.centre *= cl.scale;
+    sp.radius *= cl.scale;
+  }
+  return spheres;
+}
 
 void generate_particles(const scene::SceneConfig& scene, ParticleState& state, ClumpState* clumps) {
   std::map<std::string, std::pair<MaterialId, double>> materials;
@@ -252,7 +280,7 @@ void generate_particles(const scene::SceneConfig& scene, ParticleState& state, C
     } else if (const auto* cl = std::get_if<scene::ClumpParticles>(&source)) {
       if (!clumps) throw Error(where + ".clumps: clumps need a ClumpState to generate into");
       const auto [mat, rho] = materials.at(cl->material);
-      generate_clumps(*cl, mat, rho, where, rng, state, *clumps);
+      generate_clumps(*cl, mat, rho, where, plane, rng, state, *clumps);
     } else {
       const auto& rnd = std::get<scene::RandomParticles>(source);
       const auto [mat, rho] = materials.at(rnd.material);

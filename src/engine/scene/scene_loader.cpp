@@ -27,6 +27,7 @@
 
 #include "soil_dem/core/types.h"
 #include "soil_dem/generate/clump_template.h"
+#include "soil_dem/generate/particle_generation.h"
 #include "soil_dem/generate/sample_preparation.h"
 #include "soil_dem/io/bed_file.h"
 #include "soil_dem/tool/robot_model.h"
@@ -1477,8 +1478,15 @@ void check_plane_strain(const SceneConfig& scene) {
       if (!(lat->region.min.y <= 0 && lat->region.max.y >= 0))
         throw_error(scene.source, at + ".lattice.region",
                     "plane strain: the region must contain the plane y = 0");
-    } else if (std::holds_alternative<ClumpParticles>(scene.particles[k])) {
-      throw_error(scene.source, at + ".clumps", "clumps are 3-D bodies; plane strain takes spheres only");
+    } else if (const auto* cl = std::get_if<ClumpParticles>(&scene.particles[k])) {
+      if (!template_plane_normal(clump_source_spheres(*cl)))
+        throw_error(scene.source, at + ".clumps.template",
+                    "plane strain takes planar clumps only (every sphere centre in one plane, e.g. the "
+                    "built-in 'flat'); " + (cl->template_name.empty() ? std::string("the given spheres are")
+                                                                      : "'" + cl->template_name + "' is") +
+                        " not planar");
+      if (!(cl->region.min.y <= 0 && cl->region.max.y >= 0))
+        throw_error(scene.source, at + ".clumps.region", "plane strain: the region must contain the plane y = 0");
     } else if (const auto* rnd = std::get_if<RandomParticles>(&scene.particles[k])) {
       const auto* box = std::get_if<BoxRegion>(&rnd->region);
       if (!box)
