@@ -7,7 +7,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <string>
 
 #include "soil_dem/scene/scene_loader.h"
@@ -89,6 +91,9 @@ TEST(DigSession, WrenchAverageIsTimeWeightedAndRestarts) {
 TEST(DigSession, ResetRestoresTheBedAndKeepsTheClockMonotonic) {
   DigSession s(tiny_dig());
   const std::vector<Vec3> bed = s.simulation().particles().position;
+  const std::vector<Vec3> velocity = s.simulation().particles().velocity;
+  const NeighborList contacts = s.simulation().neighbors();
+  ASSERT_GT(s.simulation().contact_stats().contacts, 100);
   s.command(scene_trajectory(s), s.time());
   s.advance_to(1.5);
   const double before = s.time();
@@ -96,6 +101,24 @@ TEST(DigSession, ResetRestoresTheBedAndKeepsTheClockMonotonic) {
   s.reset();
   EXPECT_NEAR(s.time(), before, 1e-12);
   EXPECT_EQ(s.simulation().particles().position, bed);
+  EXPECT_EQ(s.simulation().particles().velocity, velocity);
+  // With its contacts and their tangential springs, so the bed is the prepared one, not a copy
+  // of its positions whose springs restart from zero.
+  // (The tool's arrival rebuilds the list, so compare pair by pair.)
+  const auto springs = [](const NeighborList& nl) {
+    std::map<std::pair<std::size_t, std::size_t>, std::vector<double>> out;
+    const int k = nl.history_stride;
+    for (std::size_t i = 0; i + 1 < nl.start.size(); ++i)
+      for (std::uint32_t e = nl.start[i]; e < nl.start[i + 1]; ++e) {
+        std::vector<double> h(nl.history.begin() + e * k, nl.history.begin() + (e + 1) * k);
+        if (std::any_of(h.begin(), h.end(), [](double x) { return x != 0.0; })) out[{i, nl.j[e]}] = h;
+      }
+    return out;
+  };
+  const auto before_springs = springs(contacts);
+  ASSERT_GT(before_springs.size(), 100u);
+  const auto after_springs = springs(s.simulation().neighbors());
+  EXPECT_TRUE(after_springs == before_springs);
   EXPECT_EQ(s.work(), 0.0);
   EXPECT_NEAR((s.joint_state().position - s.initial_position()).norm(), 0.0, 1e-15);
   s.advance_to(before + 0.05);

@@ -111,7 +111,9 @@ class DigSession {
   tool::TrajectoryFollower follower_;
   std::unique_ptr<Simulation> sim_;
   std::size_t tool_index_ = 0;
-  std::optional<ParticleState> prepared_bed_;
+  // The prepared bed (particles, clumps, bonds, contact history), saved once after preparation
+  // to a private temporary HDF5 bed file that reset() reloads; removed with the session.
+  std::string prepared_bed_file_;
   double time_offset_ = 0;   // s, session time at the start of the current engine run
   double deposition_time_ = 0;
   long steps_ = 0;

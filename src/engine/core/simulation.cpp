@@ -401,6 +401,22 @@ void Simulation::set_wall_controller(std::size_t wall, WallController controller
 }
 
 void Simulation::compute_forces(double history_dt) {
+  // An evaluation that advances no time (construction, edits, a new tool) must leave the springs
+  // as they are: the laws still write their history (a dashpot term above the Coulomb cap resets
+  // a sliding spring), so the stored one is put back afterwards.
+  struct KeepHistory {
+    NeighborList* nl;
+    std::vector<double> pairs, walls;
+    ~KeepHistory() {
+      if (!nl) return;
+      nl->history.swap(pairs);
+      nl->wall_history.swap(walls);
+    }
+  } keep{history_dt == 0.0 ? &neighbors_ : nullptr, {}, {}};
+  if (keep.nl) {
+    keep.pairs = neighbors_.history;
+    keep.walls = neighbors_.wall_history;
+  }
   detail::StepContext c;
   c.state = &state_;
   c.neighbors = &neighbors_;

@@ -1,6 +1,11 @@
 #include "soil_dem/session/dig_session.h"
 
+#include <unistd.h>
+
+#include <atomic>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <utility>
 
@@ -56,7 +61,9 @@ DigSession::DigSession(scene::SceneConfig scene, DigSessionOptions options)
   build_run(scene_.deposition.enabled);
 }
 
-DigSession::~DigSession() = default;
+DigSession::~DigSession() {
+  if (!prepared_bed_file_.empty()) std::remove(prepared_bed_file_.c_str());
+}
 
 ToolState DigSession::tool_state(double engine_time) const {
   const tool::JointState s = follower_.sample(time_offset_ + engine_time);
@@ -68,14 +75,34 @@ ToolState DigSession::tool_state(double engine_time) const {
   return out;
 }
 
+namespace {
+
+// A file name no other session of this or another process uses.
+std::string private_bed_path() {
+  static std::atomic<long> counter{0};
+  std::error_code ec;
+  std::filesystem::path dir = std::filesystem::temp_directory_path(ec);
+  if (ec) dir = "/tmp";
+  return (dir / ("soil_dem_reset_bed_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + ".h5"))
+      .string();
+}
+
+}  // namespace
+
 void DigSession::build_run(bool deposit) {
   RunOptions ro;
   ro.threads = options_.threads;
   ro.track_dissipation = false;
-  sim_ = std::make_unique<Simulation>(scene_, ro);
-  if (prepared_bed_) {
-    sim_->mutable_particles() = *prepared_bed_;
-    sim_->invalidate_neighbors();
+  if (prepared_bed_file_.empty()) {
+    sim_ = std::make_unique<Simulation>(scene_, ro);
+  } else {
+    // The saved bed replaces the particle sources, with its clumps, bonds and contact history.
+    scene::SceneConfig again = scene_;
+    again.particles.clear();
+    again.bed_file = prepared_bed_file_;
+    again.deposition.enabled = false;
+    again.preparation.enabled = false;
+    sim_ = std::make_unique<Simulation>(again, ro);
   }
   MaterialId material = 0;
   while (material < scene_.materials.size() && scene_.materials[material].name != tool_cfg_.material) ++material;
@@ -86,7 +113,11 @@ void DigSession::build_run(bool deposit) {
   tool_index_ = sim_->add_tool(std::move(built.body), std::move(built.driver), std::move(built.cavity));
   deposition_time_ = 0;
   if (deposit) deposition_time_ = sim_->deposit(scene_.deposition);
-  if (!prepared_bed_) prepared_bed_ = sim_->particles();
+  if (prepared_bed_file_.empty()) {
+    const std::string path = private_bed_path();
+    sim_->save_bed(path);  // throws Error naming the file when it cannot be written
+    prepared_bed_file_ = path;
+  }
   average_.reset();
   fill_step_ = -1;
 }
