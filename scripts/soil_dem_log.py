@@ -77,6 +77,7 @@ def summary(log):
         if len(energy["energy_per_solid_volume"]) else math.nan,
         "real_time_factor": float(log.attrs.get("run_real_time_factor", "nan")),
         "wall_time_s": float(log.attrs.get("run_wall_time_s", "nan")),
+        "running_wall_time_s": float(log.attrs.get("run_running_wall_time_s", log.attrs.get("run_wall_time_s", "nan"))),
         "threads": log.attrs.get("run_threads", "?"),
         "frames": log.frame_count,
     }
@@ -94,8 +95,9 @@ def main():
         print("soil_dem_log: cannot read %s: %s" % (a.log, e), file=sys.stderr)
         return 1
     print("dig summary (%s):" % a.log)
-    print("  simulated        %.3f s in %.1f s of wall-clock time: real-time factor %.3g (%s threads)"
-          % (s["simulated_s"], s["wall_time_s"], s["real_time_factor"], s["threads"]))
+    print("  simulated        %.3f s in %.1f s of wall-clock time (%.1f s running): real-time factor %.3g"
+          " (%s threads)" % (s["simulated_s"], s["wall_time_s"], s["running_wall_time_s"], s["real_time_factor"],
+                             s["threads"]))
     print("  draft force      peak %.4g N at t = %.3f s, mean %.4g N while in the soil"
           " (horizontal force of the soil on the bucket)" % (s["draft_peak_N"], s["draft_peak_time_s"],
                                                            s["draft_mean_in_soil_N"]))

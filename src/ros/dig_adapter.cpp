@@ -126,7 +126,15 @@ void DigNode::on_command(const trajectory_msgs::JointTrajectory::ConstPtr& msg) 
   }
 }
 
+double DigNode::running_wall_seconds() const {
+  const ros::WallTime now = ros::WallTime::now();
+  double paused = paused_wall_s_;
+  if (paused_) paused += (now - std::max(paused_since_, run_start_wall_)).toSec();
+  return std::max(0.0, (now - run_start_wall_).toSec() - paused);
+}
+
 bool DigNode::on_pause(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  if (!paused_) paused_since_ = ros::WallTime::now();
   paused_ = true;
   res.success = true;
   res.message = "paused at t = " + fmt(session_->time(), 9) + " s";
@@ -135,6 +143,7 @@ bool DigNode::on_pause(std_srvs::Trigger::Request&, std_srvs::Trigger::Response&
 }
 
 bool DigNode::on_resume(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  if (paused_) paused_wall_s_ += (ros::WallTime::now() - std::max(paused_since_, run_start_wall_)).toSec();
   paused_ = false;
   reanchor();
   res.success = true;
@@ -165,10 +174,12 @@ bool DigNode::on_step(soil_dem::StepSimulation::Request& req, soil_dem::StepSimu
     res.success = false;
     res.message = "the simulation is running: call ~pause first";
   } else {
+    const ros::WallTime begun = ros::WallTime::now();
     for (std::uint32_t k = 0; k < req.steps && ros::ok(); ++k) {
       step_once();
       publish_due(false);
     }
+    paused_wall_s_ -= (ros::WallTime::now() - begun).toSec();  // stepping is running time
     // Everything at the reached time, so that the caller sees the clock and the state it asked for.
     publish_due(true);
     res.success = true;
@@ -408,14 +419,18 @@ int DigNode::run() {
   }
   // The run in one line (make demo reads it back from the log).
   const double wall = (ros::WallTime::now() - run_start_wall_).toSec();
+  const double running = running_wall_seconds();
   const double simulated = session_->time() - run_start_sim_;
-  const double rtf = wall > 0 ? simulated / wall : 0;
-  ROS_INFO("soil_dem_node: simulated %.4g s in %.4g s of wall-clock time (real-time factor %.3g, %ld steps); "
-           "bucket work %.5g J, fill %ld particles %.4g kg",
-           simulated, wall, rtf, session_->steps(), session_->work(), session_->fill().count, session_->fill().mass);
+  // Steps taken while paused (~step) count as simulated time and their wall time as running.
+  const double rtf = running > 0 ? simulated / running : 0;
+  ROS_INFO("soil_dem_node: simulated %.4g s in %.4g s of wall-clock time, %.4g s of it running (real-time factor "
+           "%.3g, %ld steps); bucket work %.5g J, fill %ld particles %.4g kg",
+           simulated, wall, running, rtf, session_->steps(), session_->work(), session_->fill().count,
+           session_->fill().mass);
   if (log_) {
     try {
       log_->set_attribute("run_wall_time_s", fmt(wall, 9));
+      log_->set_attribute("run_running_wall_time_s", fmt(running, 9));
       log_->set_attribute("run_simulated_time_s", fmt(simulated, 9));
       log_->set_attribute("run_real_time_factor", fmt(rtf, 6));
       log_->set_attribute("run_requested_real_time_factor", fmt(p_.real_time_factor, 6));

@@ -79,6 +79,10 @@ class DigNode {
   ros::WallTime next_viz_, next_diag_, next_paused_publish_;
   ros::WallTime run_start_wall_;
   double run_start_sim_ = 0;
+  // Wall time spent paused (the run's real-time factor counts running time only).
+  ros::WallTime paused_since_;
+  double paused_wall_s_ = 0;
+  double running_wall_seconds() const;
   // Diagnostics: since the last report.
   ros::WallTime diag_wall_;
   double diag_sim_ = 0;

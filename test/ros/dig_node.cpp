@@ -26,6 +26,7 @@
 #include <sys/types.h>
 
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <functional>
 #include <limits>
@@ -435,6 +436,17 @@ TEST_F(DigNodeTest, SigintLeavesACompleteLog) {
   EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << out;
   EXPECT_NE(out.find("draft force      peak"), std::string::npos) << out;
   EXPECT_NE(out.find("final fill"), std::string::npos) << out;
+  // The node started paused and was paused again for the step and reset cases: its real-time
+  // factor counts the running time only, which is shorter than the wall-clock time.
+  double simulated = 0, wall = 0, running = 0;
+  const auto at = out.find("simulated ");
+  ASSERT_NE(at, std::string::npos) << out;
+  ASSERT_EQ(std::sscanf(out.c_str() + at, "simulated %lf s in %lf s of wall-clock time (%lf s running)", &simulated,
+                        &wall, &running),
+            3)
+      << out;
+  EXPECT_GT(running, 0.0);
+  EXPECT_LT(running, wall - 0.5) << out;
 }
 
 }  // namespace

@@ -156,6 +156,7 @@ int feature_vertices(const std::array<std::uint32_t, 3>& tri, MeshFeature f, std
     case MeshFeature::vertex_a: v[0] = tri[0]; return 1;
     case MeshFeature::vertex_b: v[0] = tri[1]; return 1;
     case MeshFeature::vertex_c: v[0] = tri[2]; return 1;
+    default: return 0;  // not reached: every feature is listed (keeps v[] defined for the compiler)
   }
   if (v[0] > v[1]) std::swap(v[0], v[1]);
   return 2;
