@@ -363,3 +363,44 @@ TEST(ToolFill, ClumpsCountAsWholeGrains) {
 
 }  // namespace
 }  // namespace soil_dem
+
+namespace soil_dem {
+namespace {
+
+// The tool pass runs in parallel chunks once a tool has 256 candidates or more: two runs of the
+// same dig with two threads give the same bucket force bit for bit (and the pass did run in
+// parallel: the candidate count passed the threshold).
+TEST(ToolPass, ParallelPassIsDeterministic) {
+  const auto run = [] {
+    const scene::SceneConfig cfg = scene::load_scene_file(
+        std::string(SOIL_DEM_SOURCE_DIR) + "/config/scenes/small_dig.yaml",
+        {"particles.0.random.count=700", "particles.0.random.region.box.min=[5.0,-0.3,-0.12]",
+         "particles.0.random.region.box.max=[6.2,0.3,0.2]", "walls.0.box.min=[5.0,-0.3,-0.12]",
+         "walls.0.box.max=[6.2,0.3,0.5]", "deposition.max_time=0.2", "simulation.threads=2"});
+    RunOptions opt;
+    opt.track_dissipation = false;
+    Simulation sim(cfg, opt);
+    sim.deposit(cfg.deposition);
+    std::vector<Vec3> force;
+    std::size_t most_candidates = 0;
+    while (sim.time() < 1.2) {
+      sim.run_until(sim.time() + 0.05);
+      force.push_back(sim.tools()[0].force_world);
+      most_candidates = std::max(most_candidates, sim.tools()[0].candidates.size());
+    }
+    return std::make_pair(force, most_candidates);
+  };
+  const auto a = run(), b = run();
+  EXPECT_GE(a.second, 256u);
+  RecordProperty("most_candidates", std::to_string(a.second));
+  ASSERT_EQ(a.first.size(), b.first.size());
+  double largest = 0;
+  for (std::size_t k = 0; k < a.first.size(); ++k) {
+    EXPECT_EQ(a.first[k], b.first[k]) << "sample " << k;
+    largest = std::max(largest, a.first[k].norm());
+  }
+  EXPECT_GT(largest, 50.0) << "the bucket was in the soil";
+}
+
+}  // namespace
+}  // namespace soil_dem
