@@ -63,4 +63,41 @@ struct PreparationReport {
 PreparationReport prepare_sample(Simulation& sim, const scene::RadiusExpansionConfig& cfg,
                                  const scene::DepositionConfig& settle);
 
+// Undercompaction in layers (scene::UndercompactionConfig; docs/particle-models.md).
+struct UndercompactionLayer {
+  long particles = 0;
+  double target_top = 0;       // m, height of the piston stroke: the layers so far at the target
+  double loose_top = 0;        // m, top of the layer's grains when the piston starts
+  double compression_time = 0; // s, simulated, piston moving down
+  double hold_time = 0;        // s, simulated, piston at the stroke until the layer is at rest
+  double decompression_time = 0;  // s, simulated, piston rising until it is free
+  double placed_porosity = 0;  // -, in the layer's band [previous target_top, target_top] when free
+  double final_porosity = 0;   // -, in the same band after the final settle
+  double band_min = 0, band_max = 0;  // m, heights of the band (clipped to the measurement box)
+};
+struct UndercompactionReport {
+  std::vector<UndercompactionLayer> layers;
+  double final_porosity = 0;   // -, in the default measurement box after the settle
+  // -, after the settle, from wall to wall and from the floor to the top of the measurement box:
+  // like the strokes' porosity it includes the looser grains along the walls (not the surface).
+  double bulk_porosity = 0;
+  double layer_spread = 0;     // -, max - min of the layers' final porosities
+  double settle_time = 0;      // s, simulated
+  double preparation_time = 0; // s, simulated, all layers
+  Vec3 region_min = Vec3::Zero(), region_max = Vec3::Zero();  // m
+};
+
+// Builds the sample in cfg.layers layers: the moving spheres, sorted by height, are split into
+// layers of equal solid volume; layer k is dropped onto the previous ones (its lowest grain just
+// above their top) and the piston wall compresses it at piston_speed to the height
+// floor + (solid volume of layers 1..k) / ((1 - n) A) (A: the side walls' cross-section, in plane
+// strain their width), holds there until the layer is at rest (the kinetic energy criterion of
+// `settle`), then rises at decompression_speed until it carries no load. Gravity,
+// friction and damping are the scene's. After the last layer the piston returns to its scene
+// position and the sample settles with `settle`. The box (a floor facing +z, side walls facing
+// +-x, and +-y in 3-D) and the piston come from the scene's walls. Throws soil_dem::Error for
+// clumps, gravity not along -z, missing walls, or layers that do not fit below the piston.
+UndercompactionReport prepare_undercompaction(Simulation& sim, const scene::UndercompactionConfig& cfg,
+                                              const scene::DepositionConfig& settle);
+
 }  // namespace soil_dem

@@ -268,9 +268,22 @@ struct RadiusExpansionConfig {
   long stage_steps = 200;           // steps of relaxation after each radius change, >= 1
   double max_time = 5.0;            // s, > 0: simulated time allowed for the expansion
 };
+// Undercompaction in layers (Jiang et al., Computers and Geotechnics 30:579, 2003, with one void
+// ratio for every layer and a slow decompression, as seed 001 uses; docs/particle-models.md): the
+// particles are split by height into `layers`; each is dropped loosely on the previous ones and a
+// piston (a plane wall of the scene) pushes it down to the height at which the layers so far hold
+// the target porosity, then rises slowly until it no longer touches. Then the sample settles.
+struct UndercompactionConfig {
+  double target_porosity = 0;        // -, within the grading's reachable range (loader checks)
+  long layers = 0;                   // >= 1
+  double piston_speed = 5.0;         // m/s, > 0: compression (seed 001 Table 2)
+  double decompression_speed = 0.05; // m/s, > 0: withdrawal after each compression
+  std::string piston;                // wall (face) name; "": the only plane wall facing down
+};
 struct PreparationConfig {
   bool enabled = false;
   RadiusExpansionConfig radius_expansion;
+  std::optional<UndercompactionConfig> undercompaction;  // set: this method, not radius_expansion
 };
 
 struct TimeStepConfig {

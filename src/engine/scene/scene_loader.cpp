@@ -1253,6 +1253,20 @@ PreparationConfig read_preparation(const Value& v, std::optional<Value>& target_
   MapReader m(v);
   PreparationConfig p;
   p.enabled = true;
+  if (m.one_of({"radius_expansion", "undercompaction"}) == "undercompaction") {
+    MapReader r(*m.find("undercompaction"));
+    m.finish();
+    UndercompactionConfig c;
+    target_value = r.get("target_porosity");
+    c.target_porosity = target_value->number(Range{0.0, 1.0, true, true});
+    c.layers = static_cast<long>(r.get("layers").integer(Range::closed(1, 1e6)));
+    c.piston_speed = r.number_or("piston_speed", c.piston_speed, Range::greater(0));
+    c.decompression_speed = r.number_or("decompression_speed", c.decompression_speed, Range::greater(0));
+    if (const auto w = r.find("piston")) c.piston = w->name();
+    r.finish();
+    p.undercompaction = c;
+    return p;
+  }
   const Value re = m.get("radius_expansion");
   m.finish();
   MapReader r(re);
@@ -1495,10 +1509,13 @@ void check_plane_strain(const SceneConfig& scene) {
 // The target must lie where a random packing of the grading can be: above random close packing
 // and below random loose packing (generate/sample_preparation.h states the bounds and sources).
 void check_target_porosity(const SceneConfig& scene, const Value& v) {
-  if (!scene.bed_file.empty()) v.fail("radius expansion needs generated particles, not a bed (particles.from_file)");
+  const bool layers = scene.preparation.undercompaction.has_value();
+  const std::string method = layers ? "undercompaction" : "radius expansion";
+  if (!scene.bed_file.empty()) v.fail(method + " needs generated particles, not a bed (particles.from_file)");
   for (const auto& source : scene.particles)
-    if (std::holds_alternative<ClumpParticles>(source)) v.fail("radius expansion takes spheres; the scene has clumps");
-  const double target = scene.preparation.radius_expansion.target_porosity;
+    if (std::holds_alternative<ClumpParticles>(source)) v.fail(method + " takes spheres; the scene has clumps");
+  const double target = layers ? scene.preparation.undercompaction->target_porosity
+                               : scene.preparation.radius_expansion.target_porosity;
   const auto bounds = reachable_porosity(grading_stats(scene_diameters(scene)), scene.simulation.plane_strain);
   if (target < bounds.min)
     v.fail("value " + format_number(target) + " cannot be reached: it is " + bounds.reason_min);
