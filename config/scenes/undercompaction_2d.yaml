@@ -3,6 +3,9 @@
 # of its 1,907 rods: radii 1.6 and 3.0 mm, 3:2 by mass (5.3 small rods per large one), in a box
 # 0.11 m wide. Rod stiffness and friction from seed 001 Table 5 (E = 80 MPa, 11 degrees); the
 # restitution 0.3 is ours (the seed's Yade run needs none to settle, this engine's damping is off).
+# The target is 0.16, not the seed's 0.22: under gravity these rods (mu = 0.194) deposit at an
+# area porosity of about 0.16, so a looser target is not held by the piston (the layers sink
+# below their strokes: asked for 0.22 this scene ends at 0.164; docs/particle-models.md).
 #   soil_dem run config/scenes/undercompaction_2d.yaml --save-bed rods_bed.h5
 name: undercompaction_2d
 materials:
@@ -28,4 +31,4 @@ walls:
 simulation: {duration: 0.01, plane_strain: true, seed: 11, global_damping: 0}
 deposition: {kinetic_energy_per_particle: 1e-9, max_time: 2, check_interval: 0.01}
 preparation:
-  undercompaction: {target_porosity: 0.22, layers: 4, piston_speed: 5, decompression_speed: 0.05}
+  undercompaction: {target_porosity: 0.16, layers: 4, piston_speed: 5, decompression_speed: 0.05}

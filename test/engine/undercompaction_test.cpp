@@ -81,7 +81,7 @@ void expect_error(const std::string& text, const std::string& needle) {
 
 TEST(Undercompaction, BadSettingsAreNamedByTheirKey) {
   expect_error(layered_box(undercompaction("target_porosity: 0.2, layers: 0")),
-               "layers.yaml: preparation.undercompaction.layers: value 0 is out of range [1, 1000000]");
+               "layers.yaml: preparation.undercompaction.layers: value 0 is out of range [1, 1e+06]");
   expect_error(layered_box(undercompaction("target_porosity: 0.2, layers: 3, piston_speed: 0")),
                "preparation.undercompaction.piston_speed: value 0 is out of range (0, inf)");
   expect_error(layered_box(undercompaction("target_porosity: 0.2, layers: 3, decompression_speed: -1")),
