@@ -5,7 +5,7 @@
 # restitution 0.3 is ours (the seed's Yade run needs none to settle, this engine's damping is off).
 # The target is 0.16, not the seed's 0.22: under gravity these rods (mu = 0.194) deposit at an
 # area porosity of about 0.16, so a looser target is not held by the piston (the layers sink
-# below their strokes: asked for 0.22 this scene ends at 0.164; docs/particle-models.md).
+# below their strokes: asked for 0.22 this scene ends at 0.160; docs/particle-models.md).
 #   soil_dem run config/scenes/undercompaction_2d.yaml --save-bed rods_bed.h5
 name: undercompaction_2d
 materials:

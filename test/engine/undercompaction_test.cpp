@@ -62,8 +62,13 @@ TEST(Undercompaction, GradedSampleReachesTheTargetPorosityInUniformLayers) {
   double solid = 0;
   for (std::size_t i = 0; i < sim.particles().size(); ++i) solid += M_PI * std::pow(sim.particles().radius[i], 2);
   EXPECT_NEAR(rep.layers.back().target_top, solid / ((1 - target) * 0.06), 1e-12);
+  // The porosity in the default measurement box (two largest diameters inside the grains'
+  // extent); seeds 1-8 of this scene gave 0.177-0.188 (docs/particle-models.md).
   EXPECT_NEAR(rep.final_porosity, target, 0.01);
-  EXPECT_LT(rep.layer_spread, 0.03);
+  // Lower layers are not compacted further by the layers above: the layers' bands (about 50
+  // grains each) differ by at most 0.032 over seeds 1-8 (median 0.014), the band-to-band scatter.
+  EXPECT_LT(rep.layer_spread, 0.04);
+  for (const UndercompactionLayer& L : rep.layers) EXPECT_NEAR(L.final_porosity, target, 0.025);
   // Settled, with the piston back at the top of the box and no longer driven.
   EXPECT_LT(sim.energies().kinetic() / sim.particles().size(), 1e-8);
   EXPECT_DOUBLE_EQ(sim.walls()[3].point.z(), 0.45);

@@ -167,9 +167,12 @@ UndercompactionReport prepare_undercompaction(Simulation& sim, const scene::Unde
     UndercompactionLayer L;
     L.particles = static_cast<long>(layer[k].size());
     jump_to(park);
+    // The first layer is active from the start: only the layers below count.
+    std::vector<char> in_layer(p.size(), 0);
+    for (std::size_t i : layer[k]) in_layer[i] = 1;
     double top_below = floor;
     for (std::size_t i = 0; i < p.size(); ++i)
-      if (p.moving(i)) top_below = std::max(top_below, p.position[i].z() + p.radius[i]);
+      if (p.moving(i) && !in_layer[i]) top_below = std::max(top_below, p.position[i].z() + p.radius[i]);
     double bottom = 1e300;
     for (std::size_t i : layer[k]) bottom = std::min(bottom, p.position[i].z() - p.radius[i]);
     const double shift = bottom - (top_below + gap);
