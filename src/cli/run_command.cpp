@@ -10,7 +10,7 @@
 #include "options.h"
 #include "progress.h"
 #include "soil_dem/core/simulation.h"
-#include "soil_dem/generate/sample_preparation.h"
+#include "soil_dem/generate/bed_preparation.h"
 #include "soil_dem/io/output_set.h"
 #include "soil_dem/scene/scene_loader.h"
 
@@ -98,37 +98,7 @@ int run_command(const std::vector<std::string>& raw) {
     std::printf("scene %s: %zu particles, %zu walls, %zu tools, dt %.4g s (critical %.4g s: %s), %d threads\n",
                 cfg.name.c_str(), sim->particles().size(), sim->walls().size(), sim->tools().size(), sim->dt(),
                 sim->time_step().critical, sim->time_step().critical_source.c_str(), sim->threads());
-    if (cfg.preparation.undercompaction) {
-      // Layer-wise compaction by a piston, then a settle (generate/sample_preparation.h).
-      const auto& uc = *cfg.preparation.undercompaction;
-      const UndercompactionReport rep = prepare_undercompaction(*sim, uc, cfg.deposition);
-      std::printf("preparation: undercompaction in %zu layers (%.4g s), settled in %.4g s: porosity %.4f"
-                  " (target %.4f) in [%.4g %.4g %.4g] - [%.4g %.4g %.4g] m, whole sample %.4f; layer spread %.4f\n",
-                  rep.layers.size(), rep.preparation_time, rep.settle_time, rep.final_porosity,
-                  uc.target_porosity, rep.region_min.x(), rep.region_min.y(), rep.region_min.z(),
-                  rep.region_max.x(), rep.region_max.y(), rep.region_max.z(), rep.bulk_porosity,
-                  rep.layer_spread);
-      for (std::size_t k = 0; k < rep.layers.size(); ++k) {
-        const UndercompactionLayer& L = rep.layers[k];
-        std::printf("  layer %zu: %ld particles, loose top %.4g m -> %.4g m in %.4g s, held %.4g s, freed in %.4g s;"
-                    " porosity in z [%.4g, %.4g] m: %.4f placed, %.4f final\n",
-                    k + 1, L.particles, L.loose_top, L.target_top, L.compression_time, L.hold_time, L.decompression_time,
-                    L.band_min, L.band_max, L.placed_porosity, L.final_porosity);
-      }
-    } else if (cfg.preparation.enabled) {
-      // Radius expansion, then a settle with the deposition settings (generate/sample_preparation.h).
-      const PreparationReport rep = prepare_sample(*sim, cfg.preparation.radius_expansion, cfg.deposition);
-      std::printf("preparation: radius expansion in %ld stages (radii x %.4g, %.4g s), porosity %.4f -> %.4f;"
-                  " settled in %.4g s: porosity %.4f (target %.4f) in [%.4g %.4g %.4g] - [%.4g %.4g %.4g] m\n",
-                  rep.stages, rep.radius_scale, rep.expansion_time, rep.initial_porosity, rep.expanded_porosity,
-                  rep.settle_time, rep.final_porosity, cfg.preparation.radius_expansion.target_porosity,
-                  rep.region_min.x(), rep.region_min.y(), rep.region_min.z(), rep.region_max.x(),
-                  rep.region_max.y(), rep.region_max.z());
-    } else if (cfg.deposition.enabled) {
-      const double t = sim->deposit(cfg.deposition);
-      std::printf("deposition: settled in %.4g s (mean kinetic energy %.3g J per particle)\n", t,
-                  sim->energies().kinetic() / static_cast<double>(sim->particles().size()));
-    }
+    std::fputs(prepare_bed(*sim, cfg).summary.c_str(), stdout);
     const std::string out_dir = args.value("out", "out/" + (cfg.name.empty() ? "run" : cfg.name));
     outputs = std::make_unique<io::OutputSet>(cfg.outputs, out_dir, *sim);
     outputs->on_step(*sim);

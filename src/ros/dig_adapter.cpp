@@ -59,6 +59,8 @@ DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
            sim.particles().size(), sim.dt(), sim.time_step().critical, sim.time_step().critical_source.c_str(),
            sim.threads(), session_->deposition_time(), (ros::WallTime::now() - t0).toSec(),
            session_->world_frame().c_str(), session_->robot().bucket_link().c_str());
+  std::istringstream preparation(session_->preparation_summary());
+  for (std::string line; std::getline(preparation, line);) ROS_INFO("soil_dem_node: %s", line.c_str());
   if (!p_.log_file.empty()) {
     log_ = std::make_unique<session::DigLog>(p_.log_file, *session_, p_.log_compression, p_.as_read, scene_text_);
     ROS_INFO("soil_dem_node: logging to %s (frames every %.4g s, XDMF sidecar %s)", log_->path().c_str(),

@@ -94,6 +94,9 @@ TEST(DigSession, ResetRestoresTheBedAndKeepsTheClockMonotonic) {
   const std::vector<Vec3> velocity = s.simulation().particles().velocity;
   const NeighborList contacts = s.simulation().neighbors();
   ASSERT_GT(s.simulation().contact_stats().contacts, 100);
+  // The scene's preparation ran (here its deposition), as the CLI runs it.
+  EXPECT_THAT(s.preparation_summary(), HasSubstr("deposition: settled in"));
+  EXPECT_GT(s.deposition_time(), 0.0);
   s.command(scene_trajectory(s), s.time());
   s.advance_to(1.5);
   const double before = s.time();

@@ -50,8 +50,8 @@ class DigSession {
  public:
   // Builds the scene (which must hold exactly one robot tool: it gives the tool's material,
   // sphero-radius, strike plane and wear; the URDF may be replaced by options.urdf_xml), holds
-  // the arm at its initial position, deposits the bed when the scene asks for it and keeps the
-  // prepared bed for reset(). Throws Error naming the scene key, URDF, link or joint.
+  // the arm at its initial position, prepares the bed as the scene asks (deposition,
+  // undercompaction or radius expansion: generate/bed_preparation.h) and keeps it for reset(). Throws Error naming the scene key, URDF, link or joint.
   DigSession(scene::SceneConfig scene, DigSessionOptions options = {});
   ~DigSession();
   DigSession(const DigSession&) = delete;
@@ -64,7 +64,10 @@ class DigSession {
 
   double time() const;  // s, session time (monotonic)
   double dt() const { return sim_->dt(); }
-  double deposition_time() const { return deposition_time_; }  // s of the last bed preparation
+  // s simulated by the bed preparation (deposition, or the scene's preparation method)
+  double deposition_time() const { return deposition_time_; }
+  // What the preparation measured (generate/bed_preparation.h), "" without one.
+  const std::string& preparation_summary() const { return preparation_summary_; }
   long steps() const { return steps_; }  // engine steps over the whole session
 
   // Accepts a joint trajectory stamped at absolute session time start_time (the caller maps a
@@ -100,7 +103,7 @@ class DigSession {
   const Eigen::VectorXd& initial_position() const { return initial_q_; }
 
  private:
-  void build_run(bool deposit);
+  void build_run(bool prepare);
   ToolState tool_state(double engine_time) const;
 
   scene::SceneConfig scene_;          // without its tools (the session adds the bucket)
@@ -116,6 +119,7 @@ class DigSession {
   std::string prepared_bed_file_;
   double time_offset_ = 0;   // s, session time at the start of the current engine run
   double deposition_time_ = 0;
+  std::string preparation_summary_;
   long steps_ = 0;
   tool::WrenchAverager average_;
   mutable long fill_step_ = -1;  // steps_ at which fill_ was measured

@@ -9,6 +9,7 @@
 #include <limits>
 #include <utility>
 
+#include "soil_dem/generate/bed_preparation.h"
 #include "soil_dem/tool/tool_setup.h"
 
 namespace soil_dem::session {
@@ -58,7 +59,7 @@ DigSession::DigSession(scene::SceneConfig scene, DigSessionOptions options)
       initial_q_(start_position(tool_cfg_, *robot_, options_)),
       follower_(robot_->joints(), initial_q_) {
   scene_.tools.clear();
-  build_run(scene_.deposition.enabled);
+  build_run(true);
 }
 
 DigSession::~DigSession() {
@@ -89,7 +90,7 @@ std::string private_bed_path() {
 
 }  // namespace
 
-void DigSession::build_run(bool deposit) {
+void DigSession::build_run(bool prepare) {
   RunOptions ro;
   ro.threads = options_.threads;
   ro.track_dissipation = false;
@@ -101,7 +102,7 @@ void DigSession::build_run(bool deposit) {
     again.particles.clear();
     again.bed_file = prepared_bed_file_;
     again.deposition.enabled = false;
-    again.preparation.enabled = false;
+    again.preparation = {};
     sim_ = std::make_unique<Simulation>(again, ro);
   }
   MaterialId material = 0;
@@ -112,7 +113,11 @@ void DigSession::build_run(bool deposit) {
       tool::build_robot_tool(tool_cfg_, *robot_, material, [this](double t) { return tool_state(t); });
   tool_index_ = sim_->add_tool(std::move(built.body), std::move(built.driver), std::move(built.cavity));
   deposition_time_ = 0;
-  if (deposit) deposition_time_ = sim_->deposit(scene_.deposition);
+  if (prepare) {
+    const BedPreparationResult prep = prepare_bed(*sim_, scene_);
+    deposition_time_ = prep.simulated_time;
+    preparation_summary_ = prep.summary;
+  }
   if (prepared_bed_file_.empty()) {
     const std::string path = private_bed_path();
     sim_->save_bed(path);  // throws Error naming the file when it cannot be written
