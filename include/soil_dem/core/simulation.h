@@ -117,7 +117,8 @@ class Simulation {
   void set_wall_controller(std::size_t wall, WallController controller);
   const NeighborList& neighbors() const { return neighbors_; }
   // Parallel bonds (intact ones, plus the count and energy of the broken ones). They are made
-  // at preparation time: by the constructor, or at the end of deposit() when the scene deposits.
+  // at preparation time: by the constructor, or at the end of deposit() when the scene deposits;
+  // a bed with bonds brings its own (io/bed_file.h), counters included.
   const BondSet& bonds() const { return bonds_; }
   // The composition of contact roles the kernels of this scene were compiled with.
   std::string contact_law_name() const;
@@ -168,7 +169,7 @@ class Simulation {
   void reset_energy_counters();
   void rebuild_neighbors();
   void drop_intra_clump_pairs();
-  void make_bonds();
+  void make_bonds(const BondSet* adopted = nullptr);  // from the gaps, or a bed's
   StoredEnergies stored_energy() const;
 
   scene::SceneConfig scene_;

@@ -13,6 +13,14 @@
 //                orientation (B x 4, quaternion w x y z, body to world), mass (B), inertia (B x 3,
 //                principal, kg m^2), member_start (B + 1, uint32), member (M, uint32 particle
 //                index), member_offset (M x 3, m, body frame)
+//   /bonds       (only when the run has intact bonds or has broken some) per intact bond, in the
+//                run's list order: i, j (B, uint32 particle indices, i < j), radius, rest_distance
+//                (B, m), kn, ks (B, Pa/m), tensile_strength, shear_strength (B, Pa), shear_force
+//                (B x 3, N, on i), twist_moment (B, N m, on i about normal), bending_moment (B x 3,
+//                N m, on i), normal_force (B, N, tension positive), normal (B x 3, unit, i to j);
+//                attributes created, broken (counts since the bonds were made), released_energy
+//                (J, held by the broken bonds when they broke). Every dataset carries a 'units'
+//                attribute, the group one for its attributes.
 // Forces and contact history are stored as they were after the last step, so a scene that loads
 // the bed with the same contact law and walls continues exactly where the saved run stopped.
 #pragma once
@@ -21,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "soil_dem/contact/bonds.h"
 #include "soil_dem/neighbor/neighbor_list.h"
 #include "soil_dem/state/clump_state.h"
 #include "soil_dem/state/particle_state.h"
@@ -41,6 +50,8 @@ struct BedData {
   NeighborList neighbors;   // start/j/history/wall lists, history_stride, position_at_build
   std::vector<std::string> wall_names;
   ClumpState clumps;
+  bool has_bonds = false;  // the file has a /bonds group (then `bonds` is the saved set)
+  BondSet bonds;
 };
 
 // Writes the simulation's current state; throws soil_dem::Error naming the file on failure.

@@ -103,6 +103,40 @@ void adopt_bed(io::BedData& bed, const scene::SceneConfig& scene, ParticleState&
   clumps = bed.clumps;
 }
 
+// A bed's bonds keep the stiffness and strength they were made with, so they are adopted only
+// when the scene's pair table would have made them alike: a difference is most likely a scene
+// edited by mistake, and silently running the old calibration (or a mix) would be worse.
+void check_bed_bonds(const BondSet& bonds, const ParticleState& state, const PairTable& pairs,
+                     const scene::SceneConfig& scene) {
+  for (std::size_t k = 0; k < bonds.bonds.size(); ++k) {
+    const Bond& b = bonds.bonds[k];
+    const std::string& a = scene.materials[state.material[b.i]].name;
+    const std::string& c = scene.materials[state.material[b.j]].name;
+    const PairParams& p = pairs(state.material[b.i], state.material[b.j]);
+    const std::string where = scene.source + ": particles.from_file: bed '" + scene.bed_file + "' bond " +
+                              std::to_string(k) + " (particles " + std::to_string(state.id[b.i]) + " and " +
+                              std::to_string(state.id[b.j]) + ", materials '" + a + "' and '" + c + "')";
+    const std::string keep = "; a bed's bonds keep the parameters they were made with: load it with the "
+                             "scene's bond as saved, or bond afresh from a bed saved without bonds";
+    if (p.bond_gap < 0)
+      throw Error(where + ": interactions [" + a + ", " + c + "] has no bond" + keep);
+    const double r_min = std::min(state.radius[b.i], state.radius[b.j]);
+    const struct {
+      const char* key;
+      double bed, scene;
+      const char* unit;
+    } keys[] = {{"normal_stiffness", b.kn, p.bond_kn, " Pa/m"},
+                {"shear_stiffness", b.ks, p.bond_ks, " Pa/m"},
+                {"tensile_strength", b.tensile_strength, p.bond_tensile_strength, " Pa"},
+                {"shear_strength", b.shear_strength, p.bond_shear_strength, " Pa"},
+                {"radius_multiplier", b.radius / r_min, p.bond_radius_multiplier, ""}};
+    for (const auto& key : keys)
+      if (std::abs(key.bed - key.scene) > 1e-12 * std::abs(key.scene))
+        throw Error(where + " has " + key.key + " " + fmt(key.bed) + key.unit + ", the scene's interactions [" +
+                    a + ", " + c + "].bond." + key.key + " is " + fmt(key.scene) + key.unit + keep);
+  }
+}
+
 }  // namespace
 
 struct Simulation::Impl {
@@ -219,7 +253,16 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
       restored = true;
     }
   }
-  if (!scene_.deposition.enabled) make_bonds();
+  if (bed && bed->has_bonds) {
+    // The saved bonds, broken ones gone and counters kept; none are made from gaps.
+    check_bed_bonds(bed->bonds, state_, pairs_, scene_);
+    make_bonds(&bed->bonds);
+  } else if (!scene_.deposition.enabled) {
+    make_bonds();
+  }
+  // The bonds may have lowered the critical step; the bed's step still wins below it.
+  if (bed && !scene_.simulation.time_step.dt && bed->dt > 0 && bed->dt <= dt_report_.critical)
+    dt_ = dt_report_.dt = bed->dt;
   compute_forces(0.0);  // forces of the initial state, without advancing any history
   if (restored) {
     // The evaluation above projects the springs into the current tangent planes; the saved run
@@ -250,8 +293,8 @@ void Simulation::particles_edited() {
   guard_wall_work_ = wall_work_;
 }
 
-void Simulation::make_bonds() {
-  bonds_ = create_bonds(state_, pairs_, threads_);
+void Simulation::make_bonds(const BondSet* adopted) {
+  bonds_ = adopted ? *adopted : create_bonds(state_, pairs_, threads_);
   if (bonds_.empty()) return;
   // Bonds are stiffer than the contacts in most cemented samples: they can set the time step.
   const double bond_dt = bond_critical_step(state_, bonds_);

@@ -2,7 +2,10 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
+#include <utility>
 
 #include "soil_dem/core/simulation.h"
 
@@ -93,6 +96,12 @@ struct File {
     attr(loc, (std::string(name) + "_count").c_str(), H5T_STD_I64LE, H5T_NATIVE_LLONG, &count);
   }
 
+  void units(hid_t g, const char* dataset, const char* u) const {
+    Id ds(check(H5Dopen2(g, dataset, H5P_DEFAULT), std::string("H5Dopen2 ") + dataset), H5Dclose);
+    Id t(string_type(), H5Tclose);
+    attr(ds, "units", t, t, &u);
+  }
+
   // ---- reading ----
   hsize_t rows(hid_t g, const char* name, hsize_t want_cols) const {
     if (H5Lexists(g, name, H5P_DEFAULT) <= 0) fail(std::string("not a complete bed file: dataset '") + name + "' is missing");
@@ -176,6 +185,148 @@ void check_format(const File& f, hid_t file) {
   if (format != kFormat) f.fail("not a bed file: format '" + format + "', expected '" + kFormat + "'");
 }
 
+void write_bonds(const File& f, hid_t file, const BondSet& bs) {
+  Id g(f.check(H5Gcreate2(file, "bonds", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2 bonds"), H5Gclose);
+  std::vector<ParticleIndex> i, j;
+  std::vector<double> radius, rest, kn, ks, sigma, tau, twist, fn;
+  std::vector<Vec3> shear, bending, normal;
+  for (const Bond& b : bs.bonds) {
+    i.push_back(b.i);
+    j.push_back(b.j);
+    radius.push_back(b.radius);
+    rest.push_back(b.rest_distance);
+    kn.push_back(b.kn);
+    ks.push_back(b.ks);
+    sigma.push_back(b.tensile_strength);
+    tau.push_back(b.shear_strength);
+    shear.push_back(b.shear_force);
+    twist.push_back(b.twist_moment);
+    bending.push_back(b.bending_moment);
+    fn.push_back(b.normal_force);
+    normal.push_back(b.normal);
+  }
+  f.ints(g, "i", i, H5T_STD_U32LE, H5T_NATIVE_UINT32);
+  f.units(g, "i", "particle index");
+  f.ints(g, "j", j, H5T_STD_U32LE, H5T_NATIVE_UINT32);
+  f.units(g, "j", "particle index");
+  f.doubles(g, "radius", radius);
+  f.units(g, "radius", "m");
+  f.doubles(g, "rest_distance", rest);
+  f.units(g, "rest_distance", "m");
+  f.doubles(g, "kn", kn);
+  f.units(g, "kn", "Pa/m");
+  f.doubles(g, "ks", ks);
+  f.units(g, "ks", "Pa/m");
+  f.doubles(g, "tensile_strength", sigma);
+  f.units(g, "tensile_strength", "Pa");
+  f.doubles(g, "shear_strength", tau);
+  f.units(g, "shear_strength", "Pa");
+  f.vec3s(g, "shear_force", shear);
+  f.units(g, "shear_force", "N");
+  f.doubles(g, "twist_moment", twist);
+  f.units(g, "twist_moment", "N m");
+  f.vec3s(g, "bending_moment", bending);
+  f.units(g, "bending_moment", "N m");
+  f.doubles(g, "normal_force", fn);
+  f.units(g, "normal_force", "N");
+  f.vec3s(g, "normal", normal);
+  f.units(g, "normal", "1 (unit vector)");
+  const long long created = bs.created, broken = bs.broken;
+  f.attr(g, "created", H5T_STD_I64LE, H5T_NATIVE_LLONG, &created);
+  f.attr(g, "broken", H5T_STD_I64LE, H5T_NATIVE_LLONG, &broken);
+  f.attr(g, "released_energy", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &bs.released_energy);
+  Id t(f.string_type(), H5Tclose);
+  const char* u = "created, broken: count; released_energy: J";
+  f.attr(g, "units", t, t, &u);
+}
+
+// Bonds of a bed with n particles; every value is checked, since a bond acts on two particles
+// for the rest of the run.
+BondSet read_bonds(const File& f, hid_t file, std::size_t n) {
+  Id g(f.check(H5Gopen2(file, "bonds", H5P_DEFAULT), "H5Gopen2 bonds"), H5Gclose);
+  // Datasets by path from the file, so every message names the group.
+  const auto i = f.read_ints<ParticleIndex>(file, "bonds/i", H5T_NATIVE_UINT32);
+  const auto j = f.read_ints<ParticleIndex>(file, "bonds/j", H5T_NATIVE_UINT32);
+  const std::pair<const char*, std::vector<double>> scalars[] = {
+      {"bonds/radius", f.read_doubles(file, "bonds/radius")},
+      {"bonds/rest_distance", f.read_doubles(file, "bonds/rest_distance")},
+      {"bonds/kn", f.read_doubles(file, "bonds/kn")},
+      {"bonds/ks", f.read_doubles(file, "bonds/ks")},
+      {"bonds/tensile_strength", f.read_doubles(file, "bonds/tensile_strength")},
+      {"bonds/shear_strength", f.read_doubles(file, "bonds/shear_strength")},
+      {"bonds/twist_moment", f.read_doubles(file, "bonds/twist_moment")},
+      {"bonds/normal_force", f.read_doubles(file, "bonds/normal_force")}};
+  const std::pair<const char*, std::vector<Vec3>> vectors[] = {
+      {"bonds/shear_force", f.read_vec3s(file, "bonds/shear_force")},
+      {"bonds/bending_moment", f.read_vec3s(file, "bonds/bending_moment")},
+      {"bonds/normal", f.read_vec3s(file, "bonds/normal")}};
+  const std::size_t nb = i.size();
+  const auto length = [&](const char* name, std::size_t size) {
+    if (size != nb)
+      f.fail(std::string(name) + ": " + std::to_string(size) + " rows, bonds/i has " + std::to_string(nb));
+  };
+  length("bonds/j", j.size());
+  for (const auto& [name, v] : scalars) length(name, v.size());
+  for (const auto& [name, v] : vectors) length(name, v.size());
+  const auto bad = [&](const char* name, std::size_t k, const std::string& what) {
+    f.fail(std::string(name) + ": bond " + std::to_string(k) + " " + what);
+  };
+  for (std::size_t k = 0; k < nb; ++k) {
+    if (i[k] >= n) bad("bonds/i", k, "refers to particle " + std::to_string(i[k]) + ", the bed has " + std::to_string(n));
+    if (j[k] >= n) bad("bonds/j", k, "refers to particle " + std::to_string(j[k]) + ", the bed has " + std::to_string(n));
+    if (i[k] >= j[k]) bad("bonds/j", k, "has i " + std::to_string(i[k]) + " >= j " + std::to_string(j[k]) + " (i < j required)");
+  }
+  for (std::size_t s = 0; s < 6; ++s)  // radius .. shear_strength: lengths, stiffnesses, strengths
+    for (std::size_t k = 0; k < nb; ++k)
+      if (!(std::isfinite(scalars[s].second[k]) && scalars[s].second[k] > 0))
+        bad(scalars[s].first, k, "is not a finite positive value");
+  for (std::size_t s = 6; s < 8; ++s)
+    for (std::size_t k = 0; k < nb; ++k)
+      if (!std::isfinite(scalars[s].second[k])) bad(scalars[s].first, k, "is not finite");
+  for (const auto& [name, v] : vectors)
+    for (std::size_t k = 0; k < nb; ++k)
+      if (!v[k].allFinite()) bad(name, k, "is not finite");
+  std::vector<std::pair<ParticleIndex, ParticleIndex>> pairs;
+  for (std::size_t k = 0; k < nb; ++k) pairs.emplace_back(i[k], j[k]);
+  std::sort(pairs.begin(), pairs.end());
+  for (std::size_t k = 1; k < nb; ++k)
+    if (pairs[k] == pairs[k - 1])
+      f.fail("bonds/i, bonds/j: particles " + std::to_string(pairs[k].first) + " and " +
+             std::to_string(pairs[k].second) + " are bonded twice");
+  long long created = 0, broken = 0;
+  BondSet set;
+  f.read_attr(g, "created", H5T_NATIVE_LLONG, &created);
+  f.read_attr(g, "broken", H5T_NATIVE_LLONG, &broken);
+  f.read_attr(g, "released_energy", H5T_NATIVE_DOUBLE, &set.released_energy);
+  // Intact + broken + dropped (a particle left the domain) = created.
+  if (broken < 0 || created < broken + static_cast<long long>(nb))
+    f.fail("bonds: attributes created " + std::to_string(created) + " and broken " + std::to_string(broken) +
+           " do not fit " + std::to_string(nb) + " intact bonds (created >= intact + broken, broken >= 0)");
+  if (!(std::isfinite(set.released_energy) && set.released_energy >= 0))
+    f.fail("bonds: attribute released_energy is not a finite value >= 0 J");
+  set.created = static_cast<long>(created);
+  set.broken = static_cast<long>(broken);
+  const auto& [r, d0, kn, ks, sigma, tau, twist, fn] = scalars;
+  for (std::size_t k = 0; k < nb; ++k) {
+    Bond b;
+    b.i = i[k];
+    b.j = j[k];
+    b.radius = r.second[k];
+    b.rest_distance = d0.second[k];
+    b.kn = kn.second[k];
+    b.ks = ks.second[k];
+    b.tensile_strength = sigma.second[k];
+    b.shear_strength = tau.second[k];
+    b.twist_moment = twist.second[k];
+    b.normal_force = fn.second[k];
+    b.shear_force = vectors[0].second[k];
+    b.bending_moment = vectors[1].second[k];
+    b.normal = vectors[2].second[k];
+    set.bonds.push_back(b);
+  }
+  return set;
+}
+
 }  // namespace
 
 void write_bed(const Simulation& sim, const std::string& path) {
@@ -253,6 +404,7 @@ void write_bed(const Simulation& sim, const std::string& path) {
     f.ints(b, "member", cs.member, H5T_STD_U32LE, H5T_NATIVE_UINT32);
     f.vec3s(b, "member_offset", cs.member_offset);
   }
+  if (!sim.bonds().empty() || sim.bonds().broken > 0) write_bonds(f, file, sim.bonds());
   if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) f.fail("HDF5 H5Fflush failed");
 }
 
@@ -357,6 +509,10 @@ BedData read_bed(const std::string& path) {
       f.fail("clumps: datasets do not match");
     for (ParticleIndex m : cs.member)
       if (m >= n) f.fail("clumps/member: particle index out of range");
+  }
+  if (H5Lexists(file, "bonds", H5P_DEFAULT) > 0) {
+    bed.has_bonds = true;
+    bed.bonds = read_bonds(f, file, n);
   }
   return bed;
 }
