@@ -222,6 +222,50 @@ TEST(BedBonds, AllBrokenBedReloadsWithoutBonds) {
   std::remove(bed.c_str());
 }
 
+// A stiff bond (hard-rock, k_n 1e10 Pa/m) sets the run's step and breaks; the soft one (rock-rock,
+// 1e8 Pa/m) left would allow a 10x longer step. The reloaded bed keeps the saved step (it is below
+// the new critical one) and continues identically.
+TEST(BedBonds, StepOfABedWhoseStiffestBondBrokeIsKept) {
+  const std::string head =
+      "name: chain\n"
+      "materials: [{name: hard, density: 2000, youngs_modulus: 1e7, poisson_ratio: 0.3},\n"
+      "            {name: rock, density: 2000, youngs_modulus: 1e7, poisson_ratio: 0.3}]\n"
+      "interactions:\n"
+      "  - {materials: [hard, rock], normal: linear, normal_stiffness: 1e5, restitution: 1.0, bond: {gap: 0.002,"
+      " normal_stiffness: 1e10, shear_stiffness: 1e10, tensile_strength: 1e5, shear_strength: 1e15}}\n"
+      "  - {materials: [rock, rock], normal: linear, normal_stiffness: 1e5, restitution: 1.0, bond: {gap: 0.002,"
+      " normal_stiffness: 1e8, shear_stiffness: 1e8, tensile_strength: 1e15, shear_strength: 1e15}}\n"
+      "  - {materials: [hard, hard], normal: linear, normal_stiffness: 1e5, restitution: 1.0}\n"
+      "domain: {min: [-1, -1, -1], max: [1, 1, 1]}\n"
+      "simulation: {duration: 1, threads: 1, gravity: [0, 0, 0]}\n";
+  const std::string bed = temp_path("step.h5");
+  Simulation original(scene::parse_scene_text(
+      head + "particles: [{explicit: {material: hard, spheres: [{position: [0, 0, 0], radius: 0.01, fixed: true}]}},\n"
+             "  {explicit: {material: rock, spheres: [{position: [0.021, 0, 0], radius: 0.01, velocity: [1, 0, 0]},"
+             " {position: [0.042, 0, 0], radius: 0.01, velocity: [1, 0, 0]}]}}]\n",
+      "chain.yaml"));
+  ASSERT_EQ(original.bonds().bonds.size(), 2u);
+  EXPECT_EQ(original.time_step().critical_source, "parallel bonds (2)");
+  while (original.bonds().broken == 0) original.step();
+  for (int s = 0; s < 100; ++s) original.step();
+  ASSERT_EQ(original.bonds().bonds.size(), 1u);
+  original.save_bed(bed);
+  Simulation reloaded(scene::parse_scene_text(head + from_file(bed), "reloaded.yaml"));
+  ASSERT_EQ(reloaded.bonds().bonds.size(), 1u);
+  EXPECT_EQ(reloaded.particles().material[reloaded.bonds().bonds[0].i], reloaded.particles().material[reloaded.bonds().bonds[0].j]);
+  // The soft bond alone: its critical step is sqrt(100) = 10 times the stiff one's, or more.
+  EXPECT_GT(reloaded.time_step().critical, 5 * original.time_step().critical);
+  EXPECT_EQ(reloaded.dt(), original.dt());
+  for (int s = 0; s < 2000; ++s) {
+    original.step();
+    reloaded.step();
+  }
+  EXPECT_EQ(reloaded.particles().position, original.particles().position);
+  EXPECT_EQ(reloaded.particles().velocity, original.particles().velocity);
+  EXPECT_TRUE(same_bond(reloaded.bonds().bonds[0], original.bonds().bonds[0]));
+  std::remove(bed.c_str());
+}
+
 TEST(BedBonds, BedWithoutBondsIsBondedFromGapsAndWritesNoGroup) {
   const std::string bed = temp_path("dry.h5");
   {
