@@ -43,9 +43,10 @@ void print_summary(const Simulation& sim, double wall, const io::OutputSet* outp
   std::printf("  kinetic energy   %.6g J (rotational %.3g J)\n", e.kinetic(), e.kinetic_rotational);
   std::printf("  contacts         %ld particle-particle, %ld wall; coordination %.3f; max overlap/R* %.3g\n",
               cs.contacts, cs.wall_contacts, cs.coordination, cs.max_overlap_ratio);
+  // The bond set's own totals: for a bed that brought its bonds they include the saved run's.
   if (sim.bonds().created > 0)
     std::printf("  bonds            %ld made, %ld broken (%.5g J released), %zu intact\n", sim.bonds().created,
-                sim.bonds().broken, e.fracture_energy, sim.bonds().bonds.size());
+                sim.bonds().broken, sim.bonds().released_energy, sim.bonds().bonds.size());
   for (const auto& w : sim.walls())
     std::printf("  wall %-12s force (%.5g, %.5g, %.5g) N\n", w.name.c_str(), w.force.x(), w.force.y(),
                 w.force.z());

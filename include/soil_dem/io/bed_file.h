@@ -13,16 +13,18 @@
 //                orientation (B x 4, quaternion w x y z, body to world), mass (B), inertia (B x 3,
 //                principal, kg m^2), member_start (B + 1, uint32), member (M, uint32 particle
 //                index), member_offset (M x 3, m, body frame)
-//   /bonds       (only when the run has intact bonds or has broken some) per intact bond, in the
-//                run's list order: i, j (B, uint32 particle indices, i < j), radius, rest_distance
-//                (B, m), kn, ks (B, Pa/m), tensile_strength, shear_strength (B, Pa), shear_force
-//                (B x 3, N, on i), twist_moment (B, N m, on i about normal), bending_moment (B x 3,
-//                N m, on i), normal_force (B, N, tension positive), normal (B x 3, unit, i to j);
-//                attributes created, broken (counts since the bonds were made), released_energy
-//                (J, held by the broken bonds when they broke). Every dataset carries a 'units'
-//                attribute, the group one for its attributes.
-// Forces and contact history are stored as they were after the last step, so a scene that loads
-// the bed with the same contact law and walls continues exactly where the saved run stopped.
+//   /bonds       (only when the run has intact bonds or has broken some) per intact bond, K of
+//                them in the run's list order: i, j (K, uint32 particle indices, i < j), radius,
+//                rest_distance (K, m), kn, ks (K, Pa/m), tensile_strength, shear_strength (K, Pa),
+//                shear_force (K x 3, N, on i), twist_moment (K, N m, on i about normal),
+//                bending_moment (K x 3, N m, on i), normal_force (K, N, tension positive), normal
+//                (K x 3, unit, i to j); attributes created, broken (counts since the bonds were
+//                made), released_energy (J, held by the broken bonds when they broke). Every
+//                dataset carries a 'units' attribute, the group one for its attributes.
+// Forces, contact history and bonds are stored as they were after the last step, so a scene that
+// loads the bed with the same contact law and walls continues exactly where the saved run stopped.
+// A bed with /bonds brings them (none are made from gaps; the scene's bond parameters must match,
+// core/simulation.cpp); a bed without is bonded from the gaps as a generated sample is.
 #pragma once
 
 #include <cstdint>
