@@ -422,6 +422,26 @@ TEST_F(MalformedBonds, DuplicateBond) {
                               std::to_string(j0) + " are bonded twice");
 }
 
+TEST_F(MalformedBonds, CountersThatDoNotFit) {
+  const std::size_t intact = io::read_bed(path_).bonds.bonds.size();
+  const hid_t file = H5Fopen(path_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const hid_t g = H5Gopen2(file, "bonds", H5P_DEFAULT);
+  ASSERT_GE(g, 0);
+  ASSERT_GE(H5Adelete(g, "created"), 0);
+  const hid_t space = H5Screate(H5S_SCALAR);
+  const hid_t a = H5Acreate2(g, "created", H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(a, 0);
+  const long long one = 1;
+  EXPECT_GE(H5Awrite(a, H5T_NATIVE_LLONG, &one), 0);
+  H5Aclose(a);
+  H5Sclose(space);
+  H5Gclose(g);
+  ASSERT_GE(H5Fclose(file), 0);
+  EXPECT_EQ(read_error(), path_ + ": bonds: attributes created 1 and broken 0 do not fit " + std::to_string(intact) +
+                              " intact bonds (created >= intact + broken, broken >= 0)");
+}
+
 TEST_F(MalformedBonds, MissingDatasetIsNamed) {
   const hid_t file = H5Fopen(path_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
   ASSERT_GE(file, 0);
