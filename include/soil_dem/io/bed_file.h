@@ -13,14 +13,25 @@
 //                orientation (B x 4, quaternion w x y z, body to world), mass (B), inertia (B x 3,
 //                principal, kg m^2), member_start (B + 1, uint32), member (M, uint32 particle
 //                index), member_offset (M x 3, m, body frame)
-// Forces and contact history are stored as they were after the last step, so a scene that loads
-// the bed with the same contact law and walls continues exactly where the saved run stopped.
+//   /bonds       (only when the run has intact bonds or has broken some) per intact bond, K of
+//                them in the run's list order: i, j (K, uint32 particle indices, i < j), radius,
+//                rest_distance (K, m), kn, ks (K, Pa/m), tensile_strength, shear_strength (K, Pa),
+//                shear_force (K x 3, N, on i), twist_moment (K, N m, on i about normal),
+//                bending_moment (K x 3, N m, on i), normal_force (K, N, tension positive), normal
+//                (K x 3, unit, i to j); attributes created, broken (counts since the bonds were
+//                made), released_energy (J, held by the broken bonds when they broke). Every
+//                dataset carries a 'units' attribute, the group one for its attributes.
+// Forces, contact history and bonds are stored as they were after the last step, so a scene that
+// loads the bed with the same contact law and walls continues exactly where the saved run stopped.
+// A bed with /bonds brings them (none are made from gaps; the scene's bond parameters must match,
+// core/simulation.cpp); a bed without is bonded from the gaps as a generated sample is.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "soil_dem/contact/bonds.h"
 #include "soil_dem/neighbor/neighbor_list.h"
 #include "soil_dem/state/clump_state.h"
 #include "soil_dem/state/particle_state.h"
@@ -41,6 +52,8 @@ struct BedData {
   NeighborList neighbors;   // start/j/history/wall lists, history_stride, position_at_build
   std::vector<std::string> wall_names;
   ClumpState clumps;
+  bool has_bonds = false;  // the file has a /bonds group (then `bonds` is the saved set)
+  BondSet bonds;
 };
 
 // Writes the simulation's current state; throws soil_dem::Error naming the file on failure.
