@@ -4,11 +4,15 @@
 #
 # Soil: seed 002's Soil 1 contact parameters (linear law, Kn 3.5e5 N/m, Kt 1e5 N/m, mu 0.34), but
 # coarser than its 30-60 mm (here 40-70 mm, uniform in diameter) so that the run stays under a
-# minute on one core; restitution 0.3 and the steel-gravel pair (same law and stiffness, mu 0.34)
-# are this scene's choices, and rolling resistance is left off. The bed (1.5 m x 1.24 m, ~0.22 m
-# deep, 2500 spheres, surface near z = 0) is made by random insertion into the bin and gravity
-# deposition (the bucket waits in the air meanwhile). The lip cuts about 0.1 m deep. The world frame is the excavator's base frame: ground at
-# z = 0, the machine at x = 0, the arm digging in the x-z plane.
+# minute on two cores; restitution 0.3 and the steel-gravel pair (same law and stiffness, mu 0.34)
+# are this scene's choices, and rolling resistance is left off. The bed (1.5 m x 1.24 m, ~0.40 m
+# deep, 4550 spheres, surface near z = 0) is made by random insertion into the bin and gravity
+# deposition (the bucket waits in the air meanwhile). The lip cuts about 0.1 m deep and stays at
+# least 0.29 m (four grain diameters) above the bin floor: in a 0.22 m bed the curl pressed grains
+# onto the floor (49 kN normal force on the bucket at t = 3.9 s, against 15 kN here; draft peak
+# 12.6 kN against 5.7 kN; measured with `soil_dem run`, 2 threads, 2026-12-15). The world frame is
+# the excavator's base frame: ground at z = 0, the machine at x = 0, the arm digging in the x-z
+# plane.
 #
 #   soil_dem run config/scenes/small_dig.yaml      (make demo: --out out/demo)
 #   /usr/bin/python3 scripts/plot_run.py out/demo  (PNG plots of the timeseries)
@@ -21,17 +25,17 @@ interactions:
      restitution: 0.3, friction: 0.34}
   - {materials: [gravel, steel], normal: linear, normal_stiffness: 3.5e5, tangential_stiffness: 1.0e5,
      restitution: 0.3, friction: 0.34}
-domain: {min: [3.5, -1.5, -0.3], max: [7.5, 1.5, 2.5]}
+domain: {min: [3.5, -1.5, -0.5], max: [7.5, 1.5, 2.5]}
 particles:
   - random:
       material: gravel
-      region: {box: {min: [4.7, -0.62, -0.22], max: [6.2, 0.62, 0.25]}}
+      region: {box: {min: [4.7, -0.62, -0.40], max: [6.2, 0.62, 0.25]}}
       grading: {uniform: {min_diameter: 0.040, max_diameter: 0.070}}
-      count: 2500
+      count: 4550
 walls:
   - name: bin
     material: steel
-    box: {min: [4.7, -0.62, -0.22], max: [6.2, 0.62, 0.5], faces: [xmin, xmax, ymin, ymax, zmin]}
+    box: {min: [4.7, -0.62, -0.40], max: [6.2, 0.62, 0.5], faces: [xmin, xmax, ymin, ymax, zmin]}
 tools:
   - name: bucket
     material: steel
