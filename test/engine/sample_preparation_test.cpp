@@ -73,6 +73,26 @@ TEST(RadiusExpansion, GradedSampleReachesTheTargetPorosity) {
   EXPECT_LT(sim.energies().kinetic() / sim.particles().size(), 1e-9);
 }
 
+// An expansion cut short by max_time leaves the sample loose: an error naming the key and the
+// porosity reached, not a bed that silently misses its target.
+TEST(RadiusExpansion, MissedTargetIsAnError) {
+  auto cfg = scene::parse_scene_text(graded_box(0.38), "expansion.yaml");
+  cfg.preparation.radius_expansion.max_time = 0.002;
+  Simulation sim(cfg);
+  try {
+    prepare_sample(sim, cfg.preparation.radius_expansion, cfg.deposition);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("expansion.yaml: preparation.radius_expansion.target_porosity: the prepared sample holds "
+                        "porosity 0."),
+              std::string::npos)
+        << what;
+    EXPECT_NE(what.find("more than the tolerance 0.005 from the target 0.38: raise max_time"), std::string::npos)
+        << what;
+  }
+}
+
 }  // namespace
 }  // namespace soil_dem
 

@@ -131,3 +131,33 @@ TEST(Undercompaction, PistonAndLayersAreCheckedWhenPreparing) {
 
 }  // namespace
 }  // namespace soil_dem
+
+namespace soil_dem {
+namespace {
+
+// A target looser than the disks deposit under gravity (about 0.18 here) is not held: the run
+// stops with an error naming the key, the porosity reached and why, instead of a bed that
+// silently misses its target.
+TEST(Undercompaction, MissedTargetIsAnErrorNamingThePorosityReached) {
+  const auto cfg = scene::parse_scene_text(
+      layered_box(undercompaction("target_porosity: 0.24, layers: 2, piston_speed: 5")), "layers.yaml");
+  Simulation sim(cfg);
+  try {
+    prepare_undercompaction(sim, *cfg.preparation.undercompaction, cfg.deposition);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("layers.yaml: preparation.undercompaction.target_porosity: the prepared sample holds "
+                        "porosity 0.1"),
+              std::string::npos)
+        << what;
+    EXPECT_NE(what.find("from the target 0.2400 (tolerance 0.0100)"), std::string::npos) << what;
+    EXPECT_NE(what.find("packed denser than their strokes"), std::string::npos) << what;
+  }
+  EXPECT_THROW(scene::parse_scene_text(
+                   layered_box(undercompaction("target_porosity: 0.2, layers: 2, tolerance: 0")), "layers.yaml"),
+               Error);
+}
+
+}  // namespace
+}  // namespace soil_dem

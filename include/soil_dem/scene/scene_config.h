@@ -264,6 +264,7 @@ struct RadiusExpansionConfig {
                                     // shrunk by two largest diameters on every side
   double friction = 0;              // mu during the expansion, [0, 10]
   double tolerance = 0.005;         // -, (0, 0.05]: accepted |porosity - target| after the settle
+                                    // (a miss is an error); the expansion stops within a quarter
   double growth_per_stage = 0.005;  // -, (0, 0.1]: largest relative radius change per stage
   long stage_steps = 200;           // steps of relaxation after each radius change, >= 1
   double max_time = 5.0;            // s, > 0: simulated time allowed for the expansion
@@ -279,6 +280,8 @@ struct UndercompactionConfig {
   double piston_speed = 5.0;         // m/s, > 0: compression (seed 001 Table 2)
   double decompression_speed = 0.05; // m/s, > 0: withdrawal after each compression
   std::string piston;                // wall (face) name; "": the only plane wall facing down
+  double tolerance = 0.01;           // -, (0, 0.05]: accepted |porosity - target| after the settle
+                                     // (measurement box; a miss is an error)
 };
 struct PreparationConfig {
   bool enabled = false;

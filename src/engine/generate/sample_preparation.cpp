@@ -233,6 +233,12 @@ PreparationReport prepare_sample(Simulation& sim, const scene::RadiusExpansionCo
   sim.particles_edited();
   rep.settle_time = sim.deposit(settle);
   rep.final_porosity = porosity_in_box(p, lo, hi, plane);
+  if (std::abs(rep.final_porosity - cfg.target_porosity) > cfg.tolerance)
+    throw Error(where + ".target_porosity: the prepared sample holds porosity " + fmt(rep.final_porosity) +
+                " after the settle (" + fmt(rep.expanded_porosity) + " at the end of the expansion: " +
+                std::to_string(rep.stages) + " stages in " + fmt(rep.expansion_time) + " s of max_time " +
+                fmt(cfg.max_time) + " s), more than the tolerance " + fmt(cfg.tolerance) + " from the target " +
+                fmt(cfg.target_porosity) + ": raise max_time or growth_per_stage, or the tolerance");
   return rep;
 }
 

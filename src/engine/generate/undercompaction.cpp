@@ -4,6 +4,8 @@
 // the engine sees them until they are dropped in.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <memory>
 #include <numeric>
 
@@ -33,6 +35,12 @@ struct ControllerGuard {
 };
 
 bool along(const Vec3& n, int axis, double sign) { return n[axis] * sign > 1.0 - 1e-9; }
+
+std::string fmt4(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4f", v);
+  return b;
+}
 
 }  // namespace
 
@@ -257,6 +265,16 @@ UndercompactionReport prepare_undercompaction(Simulation& sim, const scene::Unde
     n_max = std::max(n_max, L.final_porosity);
   }
   rep.layer_spread = n_max >= n_min ? n_max - n_min : 0.0;
+  if (std::abs(rep.final_porosity - cfg.target_porosity) > cfg.tolerance)
+    throw Error(where + ".target_porosity: the prepared sample holds porosity " + fmt4(rep.final_porosity) +
+                " in the measurement box, " + fmt4(std::abs(rep.final_porosity - cfg.target_porosity)) +
+                " from the target " + fmt4(cfg.target_porosity) + " (tolerance " + fmt4(cfg.tolerance) +
+                "). " +
+                (rep.final_porosity < cfg.target_porosity
+                     ? "The layers packed denser than their strokes under gravity: a target looser than the "
+                       "grading deposits with this friction is not held (docs/particle-models.md)."
+                     : "The strokes did not compact the layers enough: raise piston_speed or the number of "
+                       "layers."));
   return rep;
 }
 

@@ -1264,6 +1264,7 @@ PreparationConfig read_preparation(const Value& v, std::optional<Value>& target_
     c.piston_speed = r.number_or("piston_speed", c.piston_speed, Range::greater(0));
     c.decompression_speed = r.number_or("decompression_speed", c.decompression_speed, Range::greater(0));
     if (const auto w = r.find("piston")) c.piston = w->name();
+    c.tolerance = r.number_or("tolerance", c.tolerance, Range::open_closed(0, 0.05));
     r.finish();
     p.undercompaction = c;
     return p;
