@@ -128,6 +128,37 @@ TEST(DigSession, ResetRestoresTheBedAndKeepsTheClockMonotonic) {
   EXPECT_GT(s.time(), before);
 }
 
+// A cemented bed: the bucket breaks bonds, and reset brings back the prepared bonds (those the
+// end of the deposition made, none broken) with their state, not the broken ones.
+TEST(DigSession, ResetRestoresTheBondsOfACementedBed) {
+  scene::SceneConfig cfg = tiny_dig();
+  scene::BondConfig bond;
+  bond.gap = 0.002;
+  bond.normal_stiffness = 3e8;
+  bond.shear_stiffness = 1e8;
+  bond.tensile_strength = 2e4;
+  bond.shear_strength = 2e4;
+  for (auto& ic : cfg.interactions)
+    if (ic.material_a == ic.material_b) ic.bond = bond;
+  DigSession s(cfg);
+  const std::vector<Bond> prepared = s.simulation().bonds().bonds;
+  ASSERT_GT(prepared.size(), 100u);
+  EXPECT_EQ(s.simulation().bonds().broken, 0);
+  s.command(scene_trajectory(s), s.time());
+  s.advance_to(1.5);
+  ASSERT_GT(s.simulation().bonds().broken, 0) << "the bucket broke some bonds";
+  s.reset();
+  const BondSet& again = s.simulation().bonds();
+  EXPECT_EQ(again.broken, 0);
+  ASSERT_EQ(again.bonds.size(), prepared.size());
+  for (std::size_t k = 0; k < prepared.size(); ++k) {
+    ASSERT_EQ(again.bonds[k].i, prepared[k].i) << k;
+    ASSERT_EQ(again.bonds[k].j, prepared[k].j) << k;
+    ASSERT_EQ(again.bonds[k].shear_force, prepared[k].shear_force) << k;
+    ASSERT_EQ(again.bonds[k].bending_moment, prepared[k].bending_moment) << k;
+  }
+}
+
 TEST(DigSession, SceneWithoutRobotToolIsRejected) {
   scene::SceneConfig cfg = tiny_dig();
   cfg.tools.clear();
