@@ -73,6 +73,43 @@ TEST(RadiusExpansion, GradedSampleReachesTheTargetPorosity) {
   EXPECT_LT(sim.energies().kinetic() / sim.particles().size(), 1e-9);
 }
 
+// Clumps grow as bodies: 3-D equant clumps expanded to a target porosity measured with their
+// union volumes (overlapping members counted once), with mass and inertia following the size.
+TEST(RadiusExpansion, ClumpSampleReachesTheTargetPorosity) {
+  std::string text = graded_box(0.40);
+  const auto from = text.find("  - random:"), to = text.find("walls:");
+  text.replace(from, to - from,
+               "  - clumps: {material: sand, template: equant, scale: 0.005, region: {min: [0, 0, 0],"
+               " max: [0.04, 0.04, 0.04]}, count: 300}\n");
+  text.replace(text.find("region: {min: [0.006"), 0, "tolerance: 0.01, ");
+  const auto cfg = scene::parse_scene_text(text, "clump_expansion.yaml");
+  Simulation sim(cfg);
+  ASSERT_EQ(sim.clumps().size(), 300u);
+  const double mass0 = sim.clumps().mass[0];
+  const Vec3 inertia0 = sim.clumps().inertia[0];
+  const PreparationReport rep = prepare_sample(sim, cfg.preparation.radius_expansion, cfg.deposition);
+  RecordProperty("final_porosity", std::to_string(rep.final_porosity));
+  RecordProperty("radius_scale", std::to_string(rep.radius_scale));
+  EXPECT_GT(rep.initial_porosity, 0.7);
+  EXPECT_GT(rep.radius_scale, 1.1);
+  EXPECT_NEAR(rep.final_porosity, 0.40, 0.01);
+  const ClumpState& c = sim.clumps();
+  const double s = rep.radius_scale;
+  EXPECT_NEAR(c.mass[0], mass0 * s * s * s, 1e-12 * c.mass[0]);
+  EXPECT_NEAR(c.inertia[0].x(), inertia0.x() * std::pow(s, 5), 1e-12 * c.inertia[0].x());
+  // The members sit rigidly on their grown bodies, with the grown radii.
+  const ParticleState& p = sim.particles();
+  for (std::size_t b = 0; b < c.size(); ++b)
+    for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1]; ++k)
+      ASSERT_LT((p.position[c.member[k]] - (c.position[b] + c.orientation[b] * c.member_offset[k])).norm(), 1e-12);
+  // The shares count each clump with its union volume.
+  const std::vector<double> share = clump_solid_shares(sim);
+  double counted = 0;
+  for (std::uint32_t k = c.member_start[0]; k < c.member_start[1]; ++k)
+    counted += share[c.member[k]] * 4.0 / 3.0 * M_PI * std::pow(p.radius[c.member[k]], 3);
+  EXPECT_NEAR(counted, c.mass[0] / 2650.0, 1e-12 * counted);
+}
+
 // An expansion cut short by max_time leaves the sample loose: an error naming the key and the
 // porosity reached, not a bed that silently misses its target.
 TEST(RadiusExpansion, MissedTargetIsAnError) {

@@ -40,7 +40,15 @@ PorosityBounds reachable_porosity(const GradingStats& g, bool plane_strain);
 // 1 - solid volume (2-D: area) of the active particles inside [lo, hi] over the box volume (area);
 // grains cut by the box count with the part inside it. Keep the box a few diameters away from
 // walls and free surfaces, where the packing thins out.
-double porosity_in_box(const ParticleState& p, const Vec3& lo, const Vec3& hi, bool plane_strain);
+// `solid_share` (optional, per particle): the factor each sphere's volume counts with; clump
+// members overlap, so they count with their body's union volume over the sum of its members'
+// volumes (clump_solid_shares), which is exact for a clump inside the box.
+double porosity_in_box(const ParticleState& p, const Vec3& lo, const Vec3& hi, bool plane_strain,
+                       const std::vector<double>* solid_share = nullptr);
+
+// 1 for free spheres; V_union / sum of member sphere volumes for clump members (3-D volumes; the
+// union volume is the body's mass over its material's density). Unchanged by a uniform scaling.
+std::vector<double> clump_solid_shares(const Simulation& sim);
 
 // The default measurement box: the bounding box of the active centres shrunk by two largest
 // diameters on every side (x and z only in plane strain).
@@ -59,7 +67,9 @@ struct PreparationReport {
 
 // Runs the radius expansion of `cfg` on the simulation, then restores the scene's friction,
 // gravity and damping and settles with `settle` (a DepositionConfig; its friction, if set, is
-// used while settling). Throws soil_dem::Error when the sample holds clumps.
+// used while settling). Clumps (3-D) grow as bodies: member offsets and radii by s, mass by s^3,
+// inertia by s^5, at constant spin. Throws soil_dem::Error for clumps in plane strain, and when
+// the settled porosity misses the target by more than cfg.tolerance.
 PreparationReport prepare_sample(Simulation& sim, const scene::RadiusExpansionConfig& cfg,
                                  const scene::DepositionConfig& settle);
 

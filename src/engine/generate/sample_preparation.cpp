@@ -88,7 +88,24 @@ PorosityBounds reachable_porosity(const GradingStats& g, bool plane) {
   return b;
 }
 
-double porosity_in_box(const ParticleState& p, const Vec3& lo, const Vec3& hi, bool plane) {
+std::vector<double> clump_solid_shares(const Simulation& sim) {
+  const ParticleState& p = sim.particles();
+  const ClumpState& c = sim.clumps();
+  std::vector<double> share(p.size(), 1.0);
+  for (std::size_t b = 0; b < c.size(); ++b) {
+    double members = 0;
+    for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1]; ++k)
+      members += 4.0 / 3.0 * M_PI * std::pow(p.radius[c.member[k]], 3);
+    const double density = sim.scene().materials[p.material[c.member[c.member_start[b]]]].density;
+    const double union_volume = c.mass[b] / density;
+    for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1]; ++k)
+      share[c.member[k]] = members > 0 ? union_volume / members : 1.0;
+  }
+  return share;
+}
+
+double porosity_in_box(const ParticleState& p, const Vec3& lo, const Vec3& hi, bool plane,
+                       const std::vector<double>* solid_share) {
   // Spheres wholly inside count fully; spheres cut by the box count the fraction of a 24^3
   // (disks: 48^2) midpoint grid over their bounding cube that is inside both (error ~1e-3 of a
   // grain's volume, far below a grain per box).
@@ -98,7 +115,7 @@ double porosity_in_box(const ParticleState& p, const Vec3& lo, const Vec3& hi, b
     if (!p.active(i)) continue;
     const Vec3& x = p.position[i];
     const double r = p.radius[i];
-    const double full = plane ? M_PI * r * r : 4.0 / 3.0 * M_PI * r * r * r;
+    const double full = (plane ? M_PI * r * r : 4.0 / 3.0 * M_PI * r * r * r) * (solid_share ? (*solid_share)[i] : 1.0);
     bool inside = true, outside = false;
     for (int a = 0; a < 3; ++a) {
       if (plane && a == 1) continue;
@@ -156,13 +173,27 @@ std::pair<Vec3, Vec3> default_measurement_box(const ParticleState& p, bool plane
 
 namespace {
 
-// Scales every moving sphere's radius by s, with its mass and inertia (same density).
-void scale_radii(ParticleState& p, double s) {
+// Scales every moving sphere's radius by s, with its mass and inertia (same density); clumps as
+// bodies (their members carry the body's mass and largest moment for the contacts).
+void scale_radii(ParticleState& p, ClumpState& c, double s) {
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (!p.moving(i)) continue;
     p.radius[i] *= s;
     p.mass[i] *= s * s * s;
     p.refresh_inverse(i);
+  }
+  const double s5 = s * s * s * s * s;
+  for (std::size_t b = 0; b < c.size(); ++b) {
+    c.mass[b] *= s * s * s;
+    c.inertia[b] *= s5;
+    c.angular_momentum[b] *= s5;  // same spin
+    for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1]; ++k) {
+      c.member_offset[k] *= s;
+      const ParticleIndex i = c.member[k];
+      p.mass[i] = c.mass[b];
+      p.inv_mass[i] = 1.0 / c.mass[b];
+      p.inv_inertia[i] = 1.0 / c.inertia[b].maxCoeff();
+    }
   }
 }
 
@@ -180,8 +211,12 @@ std::pair<Vec3, Vec3> region_of(const scene::RadiusExpansionConfig& cfg, const P
 PreparationReport prepare_sample(Simulation& sim, const scene::RadiusExpansionConfig& cfg,
                                  const scene::DepositionConfig& settle) {
   const std::string where = sim.scene().source + ": preparation.radius_expansion";
-  if (sim.clumps().size() > 0) throw Error(where + ": radius expansion of clumps is not supported");
   const bool plane = sim.scene().simulation.plane_strain;
+  if (plane && sim.clumps().size() > 0)
+    throw Error(where + ": radius expansion of clumps in plane strain is not supported (the porosity needs the "
+                        "clumps' union areas)");
+  const std::vector<double> shares = clump_solid_shares(sim);
+  const std::vector<double>* share = sim.clumps().size() > 0 ? &shares : nullptr;
   ParticleState& p = sim.mutable_particles();
   PreparationReport rep;
   const auto [lo, hi] = region_of(cfg, p, plane);
@@ -190,7 +225,7 @@ PreparationReport prepare_sample(Simulation& sim, const scene::RadiusExpansionCo
                         "diameters from its edges; give region: {min, max})");
   rep.region_min = lo;
   rep.region_max = hi;
-  rep.initial_porosity = porosity_in_box(p, lo, hi, plane);
+  rep.initial_porosity = porosity_in_box(p, lo, hi, plane, share);
 
   const Vec3 gravity = sim.gravity();
   const double damping = sim.scene().simulation.global_damping;
@@ -215,11 +250,11 @@ PreparationReport prepare_sample(Simulation& sim, const scene::RadiusExpansionCo
     if (std::abs(n - cfg.target_porosity) <= 0.25 * cfg.tolerance) break;
     double s = std::pow((1.0 - cfg.target_porosity) / (1.0 - n), power);
     s = std::clamp(s, 1.0 - cfg.growth_per_stage, 1.0 + cfg.growth_per_stage);
-    scale_radii(p, s);
+    scale_radii(p, sim.mutable_clumps(), s);
     rep.radius_scale *= s;
     sim.particles_edited();
     for (long k = 0; k < cfg.stage_steps; ++k) sim.step();
-    n = porosity_in_box(p, lo, hi, plane);
+    n = porosity_in_box(p, lo, hi, plane, share);
     ++rep.stages;
   }
   rep.expansion_time = sim.time() - t0;
@@ -232,7 +267,7 @@ PreparationReport prepare_sample(Simulation& sim, const scene::RadiusExpansionCo
   sim.set_global_damping(damping);
   sim.particles_edited();
   rep.settle_time = sim.deposit(settle);
-  rep.final_porosity = porosity_in_box(p, lo, hi, plane);
+  rep.final_porosity = porosity_in_box(p, lo, hi, plane, share);
   if (std::abs(rep.final_porosity - cfg.target_porosity) > cfg.tolerance)
     throw Error(where + ".target_porosity: the prepared sample holds porosity " + fmt(rep.final_porosity) +
                 " after the settle (" + fmt(rep.expanded_porosity) + " at the end of the expansion: " +

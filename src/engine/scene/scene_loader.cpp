@@ -1521,10 +1521,24 @@ void check_target_porosity(const SceneConfig& scene, const Value& v) {
   const bool layers = scene.preparation.undercompaction.has_value();
   const std::string method = layers ? "undercompaction" : "radius expansion";
   if (!scene.bed_file.empty()) v.fail(method + " needs generated particles, not a bed (particles.from_file)");
-  for (const auto& source : scene.particles)
-    if (std::holds_alternative<ClumpParticles>(source)) v.fail(method + " takes spheres; the scene has clumps");
   const double target = layers ? scene.preparation.undercompaction->target_porosity
                                : scene.preparation.radius_expansion.target_porosity;
+  for (const auto& source : scene.particles) {
+    if (!std::holds_alternative<ClumpParticles>(source)) continue;
+    if (layers || scene.simulation.plane_strain)
+      v.fail(method + " takes spheres" + (layers ? "" : " in plane strain (the porosity needs the clumps' union areas)") +
+             "; the scene has clumps");
+    // Packing bounds of clumps depend on their shape; these bracket random packings of rounded
+    // non-spherical grains (ellipsoids jam up to phi = 0.735, Donev et al., Science 303:990,
+    // 2004); a target the clumps cannot hold is reported by the run itself (tolerance).
+    if (target < 0.25)
+      v.fail("value " + format_number(target) + " cannot be reached: it is below 0.25, denser than random packings "
+             "of rounded non-spherical grains (phi up to about 0.74)");
+    if (target > 0.55)
+      v.fail("value " + format_number(target) + " cannot be reached: it is above 0.55, looser than random packings "
+             "of frictional grains hold under gravity");
+    return;
+  }
   const auto bounds = reachable_porosity(grading_stats(scene_diameters(scene)), scene.simulation.plane_strain);
   if (target < bounds.min)
     v.fail("value " + format_number(target) + " cannot be reached: it is " + bounds.reason_min);
