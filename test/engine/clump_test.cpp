@@ -58,6 +58,17 @@ TEST(ClumpMass, TwoOverlappingSpheresMatchTheLensClosedForm) {
   EXPECT_GT(naive - mp.volume, 0.9 * lens);
 }
 
+// The union of two disks of radius r at distance d: 2 pi r^2 minus the lens
+// 2 r^2 acos(d / 2r) - (d / 2) sqrt(4 r^2 - d^2); apart: their sum.
+TEST(ClumpMass, UnionAreaOfTwoDisksMatchesTheLensClosedForm) {
+  const double r = 0.01, d = 0.012;
+  const double lens = 2 * r * r * std::acos(d / (2 * r)) - 0.5 * d * std::sqrt(4 * r * r - d * d);
+  const double area = union_area_xz({{Vec3(0, 0, 0), r}, {Vec3(d * 0.6, 0, d * 0.8), r}});
+  EXPECT_NEAR(area, 2 * M_PI * r * r - lens, 2e-4 * area);
+  EXPECT_NEAR(union_area_xz({{Vec3(0, 0, 0), r}, {Vec3(0.05, 0, 0), 0.5 * r}}), 1.25 * M_PI * r * r,
+              2e-4 * M_PI * r * r);
+}
+
 TEST(ClumpMass, SeparateSpheresFollowTheParallelAxisTheorem) {
   const double r1 = 0.01, r2 = 0.006, gap = 0.03;
   const auto mp = union_mass_properties({{Vec3::Zero(), r1}, {Vec3(gap, 0, 0), r2}});

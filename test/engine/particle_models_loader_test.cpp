@@ -180,7 +180,7 @@ TEST(ClumpKeys, UnknownTemplateAndBadRadius) {
             "scene.yaml: particles.0.clumps.template.spheres.0.radius: value 0 is out of range (0, inf)");
 }
 
-TEST(ClumpKeys, PlanarOnlyInPlaneStrainAndExpandedIn3D) {
+TEST(ClumpKeys, PlanarOnlyInPlaneStrainAndExpandedNotLayered) {
   const auto plane = [](const std::string& tmpl) {
     std::string text = clump_scene(tmpl);
     text.replace(text.find("domain: {min: [0, 0, 0]"), 23, "domain: {min: [0, -1, 0]");
@@ -197,16 +197,21 @@ TEST(ClumpKeys, PlanarOnlyInPlaneStrainAndExpandedIn3D) {
   EXPECT_NO_THROW(parse_scene_text(plane("flat"), "scene.yaml"));  // its plane is turned onto x-z
   EXPECT_NO_THROW(parse_scene_text(plane("{spheres: [{centre: [0, 0, 0], radius: 0.004}, {centre: [0.005, 0.002, 0],"
                                          " radius: 0.003}]}"), "scene.yaml"));  // two centres: a line
-  // Radius expansion takes 3-D clumps, within the bounds of rounded non-spherical packings;
-  // undercompaction and plane strain take spheres only.
+  // Radius expansion takes clumps (3-D and planar), within the bounds of rounded non-spherical
+  // packings; undercompaction takes spheres only.
   EXPECT_NO_THROW(parse_scene_text(clump_scene("equant") + "preparation: {radius_expansion: {target_porosity: 0.4}}\n",
                                    "scene.yaml"));
   EXPECT_EQ(error_of(clump_scene("equant") + "preparation: {radius_expansion: {target_porosity: 0.2}}\n"),
             "scene.yaml: preparation.radius_expansion.target_porosity: value 0.2 cannot be reached: it is below 0.25,"
             " denser than random packings of rounded non-spherical grains (phi up to about 0.74)");
-  EXPECT_EQ(error_of(plane("flat") + "preparation: {radius_expansion: {target_porosity: 0.2}}\n"),
-            "scene.yaml: preparation.radius_expansion.target_porosity: radius expansion takes spheres in plane strain"
-            " (the porosity needs the clumps' union areas); the scene has clumps");
+  EXPECT_NO_THROW(parse_scene_text(plane("flat") + "preparation: {radius_expansion: {target_porosity: 0.2}}\n",
+                                   "scene.yaml"));
+  EXPECT_EQ(error_of(plane("flat") + "preparation: {radius_expansion: {target_porosity: 0.35}}\n"),
+            "scene.yaml: preparation.radius_expansion.target_porosity: value 0.35 cannot be reached: it is above 0.3,"
+            " looser than random packings of frictional grains hold under gravity");
+  EXPECT_EQ(error_of(clump_scene("equant") + "preparation: {undercompaction: {target_porosity: 0.4, layers: 2}}\n"),
+            "scene.yaml: preparation.undercompaction.target_porosity: undercompaction takes spheres; the scene has"
+            " clumps");
 }
 
 }  // namespace

@@ -110,6 +110,39 @@ TEST(RadiusExpansion, ClumpSampleReachesTheTargetPorosity) {
   EXPECT_NEAR(counted, c.mass[0] / 2650.0, 1e-12 * counted);
 }
 
+// Planar clumps in plane strain: the porosity is an area fraction with each clump's union of
+// disks counted once (union_area_xz).
+TEST(RadiusExpansion, PlanarClumpSampleReachesTheTargetPorosity) {
+  const std::string text =
+      "name: expansion2d\n"
+      "materials: [{name: sand, density: 2650, youngs_modulus: 5e7, poisson_ratio: 0.25},\n"
+      "            {name: steel, density: 7800, youngs_modulus: 2e11, poisson_ratio: 0.3}]\n"
+      "interactions:\n"
+      "  - {materials: [sand, sand], normal: hertz, restitution: 0.3, friction: 0.5}\n"
+      "  - {materials: [sand, steel], normal: hertz, restitution: 0.3, friction: 0.5}\n"
+      "domain: {min: [-0.01, -0.05, -0.01], max: [0.07, 0.05, 0.07]}\n"
+      "particles:\n"
+      "  - clumps: {material: sand, template: flat, scale: 0.006, region: {min: [0, -0.01, 0],"
+      " max: [0.06, 0.01, 0.06]}, count: 80}\n"
+      "walls: [{name: box, material: steel, box: {min: [0, -1, 0], max: [0.06, 1, 0.06],"
+      " faces: [xmin, xmax, zmin, zmax]}}]\n"
+      "simulation: {duration: 1, threads: 1, seed: 5, plane_strain: true}\n"
+      "deposition: {kinetic_energy_per_particle: 1e-10, max_time: 1, check_interval: 0.01}\n"
+      "preparation:\n"
+      "  radius_expansion: {target_porosity: 0.2, tolerance: 0.01,"
+      " region: {min: [0.008, -1, 0.008], max: [0.052, 1, 0.045]}}\n";
+  const auto cfg = scene::parse_scene_text(text, "clumps2d.yaml");
+  Simulation sim(cfg);
+  ASSERT_EQ(sim.clumps().size(), 80u);
+  const PreparationReport rep = prepare_sample(sim, cfg.preparation.radius_expansion, cfg.deposition);
+  RecordProperty("final_porosity", std::to_string(rep.final_porosity));
+  RecordProperty("radius_scale", std::to_string(rep.radius_scale));
+  EXPECT_GT(rep.initial_porosity, 0.5);
+  EXPECT_NEAR(rep.final_porosity, 0.20, 0.01);
+  const ParticleState& p = sim.particles();
+  for (std::size_t i = 0; i < p.size(); ++i) ASSERT_EQ(p.position[i].y(), 0.0) << i;
+}
+
 // An expansion cut short by max_time leaves the sample loose: an error naming the key and the
 // porosity reached, not a bed that silently misses its target.
 TEST(RadiusExpansion, MissedTargetIsAnError) {

@@ -40,6 +40,11 @@ struct UnionMassProperties {
 // and then counted by their centre. Depth 8: volume and inertia within ~1e-4 relative.
 UnionMassProperties union_mass_properties(const std::vector<ClumpSphere>& spheres, int depth = 8);
 
+// Area (m^2) of the union of the disks the spheres cut from the plane y = 0 (centres taken in
+// x-z, radii as given): the solid area of a planar clump in plane strain. Quadtree as above;
+// depth 12: within ~1e-4 relative.
+double union_area_xz(const std::vector<ClumpSphere>& disks, int depth = 12);
+
 // The unit normal of a plane through every sphere centre, if there is one (plane strain takes
 // only such templates: the union is then mirror-symmetric about that plane, so its normal is a
 // principal axis and the body can turn about it alone). The template's y axis is preferred when

@@ -46,8 +46,9 @@ PorosityBounds reachable_porosity(const GradingStats& g, bool plane_strain);
 double porosity_in_box(const ParticleState& p, const Vec3& lo, const Vec3& hi, bool plane_strain,
                        const std::vector<double>* solid_share = nullptr);
 
-// 1 for free spheres; V_union / sum of member sphere volumes for clump members (3-D volumes; the
-// union volume is the body's mass over its material's density). Unchanged by a uniform scaling.
+// 1 for free spheres; for clump members the body's solid over the sum of its members': in 3-D
+// V_union (mass over density) / sum of sphere volumes, in plane strain the area of the union of
+// the member disks (union_area_xz) / sum of disk areas. Unchanged by a uniform scaling.
 std::vector<double> clump_solid_shares(const Simulation& sim);
 
 // The default measurement box: the bounding box of the active centres shrunk by two largest
@@ -67,9 +68,9 @@ struct PreparationReport {
 
 // Runs the radius expansion of `cfg` on the simulation, then restores the scene's friction,
 // gravity and damping and settles with `settle` (a DepositionConfig; its friction, if set, is
-// used while settling). Clumps (3-D) grow as bodies: member offsets and radii by s, mass by s^3,
-// inertia by s^5, at constant spin. Throws soil_dem::Error for clumps in plane strain, and when
-// the settled porosity misses the target by more than cfg.tolerance.
+// used while settling). Clumps grow as bodies: member offsets and radii by s, mass by s^3,
+// inertia by s^5, at constant spin. Throws soil_dem::Error when the settled porosity misses the
+// target by more than cfg.tolerance.
 PreparationReport prepare_sample(Simulation& sim, const scene::RadiusExpansionConfig& cfg,
                                  const scene::DepositionConfig& settle);
 

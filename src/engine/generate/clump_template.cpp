@@ -55,7 +55,48 @@ void integrate(const std::vector<ClumpSphere>& spheres, const std::vector<int>& 
   }
 }
 
+// The same cell test in the x-z plane, for the area of the disks' union.
+double integrate_area(const std::vector<ClumpSphere>& disks, const std::vector<int>& candidates, double lo_x,
+                      double lo_z, double s, int depth) {
+  const double cx = lo_x + 0.5 * s, cz = lo_z + 0.5 * s;
+  std::vector<int> touching;
+  touching.reserve(candidates.size());
+  for (int k : candidates) {
+    const ClumpSphere& d = disks[k];
+    const double dx = std::abs(cx - d.centre.x()), dz = std::abs(cz - d.centre.z());
+    if ((dx + 0.5 * s) * (dx + 0.5 * s) + (dz + 0.5 * s) * (dz + 0.5 * s) <= d.radius * d.radius) return s * s;
+    const double nx = std::max(0.0, dx - 0.5 * s), nz = std::max(0.0, dz - 0.5 * s);
+    if (nx * nx + nz * nz < d.radius * d.radius) touching.push_back(k);
+  }
+  if (touching.empty()) return 0.0;
+  if (depth == 0) {
+    for (int k : touching) {
+      const double dx = cx - disks[k].centre.x(), dz = cz - disks[k].centre.z();
+      if (dx * dx + dz * dz < disks[k].radius * disks[k].radius) return s * s;
+    }
+    return 0.0;
+  }
+  const double h = 0.5 * s;
+  double area = 0;
+  for (int q = 0; q < 4; ++q) area += integrate_area(disks, touching, lo_x + h * (q & 1), lo_z + h * (q >> 1), h, depth - 1);
+  return area;
+}
+
 }  // namespace
+
+double union_area_xz(const std::vector<ClumpSphere>& disks, int depth) {
+  if (disks.empty()) return 0.0;
+  double lo_x = 1e300, lo_z = 1e300, hi_x = -1e300, hi_z = -1e300;
+  std::vector<int> all;
+  for (std::size_t k = 0; k < disks.size(); ++k) {
+    lo_x = std::min(lo_x, disks[k].centre.x() - disks[k].radius);
+    lo_z = std::min(lo_z, disks[k].centre.z() - disks[k].radius);
+    hi_x = std::max(hi_x, disks[k].centre.x() + disks[k].radius);
+    hi_z = std::max(hi_z, disks[k].centre.z() + disks[k].radius);
+    all.push_back(static_cast<int>(k));
+  }
+  return integrate_area(disks, all, lo_x, lo_z, std::max(hi_x - lo_x, hi_z - lo_z), depth);
+}
 
 UnionMassProperties union_mass_properties(const std::vector<ClumpSphere>& spheres, int depth) {
   UnionMassProperties out;

@@ -6,6 +6,7 @@
 
 #include "soil_dem/core/rng.h"
 #include "soil_dem/core/simulation.h"
+#include "soil_dem/generate/clump_template.h"
 #include "soil_dem/generate/particle_generation.h"
 
 namespace soil_dem {
@@ -91,15 +92,26 @@ PorosityBounds reachable_porosity(const GradingStats& g, bool plane) {
 std::vector<double> clump_solid_shares(const Simulation& sim) {
   const ParticleState& p = sim.particles();
   const ClumpState& c = sim.clumps();
+  const bool plane = sim.scene().simulation.plane_strain;
   std::vector<double> share(p.size(), 1.0);
+  std::vector<ClumpSphere> disks;
   for (std::size_t b = 0; b < c.size(); ++b) {
-    double members = 0;
+    double members = 0, solid = 0;
+    if (plane) {  // areas in the plane: the union of the member disks, by quadtree
+      disks.clear();
+      for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1]; ++k) {
+        const double r = p.radius[c.member[k]];
+        members += M_PI * r * r;
+        disks.push_back({c.member_offset[k], r});  // body frame: x-z is the plane
+      }
+      solid = union_area_xz(disks);
+    } else {
+      for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1]; ++k)
+        members += 4.0 / 3.0 * M_PI * std::pow(p.radius[c.member[k]], 3);
+      solid = c.mass[b] / sim.scene().materials[p.material[c.member[c.member_start[b]]]].density;
+    }
     for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1]; ++k)
-      members += 4.0 / 3.0 * M_PI * std::pow(p.radius[c.member[k]], 3);
-    const double density = sim.scene().materials[p.material[c.member[c.member_start[b]]]].density;
-    const double union_volume = c.mass[b] / density;
-    for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1]; ++k)
-      share[c.member[k]] = members > 0 ? union_volume / members : 1.0;
+      share[c.member[k]] = members > 0 ? solid / members : 1.0;
   }
   return share;
 }
@@ -212,9 +224,6 @@ PreparationReport prepare_sample(Simulation& sim, const scene::RadiusExpansionCo
                                  const scene::DepositionConfig& settle) {
   const std::string where = sim.scene().source + ": preparation.radius_expansion";
   const bool plane = sim.scene().simulation.plane_strain;
-  if (plane && sim.clumps().size() > 0)
-    throw Error(where + ": radius expansion of clumps in plane strain is not supported (the porosity needs the "
-                        "clumps' union areas)");
   const std::vector<double> shares = clump_solid_shares(sim);
   const std::vector<double>* share = sim.clumps().size() > 0 ? &shares : nullptr;
   ParticleState& p = sim.mutable_particles();

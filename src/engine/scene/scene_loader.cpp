@@ -1525,18 +1525,20 @@ void check_target_porosity(const SceneConfig& scene, const Value& v) {
                                : scene.preparation.radius_expansion.target_porosity;
   for (const auto& source : scene.particles) {
     if (!std::holds_alternative<ClumpParticles>(source)) continue;
-    if (layers || scene.simulation.plane_strain)
-      v.fail(method + " takes spheres" + (layers ? "" : " in plane strain (the porosity needs the clumps' union areas)") +
-             "; the scene has clumps");
+    if (layers) v.fail(method + " takes spheres; the scene has clumps");
     // Packing bounds of clumps depend on their shape; these bracket random packings of rounded
-    // non-spherical grains (ellipsoids jam up to phi = 0.735, Donev et al., Science 303:990,
-    // 2004); a target the clumps cannot hold is reported by the run itself (tolerance).
-    if (target < 0.25)
-      v.fail("value " + format_number(target) + " cannot be reached: it is below 0.25, denser than random packings "
-             "of rounded non-spherical grains (phi up to about 0.74)");
-    if (target > 0.55)
-      v.fail("value " + format_number(target) + " cannot be reached: it is above 0.55, looser than random packings "
-             "of frictional grains hold under gravity");
+    // non-spherical grains (3-D: ellipsoids jam up to phi = 0.735, Donev et al., Science
+    // 303:990, 2004; 2-D: a little beyond the disks' 0.14-0.25); a target the clumps cannot hold
+    // is reported by the run itself (tolerance).
+    const bool plane = scene.simulation.plane_strain;
+    const double lo = plane ? 0.10 : 0.25, hi = plane ? 0.30 : 0.55;
+    if (target < lo)
+      v.fail("value " + format_number(target) + " cannot be reached: it is below " + format_number(lo) +
+             ", denser than random packings of rounded non-spherical grains" +
+             (plane ? std::string(" in 2-D") : std::string(" (phi up to about 0.74)")));
+    if (target > hi)
+      v.fail("value " + format_number(target) + " cannot be reached: it is above " + format_number(hi) +
+             ", looser than random packings of frictional grains hold under gravity");
     return;
   }
   const auto bounds = reachable_porosity(grading_stats(scene_diameters(scene)), scene.simulation.plane_strain);
