@@ -88,8 +88,7 @@ class ToolBody {
   }
 
   // Candidate triangles near a body-frame point: indices of triangles whose dilated bounding box
-  // intersects the ball of radius r around p, ascending, each once. `out` is cleared first.
-  // Thread-safe (no scratch state in the body).
+  // intersects the ball of radius r around p. `out` is cleared first.
   void triangles_near(const Vec3& p_body, double r, std::vector<std::uint32_t>& out) const;
 
   // Contacts of one sphere with the dilated mesh: face contacts always; an edge only when no
@@ -131,6 +130,8 @@ class ToolBody {
   std::vector<std::uint32_t> cell_start_;
   std::vector<std::uint32_t> cell_triangles_;
   std::vector<Vec3> tri_min_, tri_max_;
+  mutable std::vector<std::uint32_t> stamp_;
+  mutable std::uint32_t stamp_value_ = 0;
   ToolState state_;
 };
 

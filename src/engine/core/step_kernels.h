@@ -300,19 +300,10 @@ void particle_pass(StepContext& c) {
 
 namespace soil_dem::detail {
 
-// Particle-tool contacts, after the pair pass and before the particle pass. Contact history
-// follows a particle across triangles: each new contact takes the history of the same particle's
-// previous contact whose closest point (body frame) was nearest, within one particle radius.
-//
-// Parallel over the candidates in contiguous chunks, one per thread, each writing only its own
-// particles' forces and its own contact list; the lists are joined and the tool's force, torque,
-// work and surface loads are summed in candidate order afterwards, so the result depends on the
-// thread count only through the chunking of those sums (bit-identical for a given count).
-struct ToolSurfaceSample {  // one contact's share of the surface loads
-  std::uint32_t triangle;
-  double normal, tangential, slip_speed;
-};
-
+// Particle-tool contacts, after the pair pass and before the particle pass (serial: a tool touches
+// few particles compared with the pair count). Contact history follows a particle across
+// triangles: each new contact takes the history of the same particle's previous contact whose
+// closest point (body frame) was nearest, within one particle radius.
 template <class Law, bool kObserve>
 void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
   ParticleState& s = *c.state;
@@ -327,145 +318,100 @@ void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
   old_history.swap(tool.contact_history);
   tool.force_world.setZero();
   tool.torque_world.setZero();
+  std::vector<ToolBody::Candidate> found;
+  std::vector<bool> taken;
+  std::size_t old_pos = 0;
+  ThreadAccumulator& acc = (*c.accumulators)[0];
   SurfaceLoad& load = tool.surface_load;
   const double load_dt = c.history_dt;
   load.elapsed += load_dt;
-  const std::vector<ParticleIndex>& candidates = tool.candidates;
-  const long n_cand = static_cast<long>(candidates.size());
-  // Small contact sets are not worth a parallel region (the choice depends on the count only).
-  const int chunks = n_cand >= 256 ? std::max(1, c.threads) : 1;
-
-  struct Chunk {
-    std::vector<ToolContact> contacts;
-    std::vector<double> history;
-    std::vector<ToolSurfaceSample> surface;
-    Vec3 force = Vec3::Zero(), torque = Vec3::Zero();
-    double work = 0, damping = 0;
-  };
-  std::vector<Chunk> parts(static_cast<std::size_t>(chunks));
-
-#pragma omp parallel for num_threads(chunks) schedule(static, 1) if (chunks > 1)
-  for (int chunk = 0; chunk < chunks; ++chunk) {
-    Chunk& out_chunk = parts[static_cast<std::size_t>(chunk)];
-    const long lo = n_cand * chunk / chunks, hi = n_cand * (chunk + 1) / chunks;
-    std::vector<ToolBody::Candidate> found;
-    std::vector<bool> taken;
-    // Old contacts are sorted by particle (candidates ascend): start at this chunk's first.
-    std::size_t old_pos = 0;
-    if (lo < hi) {
-      old_pos = static_cast<std::size_t>(
-          std::lower_bound(old_contacts.begin(), old_contacts.end(), candidates[lo],
-                           [](const ToolContact& a, ParticleIndex p) { return a.particle < p; }) -
-          old_contacts.begin());
-    }
-    for (long ci = lo; ci < hi; ++ci) {
-      const ParticleIndex i = candidates[ci];
-      if (!s.moving(i)) continue;
-      const Vec3 xb = T_inv * Vec3(s.position[i]);
-      tool.sphere_contacts(xb, s.radius[i], found);
-      while (old_pos < old_contacts.size() && old_contacts[old_pos].particle < i) ++old_pos;
-      std::size_t old_end = old_pos;
-      while (old_end < old_contacts.size() && old_contacts[old_end].particle == i) ++old_end;
-      taken.assign(old_end - old_pos, false);
-      const double ri = s.radius[i];
-      for (const auto& k : found) {
-        ToolContact tc;
-        tc.particle = i;
-        tc.triangle = k.triangle;
-        tc.feature = k.feature;
-        tc.point_body = k.point_body;
-        const Vec3 q = T * Vec3(k.point_body);
-        contact::ContactInput in;
-        if (k.distance > 1e-12 * ri) {
-          in.n = (q - s.position[i]) / k.distance;
-        } else {  // centre on the core surface: fall back to the face normal
-          in.n = -(T.linear() * tool.mesh().area_normal(k.triangle)).normalized();
-        }
-        in.overlap = ri + tool.sphero_radius() - k.distance;
-        in.r_eff = ri;
-        in.r_scale = ri;
-        in.m_eff = s.mass[i];
-        const double arm = ri - 0.5 * in.overlap;
-        const Vec3 p = s.position[i] + arm * in.n;
-        const Vec3 v_tool = tool.velocity_at(p);
-        in.v_rel = s.velocity[i] - v_tool;
-        if constexpr (Law::kHasTangential) in.v_rel += arm * s.angular_velocity[i].cross(in.n);
-        if constexpr (Law::kHasRolling) {
-          in.w_rel = s.angular_velocity[i] - tool.state().w_world;
-          in.inertia_eff = s.inv_inertia[i] > 0 ? 1.0 / s.inv_inertia[i] : 0.0;
-        }
-        in.dt = c.history_dt;
-        const std::size_t slot = out_chunk.contacts.size();
-        out_chunk.history.resize((slot + 1) * stride, 0.0);
-        double* h = out_chunk.history.data() + slot * stride;
-        if constexpr (Law::kHistory > 0) {
-          double best = ri;
-          std::size_t best_k = old_end;
-          for (std::size_t o = old_pos; o < old_end; ++o) {
-            const double dist = (old_contacts[o].point_body - k.point_body).norm();
-            if (!taken[o - old_pos] && dist < best) {
-              best = dist;
-              best_k = o;
-            }
-          }
-          if (best_k < old_end) {
-            taken[best_k - old_pos] = true;
-            std::copy_n(old_history.data() + best_k * stride, stride, h);
+  for (const ParticleIndex i : tool.candidates) {
+    if (!s.moving(i)) continue;
+    const Vec3 xb = T_inv * Vec3(s.position[i]);
+    tool.sphere_contacts(xb, s.radius[i], found);
+    while (old_pos < old_contacts.size() && old_contacts[old_pos].particle < i) ++old_pos;
+    std::size_t old_end = old_pos;
+    while (old_end < old_contacts.size() && old_contacts[old_end].particle == i) ++old_end;
+    taken.assign(old_end - old_pos, false);
+    const double ri = s.radius[i];
+    for (const auto& k : found) {
+      ToolContact tc;
+      tc.particle = i;
+      tc.triangle = k.triangle;
+      tc.feature = k.feature;
+      tc.point_body = k.point_body;
+      const Vec3 q = T * Vec3(k.point_body);
+      contact::ContactInput in;
+      if (k.distance > 1e-12 * ri) {
+        in.n = (q - s.position[i]) / k.distance;
+      } else {  // centre on the core surface: fall back to the face normal
+        in.n = -(T.linear() * tool.mesh().area_normal(k.triangle)).normalized();
+      }
+      in.overlap = ri + tool.sphero_radius() - k.distance;
+      in.r_eff = ri;
+      in.r_scale = ri;
+      in.m_eff = s.mass[i];
+      const double arm = ri - 0.5 * in.overlap;
+      const Vec3 p = s.position[i] + arm * in.n;
+      const Vec3 v_tool = tool.velocity_at(p);
+      in.v_rel = s.velocity[i] - v_tool;
+      if constexpr (Law::kHasTangential) in.v_rel += arm * s.angular_velocity[i].cross(in.n);
+      if constexpr (Law::kHasRolling) {
+        in.w_rel = s.angular_velocity[i] - tool.state().w_world;
+        in.inertia_eff = s.inv_inertia[i] > 0 ? 1.0 / s.inv_inertia[i] : 0.0;
+      }
+      in.dt = c.history_dt;
+      const std::size_t slot = tool.contacts.size();
+      tool.contact_history.resize((slot + 1) * stride, 0.0);
+      double* h = tool.contact_history.data() + slot * stride;
+      if constexpr (Law::kHistory > 0) {
+        double best = ri;
+        std::size_t best_k = old_end;
+        for (std::size_t o = old_pos; o < old_end; ++o) {
+          const double dist = (old_contacts[o].point_body - k.point_body).norm();
+          if (!taken[o - old_pos] && dist < best) {
+            best = dist;
+            best_k = o;
           }
         }
-        const contact::ContactOutput out =
-            Law::template evaluate<kObserve>(table(s.material[i], tool.material()), in, h);
-        s.force[i] += out.force_i;
-        Vec3 tq = Vec3::Zero();
-        if constexpr (Law::kHasTangential) tq += arm * in.n.cross(out.tangential);
-        if constexpr (Law::kHasRolling) tq += out.rolling_torque_i;
-        s.torque[i] += tq;
-        out_chunk.force -= out.force_i;
-        out_chunk.torque -= (p - origin).cross(out.force_i);
-        if constexpr (Law::kHasRolling) out_chunk.torque -= out.rolling_torque_i;
-        out_chunk.work += out.force_i.dot(v_tool) * c.history_dt;
-        if constexpr (kObserve) {
-          out_chunk.damping += out.normal_damping_work + out.tangential_damping_work;
+        if (best_k < old_end) {
+          taken[best_k - old_pos] = true;
+          std::copy_n(old_history.data() + best_k * stride, stride, h);
         }
-        tc.point_world = p;
-        tc.force_world = out.force_i;
-        tc.overlap = in.overlap;
-        tc.sliding = Law::kHasTangential &&
-                     out.tangential.squaredNorm() >=
-                         0.999999 * std::pow(table(s.material[i], tool.material()).friction *
-                                                 std::max(out.normal_force, 0.0), 2) &&
-                     out.tangential.squaredNorm() > 0;
-        if (load_dt > 0 && k.triangle < load.normal_impulse.size()) {
+      }
+      const contact::ContactOutput out =
+          Law::template evaluate<kObserve>(table(s.material[i], tool.material()), in, h);
+      s.force[i] += out.force_i;
+      Vec3 tq = Vec3::Zero();
+      if constexpr (Law::kHasTangential) tq += arm * in.n.cross(out.tangential);
+      if constexpr (Law::kHasRolling) tq += out.rolling_torque_i;
+      s.torque[i] += tq;
+      tool.force_world -= out.force_i;
+      tool.torque_world -= (p - origin).cross(out.force_i);
+      if constexpr (Law::kHasRolling) tool.torque_world -= out.rolling_torque_i;
+      const double w = out.force_i.dot(v_tool) * c.history_dt;
+      tool.work += w;
+      external_work += w;
+      if constexpr (kObserve) {
+        acc.contact_damping += out.normal_damping_work + out.tangential_damping_work;
+      }
+      tc.point_world = p;
+      tc.force_world = out.force_i;
+      tc.overlap = in.overlap;
+      tc.sliding = Law::kHasTangential &&
+                   out.tangential.squaredNorm() >= 0.999999 * std::pow(table(s.material[i], tool.material()).friction * std::max(out.normal_force, 0.0), 2) &&
+                   out.tangential.squaredNorm() > 0;
+      if (load_dt > 0 && k.triangle < load.normal_impulse.size()) {
+        const double ft = out.tangential.norm();
+        load.normal_impulse[k.triangle] += -out.force_i.dot(in.n) * load_dt;
+        load.tangential_impulse[k.triangle] += ft * load_dt;
+        if (tc.sliding) {
           const Vec3 vt = in.v_rel - in.v_rel.dot(in.n) * in.n;
-          out_chunk.surface.push_back(
-              {k.triangle, -out.force_i.dot(in.n), out.tangential.norm(), tc.sliding ? vt.norm() : -1.0});
+          load.friction_work[k.triangle] += ft * vt.norm() * load_dt;
+          load.time_at_limit[k.triangle] += load_dt;
         }
-        out_chunk.contacts.push_back(tc);
       }
-    }
-  }
-
-  // Joined in candidate order: the same sums in the same order as a serial pass per chunk.
-  std::size_t total = 0;
-  for (const Chunk& part : parts) total += part.contacts.size();
-  tool.contacts.reserve(total);
-  tool.contact_history.reserve(total * static_cast<std::size_t>(stride));
-  ThreadAccumulator& acc = (*c.accumulators)[0];
-  for (Chunk& part : parts) {
-    tool.contacts.insert(tool.contacts.end(), part.contacts.begin(), part.contacts.end());
-    tool.contact_history.insert(tool.contact_history.end(), part.history.begin(), part.history.end());
-    tool.force_world += part.force;
-    tool.torque_world += part.torque;
-    tool.work += part.work;
-    external_work += part.work;
-    acc.contact_damping += part.damping;
-    for (const ToolSurfaceSample& sample : part.surface) {
-      load.normal_impulse[sample.triangle] += sample.normal * load_dt;
-      load.tangential_impulse[sample.triangle] += sample.tangential * load_dt;
-      if (sample.slip_speed >= 0) {
-        load.friction_work[sample.triangle] += sample.tangential * sample.slip_speed * load_dt;
-        load.time_at_limit[sample.triangle] += load_dt;
-      }
+      tool.contacts.push_back(tc);
     }
   }
 }

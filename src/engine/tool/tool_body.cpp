@@ -112,6 +112,7 @@ ToolBody::ToolBody(std::string name, tool::TriangleMesh mesh_body, double sphero
   std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
   for (std::size_t t = 0; t < nt; ++t)
     for_cells(t, [&](std::size_t c) { cell_triangles_[fill[c]++] = static_cast<std::uint32_t>(t); });
+  stamp_.assign(nt, 0);
 }
 
 void ToolBody::triangles_near(const Vec3& p, double r, std::vector<std::uint32_t>& out) const {
@@ -123,22 +124,24 @@ void ToolBody::triangles_near(const Vec3& p, double r, std::vector<std::uint32_t
     c0[a] = std::clamp(static_cast<int>(lo), 0, dims_[a] - 1);
     c1[a] = std::clamp(static_cast<int>(hi), 0, dims_[a] - 1);
   }
-  // A triangle spanning several cells is found once per cell: sorting and dropping repeats also
-  // gives the deterministic order, and keeps the query free of shared scratch state (the tool
-  // pass runs it from several threads).
+  if (++stamp_value_ == 0) {
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    stamp_value_ = 1;
+  }
   for (int z = c0[2]; z <= c1[2]; ++z)
     for (int y = c0[1]; y <= c1[1]; ++y)
       for (int x = c0[0]; x <= c1[0]; ++x) {
         const std::size_t c = (static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0] + x;
         for (std::uint32_t s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
           const std::uint32_t t = cell_triangles_[s];
+          if (stamp_[t] == stamp_value_) continue;
+          stamp_[t] = stamp_value_;
           if ((p.array() + r < tri_min_[t].array()).any() || (p.array() - r > tri_max_[t].array()).any())
             continue;
           out.push_back(t);
         }
       }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
+  std::sort(out.begin(), out.end());  // deterministic order whatever the grid
 }
 
 namespace {
