@@ -52,6 +52,7 @@ struct ContactOutput {
   Vec3 tangential = Vec3::Zero();   // N, tangential part of force_i (its torque uses lever arms)
   Vec3 rolling_torque_i = Vec3::Zero();  // N m on i (j gets the opposite)
   double normal_force = 0;          // N, scalar, positive in compression
+  bool sliding = false;             // the tangential force is at its Coulomb cap (the one used)
   // Dashpot work of this step, filled only when the kernel is asked to observe. Friction
   // dissipation is not summed per contact: with Mindlin's overlap-dependent k_t the stored
   // energy is not a function of the spring alone. Simulation::energies takes it as the work of all
@@ -261,6 +262,7 @@ struct CoulombTangential {
       xi = kt > 0 ? Vec3(-ft / kt) : Vec3::Zero();
       sliding = true;
     }
+    out.sliding = sliding;
     if constexpr (kObserve) {
       if (!sliding) out.tangential_damping_work += ct * vt.squaredNorm() * c.dt;
     }

@@ -233,6 +233,12 @@ struct WearConfig {
   double coefficient = 1e-4;  // -, > 0
   double hardness = 2e9;      // Pa, > 0
 };
+// How a sphere's contacts with the dilated mesh are formed (docs/tool-contact.md).
+enum class ToolCurvature { flat, rounded };
+struct ToolContactConfig {
+  double merge_angle = 0.3490658503988659;  // rad, [0, pi/2): near-parallel contacts are one
+  ToolCurvature curvature = ToolCurvature::flat;  // radius the law sees at edges and vertices
+};
 struct ToolConfig {
   std::string name;
   std::string material;
@@ -242,6 +248,7 @@ struct ToolConfig {
   // (docs/bucket.md), mesh tools have no fill without it.
   std::optional<StrikePlaneConfig> strike_plane;
   WearConfig wear;
+  ToolContactConfig contact;
 };
 
 struct DepositionConfig {

@@ -69,6 +69,19 @@ struct SurfaceLoad {
   std::vector<double> wear_volume(const WearParams& wear) const;
 };
 
+// How the contacts of a sphere with the dilated mesh are formed (docs/tool-contact.md).
+struct ToolContactModel {
+  // rad, [0, pi/2): contacts whose normals differ by less than this are one contact (the deepest)
+  // so a tessellated curve acts as one smooth surface; a sharper fold gives one contact per face.
+  double merge_angle = 0.3490658503988659;  // 20 degrees
+  // The radius of curvature the contact law sees at an edge or vertex of the dilated surface:
+  // flat, the particle's own (as on a plane: the force does not change where a sliding sphere
+  // passes from a face onto a rounded edge); rounded, the sphero-radius cylinder and sphere
+  // (R* = r rs / (r + rs) at a vertex, sqrt(r R*) at an edge).
+  enum class Curvature : std::uint8_t { flat, rounded };
+  Curvature curvature = Curvature::flat;
+};
+
 class ToolBody {
  public:
   ToolBody(std::string name, tool::TriangleMesh mesh_body, double sphero_radius, MaterialId material);
@@ -91,10 +104,12 @@ class ToolBody {
   // intersects the ball of radius r around p. `out` is cleared first.
   void triangles_near(const Vec3& p_body, double r, std::vector<std::uint32_t>& out) const;
 
-  // Contacts of one sphere with the dilated mesh: face contacts always; an edge only when no
-  // triangle holding it touches by its face; a vertex only when no triangle or accepted edge
-  // holding it does. So a sphere on the shared edge of two coplanar triangles gets one contact,
-  // and one in a concave corner gets one per wall.
+  // Contacts of one sphere with the dilated mesh, one per smooth piece of surface it touches
+  // (docs/tool-contact.md). A feature counts only where the sphere centre lies in its own Voronoi
+  // region of the mesh: a face always; an edge only when the contact normal lies between the
+  // normals of the faces holding it (never for an edge between coplanar faces); a vertex only
+  // when the normal lies inside the cone of its faces. Contacts whose normals are within
+  // contact_model().merge_angle of one another (single linkage) are one contact: the deepest.
   struct Candidate {
     std::uint32_t triangle;
     MeshFeature feature;
@@ -102,6 +117,13 @@ class ToolBody {
     double distance;  // from the sphere centre to that point
   };
   void sphere_contacts(const Vec3& centre_body, double radius, std::vector<Candidate>& out) const;
+
+  const ToolContactModel& contact_model() const { return contact_model_; }
+  void set_contact_model(const ToolContactModel& m);
+  // Effective radius of curvature for the contact law at a feature of the dilated surface, for a
+  // sphere of radius r (m): r on a face; with Curvature::rounded the sphere-cylinder (edge) and
+  // sphere-sphere (vertex) values, else r everywhere.
+  double effective_radius(MeshFeature f, double r) const;
 
   // Records of the last step.
   Vec3 force_world = Vec3::Zero();   // N, force of the particles on the tool
@@ -117,10 +139,24 @@ class ToolBody {
   std::vector<ParticleIndex> candidates;  // particles within reach at the last build
 
  private:
+  void build_topology();
+
   std::string name_;
   tool::TriangleMesh mesh_;
   double sphero_radius_;
   MaterialId material_;
+  ToolContactModel contact_model_;
+  double merge_cos_ = 1;  // cos(merge_angle)
+  // Topology for the Voronoi tests: per triangle its unit normal (zero if degenerate) and its
+  // three edges (ab, bc, ca) as edge ids; per edge, for each face holding it, the unit direction
+  // in that face's plane, normal to the edge, pointing away from the face (CSR); per vertex, the
+  // unit directions of its edges (CSR).
+  std::vector<Vec3> face_normal_;
+  std::vector<std::array<std::uint32_t, 3>> triangle_edges_;
+  std::vector<std::uint32_t> edge_face_start_;
+  std::vector<Vec3> edge_face_dirs_;
+  std::vector<std::uint32_t> vertex_edge_start_;
+  std::vector<Vec3> vertex_edge_dirs_;
   Vec3 bound_centre_ = Vec3::Zero();
   double bound_radius_ = 0;
   // Broad phase: a uniform grid of triangle boxes in the body frame.

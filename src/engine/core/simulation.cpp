@@ -867,7 +867,8 @@ Simulation::StoredEnergies Simulation::stored_energy() const {
             const ToolContact& tc = tool.contacts[k];
             ContactInput in{};
             in.overlap = tc.overlap;
-            in.r_eff = in.r_scale = s.radius[tc.particle];
+            in.r_scale = s.radius[tc.particle];
+            in.r_eff = tool.effective_radius(tc.feature, in.r_scale);
             const auto e = Law::stored_energy(pairs_(s.material[tc.particle], tool.material()), in,
                                               tool.contact_history.data() + k * Law::kHistory);
             en += e.normal;

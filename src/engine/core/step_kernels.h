@@ -348,7 +348,7 @@ void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
         in.n = -(T.linear() * tool.mesh().area_normal(k.triangle)).normalized();
       }
       in.overlap = ri + tool.sphero_radius() - k.distance;
-      in.r_eff = ri;
+      in.r_eff = tool.effective_radius(k.feature, ri);
       in.r_scale = ri;
       in.m_eff = s.mass[i];
       const double arm = ri - 0.5 * in.overlap;
@@ -379,8 +379,16 @@ void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
           std::copy_n(old_history.data() + best_k * stride, stride, h);
         }
       }
+      // An evaluation that advances no time must leave the spring as found: the law still
+      // writes it (the cap resets a spring whose dashpot term exceeds it).
+      double scratch[Law::kHistory > 0 ? Law::kHistory : 1];
+      double* law_history = h;
+      if (Law::kHistory > 0 && !(c.history_dt > 0)) {
+        std::copy_n(h, stride, scratch);
+        law_history = scratch;
+      }
       const contact::ContactOutput out =
-          Law::template evaluate<kObserve>(table(s.material[i], tool.material()), in, h);
+          Law::template evaluate<kObserve>(table(s.material[i], tool.material()), in, law_history);
       s.force[i] += out.force_i;
       Vec3 tq = Vec3::Zero();
       if constexpr (Law::kHasTangential) tq += arm * in.n.cross(out.tangential);
@@ -389,7 +397,11 @@ void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
       tool.force_world -= out.force_i;
       tool.torque_world -= (p - origin).cross(out.force_i);
       if constexpr (Law::kHasRolling) tool.torque_world -= out.rolling_torque_i;
-      const double w = out.force_i.dot(v_tool) * c.history_dt;
+      // Power of the tool on the particle: its force at the moving contact point and, with
+      // rolling resistance, its couple against the tool's spin.
+      double power = out.force_i.dot(v_tool);
+      if constexpr (Law::kHasRolling) power += out.rolling_torque_i.dot(tool.state().w_world);
+      const double w = power * c.history_dt;
       tool.work += w;
       external_work += w;
       if constexpr (kObserve) {
@@ -398,9 +410,8 @@ void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
       tc.point_world = p;
       tc.force_world = out.force_i;
       tc.overlap = in.overlap;
-      tc.sliding = Law::kHasTangential &&
-                   out.tangential.squaredNorm() >= 0.999999 * std::pow(table(s.material[i], tool.material()).friction * std::max(out.normal_force, 0.0), 2) &&
-                   out.tangential.squaredNorm() > 0;
+      // The cap the law used (with cohesion mu (f_n + adhesion)), not mu f_n.
+      tc.sliding = Law::kHasTangential && out.sliding && out.tangential.squaredNorm() > 0;
       if (load_dt > 0 && k.triangle < load.normal_impulse.size()) {
         const double ft = out.tangential.norm();
         load.normal_impulse[k.triangle] += -out.force_i.dot(in.n) * load_dt;

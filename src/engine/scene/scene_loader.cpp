@@ -1174,6 +1174,15 @@ ToolConfig read_tool(const Value& v, ParseState& state) {
     t.wear.hardness = wm.number_or("hardness", t.wear.hardness, Range::greater(0));
     wm.finish();
   }
+  if (const auto co = m.find("contact")) {
+    MapReader cm(*co);
+    t.contact.merge_angle =
+        cm.number_or("merge_angle", t.contact.merge_angle, Range::closed_open(0, 0.5 * M_PI));
+    if (const auto cu = cm.find("curvature"))
+      t.contact.curvature = cu->choice(std::vector<std::pair<std::string, ToolCurvature>>{
+          {"flat", ToolCurvature::flat}, {"rounded", ToolCurvature::rounded}});
+    cm.finish();
+  }
   m.finish();
   add_unique(state.tool_materials, t.material);
   return t;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 namespace soil_dem {
 
@@ -113,6 +114,99 @@ ToolBody::ToolBody(std::string name, tool::TriangleMesh mesh_body, double sphero
   for (std::size_t t = 0; t < nt; ++t)
     for_cells(t, [&](std::size_t c) { cell_triangles_[fill[c]++] = static_cast<std::uint32_t>(t); });
   stamp_.assign(nt, 0);
+  build_topology();
+  set_contact_model(contact_model_);
+}
+
+void ToolBody::set_contact_model(const ToolContactModel& m) {
+  if (!(m.merge_angle >= 0 && m.merge_angle < 0.5 * M_PI))
+    throw Error("tool '" + name_ + "': contact merge_angle " + std::to_string(m.merge_angle) +
+                " rad is outside [0, pi/2)");
+  contact_model_ = m;
+  // Exactly parallel duplicates (a point on the boundary between two Voronoi regions, accepted
+  // by both within the tolerance) always merge, even with merge_angle = 0.
+  merge_cos_ = std::min(std::cos(m.merge_angle), 1.0 - 1e-9);
+}
+
+double ToolBody::effective_radius(MeshFeature f, double r) const {
+  if (contact_model_.curvature == ToolContactModel::Curvature::flat || f == MeshFeature::face) return r;
+  const double rs = sphero_radius_;
+  const double r_star = r * rs / (r + rs);  // sphere against the sphero-radius sphere of a vertex
+  switch (f) {
+    case MeshFeature::vertex_a:
+    case MeshFeature::vertex_b:
+    case MeshFeature::vertex_c:
+      return r_star;
+    default:
+      // Sphere against the sphero-radius cylinder of an edge: principal relative radii R* (across)
+      // and r (along); Hertz's equivalent radius of the nearly circular patch is their geometric
+      // mean (Johnson, Contact Mechanics, 1985, sec. 4.2).
+      return std::sqrt(r * r_star);
+  }
+}
+
+void ToolBody::build_topology() {
+  const std::size_t nt = mesh_.num_triangles();
+  const std::size_t nv = mesh_.num_vertices();
+  face_normal_.assign(nt, Vec3::Zero());
+  triangle_edges_.assign(nt, {0, 0, 0});
+  // Every triangle edge as (low vertex, high vertex, triangle, local edge), sorted so equal edges
+  // sit together: an edge id per run.
+  struct EdgeUse {
+    std::uint32_t lo, hi, tri, local;
+  };
+  std::vector<EdgeUse> uses;
+  uses.reserve(3 * nt);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const auto& tri = mesh_.triangles[t];
+    const Vec3 an = mesh_.area_normal(t);
+    double longest2 = 0;
+    for (int k = 0; k < 3; ++k)
+      longest2 = std::max(longest2, (mesh_.vertices[tri[(k + 1) % 3]] - mesh_.vertices[tri[k]]).squaredNorm());
+    // A sliver whose area is lost in round-off has no defined normal; its edges and vertices are
+    // held by its neighbours.
+    if (an.norm() > 1e-12 * longest2) face_normal_[t] = an.normalized();
+    for (std::uint32_t k = 0; k < 3; ++k) {
+      const std::uint32_t a = tri[k], b = tri[(k + 1) % 3];
+      uses.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(t), k});
+    }
+  }
+  std::sort(uses.begin(), uses.end(), [](const EdgeUse& x, const EdgeUse& y) {
+    return std::tie(x.lo, x.hi, x.tri, x.local) < std::tie(y.lo, y.hi, y.tri, y.local);
+  });
+  edge_face_start_.assign(1, 0);
+  edge_face_dirs_.clear();
+  std::vector<std::vector<Vec3>> vertex_dirs(nv);
+  for (std::size_t u = 0; u < uses.size();) {
+    std::size_t w = u;
+    const std::uint32_t edge = static_cast<std::uint32_t>(edge_face_start_.size() - 1);
+    const Vec3 p = mesh_.vertices[uses[u].lo], q = mesh_.vertices[uses[u].hi];
+    const Vec3 along = q - p;
+    const double len = along.norm();
+    for (; w < uses.size() && uses[w].lo == uses[u].lo && uses[w].hi == uses[u].hi; ++w) {
+      const EdgeUse& e = uses[w];
+      triangle_edges_[e.tri][e.local] = edge;
+      if (face_normal_[e.tri].isZero() || !(len > 0)) continue;
+      // In the face's plane, normal to the edge, away from the face: from the opposite vertex's
+      // foot on the edge line outwards.
+      const Vec3 o = mesh_.vertices[mesh_.triangles[e.tri][(e.local + 2) % 3]];
+      const Vec3 e_hat = along / len;
+      Vec3 inward = (o - p) - (o - p).dot(e_hat) * e_hat;
+      if (inward.norm() > 0) edge_face_dirs_.push_back(-inward.normalized());
+    }
+    edge_face_start_.push_back(static_cast<std::uint32_t>(edge_face_dirs_.size()));
+    if (len > 0) {
+      vertex_dirs[uses[u].lo].push_back(along / len);
+      vertex_dirs[uses[u].hi].push_back(-along / len);
+    }
+    u = w;
+  }
+  vertex_edge_start_.assign(1, 0);
+  vertex_edge_dirs_.clear();
+  for (std::size_t v = 0; v < nv; ++v) {
+    vertex_edge_dirs_.insert(vertex_edge_dirs_.end(), vertex_dirs[v].begin(), vertex_dirs[v].end());
+    vertex_edge_start_.push_back(static_cast<std::uint32_t>(vertex_edge_dirs_.size()));
+  }
 }
 
 void ToolBody::triangles_near(const Vec3& p, double r, std::vector<std::uint32_t>& out) const {
@@ -146,24 +240,18 @@ void ToolBody::triangles_near(const Vec3& p, double r, std::vector<std::uint32_t
 
 namespace {
 
-// Vertex ids of a feature: two for an edge (sorted), one for a vertex, none for the face.
-int feature_vertices(const std::array<std::uint32_t, 3>& tri, MeshFeature f, std::uint32_t v[2]) {
+// Index 0-2 of the edge (ab, bc, ca) or vertex (a, b, c) a feature names.
+int feature_index(MeshFeature f) {
   switch (f) {
-    case MeshFeature::face: return 0;
-    case MeshFeature::edge_ab: v[0] = tri[0]; v[1] = tri[1]; break;
-    case MeshFeature::edge_bc: v[0] = tri[1]; v[1] = tri[2]; break;
-    case MeshFeature::edge_ca: v[0] = tri[2]; v[1] = tri[0]; break;
-    case MeshFeature::vertex_a: v[0] = tri[0]; return 1;
-    case MeshFeature::vertex_b: v[0] = tri[1]; return 1;
-    case MeshFeature::vertex_c: v[0] = tri[2]; return 1;
-    default: return 0;  // not reached: every feature is listed (keeps v[] defined for the compiler)
+    case MeshFeature::edge_ab: case MeshFeature::vertex_a: return 0;
+    case MeshFeature::edge_bc: case MeshFeature::vertex_b: return 1;
+    case MeshFeature::edge_ca: case MeshFeature::vertex_c: return 2;
+    default: return -1;
   }
-  if (v[0] > v[1]) std::swap(v[0], v[1]);
-  return 2;
 }
 
-bool holds(const std::array<std::uint32_t, 3>& tri, std::uint32_t v) {
-  return tri[0] == v || tri[1] == v || tri[2] == v;
+bool is_edge(MeshFeature f) {
+  return f == MeshFeature::edge_ab || f == MeshFeature::edge_bc || f == MeshFeature::edge_ca;
 }
 
 }  // namespace
@@ -173,51 +261,74 @@ void ToolBody::sphere_contacts(const Vec3& c, double radius, std::vector<Candida
   const double reach = radius + sphero_radius_;
   thread_local std::vector<std::uint32_t> tris;
   triangles_near(c, reach, tris);
-  thread_local std::vector<Candidate> raw;
-  raw.clear();
+  // Features that pass the Voronoi test, with what identifies them (kind, id) and their normal.
+  struct Valid {
+    Candidate k;
+    int kind;  // 0 face, 1 edge, 2 vertex
+    std::uint32_t id;
+    Vec3 u;    // unit, from the closest point to the sphere centre
+  };
+  thread_local std::vector<Valid> valid;
+  valid.clear();
+  // Directions within this of a region boundary count for both sides; the duplicates this makes
+  // are exactly parallel and merge below, so no point between two regions is lost to round-off.
+  constexpr double kBoundaryTol = 1e-9;
   for (std::uint32_t t : tris) {
+    if (face_normal_[t].isZero()) continue;
     const auto& tri = mesh_.triangles[t];
     const ClosestPoint cp = closest_point_on_triangle(c, mesh_.vertices[tri[0]],
                                                       mesh_.vertices[tri[1]], mesh_.vertices[tri[2]]);
     const double d = (c - cp.point).norm();
-    if (d < reach) raw.push_back({t, cp.feature, cp.point, d});
-  }
-  // Faces first, then edges, then vertices, applying the shadowing rules above.
-  for (const auto& k : raw)
-    if (k.feature == MeshFeature::face) out.push_back(k);
-  const std::size_t faces = out.size();
-  auto face_holds = [&](std::uint32_t v) {
-    for (std::size_t f = 0; f < faces; ++f)
-      if (holds(mesh_.triangles[out[f].triangle], v)) return true;
-    return false;
-  };
-  std::vector<std::array<std::uint32_t, 2>> edges;
-  for (const auto& k : raw) {
-    std::uint32_t v[2];
-    if (feature_vertices(mesh_.triangles[k.triangle], k.feature, v) != 2) continue;
-    bool shadowed = false;
-    for (std::size_t f = 0; f < faces && !shadowed; ++f) {
-      const auto& tri = mesh_.triangles[out[f].triangle];
-      shadowed = holds(tri, v[0]) && holds(tri, v[1]);
+    if (!(d < reach)) continue;
+    const bool on_core = !(d > 1e-12 * reach);  // centre on the core mesh: no direction to test
+    const Vec3 u = on_core ? face_normal_[t] : Vec3((c - cp.point) / d);
+    Valid v{{t, cp.feature, cp.point, d}, 0, t, u};
+    if (cp.feature != MeshFeature::face) {
+      const int local = feature_index(cp.feature);
+      const bool edge = is_edge(cp.feature);
+      v.kind = edge ? 1 : 2;
+      v.id = edge ? triangle_edges_[t][local] : tri[local];
+      bool seen = false;
+      for (const Valid& w : valid) seen |= w.kind == v.kind && w.id == v.id;
+      if (seen) continue;
+      bool inside = true;
+      if (!on_core && edge) {
+        // Outside the prism of every face that holds the edge (between their normals).
+        for (std::uint32_t e = edge_face_start_[v.id]; e < edge_face_start_[v.id + 1] && inside; ++e)
+          inside = u.dot(edge_face_dirs_[e]) >= -kBoundaryTol;
+      } else if (!on_core) {
+        // Not beyond the vertex along any of its edges (inside the cone of its face normals).
+        for (std::uint32_t e = vertex_edge_start_[v.id]; e < vertex_edge_start_[v.id + 1] && inside; ++e)
+          inside = u.dot(vertex_edge_dirs_[e]) <= kBoundaryTol;
+      }
+      if (!inside) continue;
     }
-    if (shadowed) continue;
-    const std::array<std::uint32_t, 2> e{v[0], v[1]};
-    if (std::find(edges.begin(), edges.end(), e) != edges.end()) continue;
-    edges.push_back(e);
-    out.push_back(k);
+    valid.push_back(v);
   }
-  std::vector<std::uint32_t> vertices;
-  for (const auto& k : raw) {
-    std::uint32_t v[2];
-    if (feature_vertices(mesh_.triangles[k.triangle], k.feature, v) != 1) continue;
-    if (face_holds(v[0])) continue;
-    bool on_edge = false;
-    for (const auto& e : edges) on_edge |= e[0] == v[0] || e[1] == v[0];
-    if (on_edge) continue;
-    if (std::find(vertices.begin(), vertices.end(), v[0]) != vertices.end()) continue;
-    vertices.push_back(v[0]);
-    out.push_back(k);
+  // One contact per smooth piece: single-linkage groups of near-parallel normals, each
+  // represented by its deepest member (the nearest point of that piece of surface).
+  const std::size_t n = valid.size();
+  thread_local std::vector<std::size_t> group;
+  group.resize(n);
+  for (std::size_t a = 0; a < n; ++a) group[a] = a;
+  auto root = [&](std::size_t a) {
+    while (group[a] != a) a = group[a] = group[group[a]];
+    return a;
+  };
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = a + 1; b < n; ++b)
+      if (valid[a].u.dot(valid[b].u) >= merge_cos_) {
+        const std::size_t ra = root(a), rb = root(b);
+        if (ra != rb) group[std::max(ra, rb)] = std::min(ra, rb);
+      }
+  thread_local std::vector<std::size_t> deepest;
+  deepest.assign(n, n);
+  for (std::size_t a = 0; a < n; ++a) {
+    const std::size_t g = root(a);
+    if (deepest[g] == n || valid[a].k.distance < valid[deepest[g]].k.distance) deepest[g] = a;
   }
+  for (std::size_t a = 0; a < n; ++a)
+    if (deepest[a] < n) out.push_back(valid[deepest[a]].k);
 }
 
 }  // namespace soil_dem

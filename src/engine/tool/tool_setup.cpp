@@ -10,6 +10,16 @@
 namespace soil_dem::tool {
 
 namespace {
+ToolContactModel contact_model_of(const scene::ToolContactConfig& c) {
+  ToolContactModel m;
+  m.merge_angle = c.merge_angle;
+  m.curvature = c.curvature == scene::ToolCurvature::rounded ? ToolContactModel::Curvature::rounded
+                                                             : ToolContactModel::Curvature::flat;
+  return m;
+}
+}  // namespace
+
+namespace {
 
 Vec3 to_vec(const scene::Vec3Config& v) { return Vec3(v.x, v.y, v.z); }
 
@@ -70,6 +80,7 @@ BuiltTool build_mesh_tool(const scene::ToolConfig& cfg, const scene::MeshToolCon
   BuiltTool out{ToolBody(cfg.name, mesh, cfg.sphero_radius, material), std::move(driver), std::nullopt, 0.0};
   if (cfg.strike_plane) out.cavity.emplace(mesh, to_vec(cfg.strike_plane->point), to_vec(cfg.strike_plane->normal));
   out.body.wear = {cfg.wear.coefficient, cfg.wear.hardness};
+  out.body.set_contact_model(contact_model_of(cfg.contact));
   return out;
 }
 
@@ -116,6 +127,7 @@ BuiltTool build_robot_tool(const scene::ToolConfig& cfg, const RobotModel& model
   const Vec3 n = cfg.strike_plane ? to_vec(cfg.strike_plane->normal) : bucket_strike_normal();
   out.cavity.emplace(mesh, p, n);
   out.body.wear = {cfg.wear.coefficient, cfg.wear.hardness};
+  out.body.set_contact_model(contact_model_of(cfg.contact));
   return out;
 }
 
