@@ -1248,6 +1248,22 @@ TEST(SceneTools, WearDefaultsAndKeys) {
   EXPECT_THAT(msg2, HasSubstr("coefficent"));
 }
 
+TEST(SceneTools, ContactModelDefaultsKeysAndRanges) {
+  const SceneConfig d = parse_scene_text(tools::with_tools(tools::robot_tool()), "scene.yaml");
+  EXPECT_NEAR(d.tools[0].contact.merge_angle, 20 * M_PI / 180, 1e-15);
+  EXPECT_EQ(d.tools[0].contact.curvature, scene::ToolCurvature::flat);
+  const std::string head = "tools:\n  - {name: plate, material: steel, mesh: {file: " + tools::kStl + "}, ";
+  const SceneConfig s = parse_scene_text(
+      tools::with_tools(head + "contact: {merge_angle: 0.1, curvature: rounded}}\n"), "scene.yaml");
+  EXPECT_DOUBLE_EQ(s.tools[0].contact.merge_angle, 0.1);
+  EXPECT_EQ(s.tools[0].contact.curvature, scene::ToolCurvature::rounded);
+  EXPECT_THAT(error_of(tools::with_tools(head + "contact: {merge_angle: 1.6}}\n")),
+              HasSubstr("tools.0.contact.merge_angle"));
+  EXPECT_THAT(error_of(tools::with_tools(head + "contact: {curvature: round}}\n")),
+              HasSubstr("tools.0.contact.curvature"));
+  EXPECT_THAT(error_of(tools::with_tools(head + "contact: {merge: 0.1}}\n")), HasSubstr("merge"));
+}
+
 TEST(SceneTools, BadUrdfPath) {
   const std::string msg = error_of(tools::with_tools(tools::robot_tool("/no/such/excavator.urdf")));
   EXPECT_THAT(msg, HasSubstr("scene.yaml: tools.0.robot.urdf: cannot open '/no/such/excavator.urdf'"));
