@@ -52,35 +52,22 @@ def read(path):
 
 
 def summary(log):
-    """Dig figures: peak and mean draft force (horizontal magnitude of the force of the soil on the
-    bucket, world frame, interval means), final fill, work and energy per excavated volume."""
-    b = log.series["bucket"]
-    t = b["time"]
-    f = b["force_world"]
-    draft = np.hypot(f[:, 0], f[:, 1])
-    in_soil = np.linalg.norm(f, axis=1) > 0
-    fill = log.series["fill"]
-    energy = log.series["energy"]
-    k = int(np.argmax(draft)) if len(draft) else 0
-    out = {
-        "simulated_s": float(t[-1] - t[0]) if len(t) else 0.0,
-        "draft_peak_N": float(draft[k]) if len(draft) else 0.0,
-        "draft_peak_time_s": float(t[k]) if len(t) else 0.0,
-        "draft_mean_in_soil_N": float(draft[in_soil].mean()) if in_soil.any() else 0.0,
-        "fill_count": int(fill["count"][-1]) if len(fill["count"]) else 0,
-        "fill_mass_kg": float(fill["mass"][-1]) if len(fill["mass"]) else 0.0,
-        "fill_solid_volume_m3": float(fill["solid_volume"][-1]) if len(fill["solid_volume"]) else 0.0,
-        "fill_bulk_volume_m3": float(fill["bulk_volume"][-1]) if len(fill["bulk_volume"]) else math.nan,
-        "fill_ratio_heaped": float(fill["ratio_heaped"][-1]) if len(fill["ratio_heaped"]) else math.nan,
-        "work_J": float(energy["work"][-1]) if len(energy["work"]) else 0.0,
-        "energy_per_solid_volume_J_m3": float(energy["energy_per_solid_volume"][-1])
-        if len(energy["energy_per_solid_volume"]) else math.nan,
+    """The dig figures the node computed (include/soil_dem/metrics/dig_metrics.h) and wrote as
+    "dig:<name>" attributes of /log at shutdown: read back, not recomputed, so the CLI, the node
+    and this script give one figure one definition. Plus the run's timing and the frame count."""
+    figures = {k[len("dig:"):]: float(v) for k, v in log.attrs.items() if k.startswith("dig:")}
+    if not figures:
+        raise KeyError("no dig figures in /log (the node writes them when it shuts down)")
+    out = dict(figures)
+    out["fill_count"] = int(out.get("fill_count", 0))
+    out.update({
         "real_time_factor": float(log.attrs.get("run_real_time_factor", "nan")),
         "wall_time_s": float(log.attrs.get("run_wall_time_s", "nan")),
         "running_wall_time_s": float(log.attrs.get("run_running_wall_time_s", log.attrs.get("run_wall_time_s", "nan"))),
+        "run_simulated_s": float(log.attrs.get("run_simulated_time_s", out.get("simulated_s", "nan"))),
         "threads": log.attrs.get("run_threads", "?"),
         "frames": log.frame_count,
-    }
+    })
     return out
 
 
@@ -96,11 +83,13 @@ def main():
         return 1
     print("dig summary (%s):" % a.log)
     print("  simulated        %.3f s in %.1f s of wall-clock time (%.1f s running): real-time factor %.3g"
-          " (%s threads)" % (s["simulated_s"], s["wall_time_s"], s["running_wall_time_s"], s["real_time_factor"],
+          " (%s threads)" % (s["run_simulated_s"], s["wall_time_s"], s["running_wall_time_s"], s["real_time_factor"],
                              s["threads"]))
-    print("  draft force      peak %.4g N at t = %.3f s, mean %.4g N while in the soil"
-          " (horizontal force of the soil on the bucket)" % (s["draft_peak_N"], s["draft_peak_time_s"],
-                                                           s["draft_mean_in_soil_N"]))
+    print("  draft force      peak per step %.4g N at t = %.3f s; peak of %.3g s means %.4g N at t = %.3f s;"
+          " mean %.4g N over %.3g s in the soil (horizontal force of the soil on the bucket)"
+          % (s["draft_peak_step_N"], s["draft_peak_step_time_s"], s["draft_interval_s"], s["draft_peak_interval_N"],
+             s["draft_peak_interval_time_s"], s["draft_mean_in_soil_N"], s["time_in_soil_s"]))
+    print("  vertical force   peak per step %.4g N" % s["vertical_peak_step_N"])
     bulk = s["fill_bulk_volume_m3"]
     print("  final fill       %d particles, %.4g kg, solid volume %.4g m^3%s"
           % (s["fill_count"], s["fill_mass_kg"], s["fill_solid_volume_m3"],

@@ -6,12 +6,13 @@
 #include <cmath>
 
 #include "commands.h"
-#include "dig_report.h"
 #include "options.h"
 #include "progress.h"
 #include "soil_dem/core/simulation.h"
 #include "soil_dem/generate/bed_preparation.h"
+#include "soil_dem/io/dig_summary.h"
 #include "soil_dem/io/output_set.h"
+#include "soil_dem/metrics/dig_metrics.h"
 #include "soil_dem/scene/scene_loader.h"
 
 namespace soil_dem::cli {
@@ -29,7 +30,8 @@ bool needs_dissipation(const scene::OutputConfig& out) {
   return false;
 }
 
-void print_summary(const Simulation& sim, double wall, const io::OutputSet* outputs, const DigReport& dig) {
+void print_summary(const Simulation& sim, double wall, const io::OutputSet* outputs,
+                   const std::vector<metrics::DigFigures>& dig) {
   const EnergyReport e = sim.energies();
   const ContactStats cs = sim.contact_stats();
   const double pss = wall > 0 ? static_cast<double>(sim.particles().size()) * sim.step_count() / wall : 0;
@@ -52,23 +54,22 @@ void print_summary(const Simulation& sim, double wall, const io::OutputSet* outp
                 w.force.z());
   for (std::size_t k = 0; k < sim.tools().size(); ++k) {
     const ToolBody& t = sim.tools()[k];
-    const tool::FillResult fill = sim.tool_fill(k);
+    const metrics::DigFigures& d = dig.at(k);
     std::printf("  tool %-12s force (%.5g, %.5g, %.5g) N, work %.5g J, fill %ld particles %.4g kg %.4g m3\n",
-                t.name().c_str(), t.force_world.x(), t.force_world.y(), t.force_world.z(), t.work, fill.count,
-                fill.mass, fill.solid_volume);
-    if (k < dig.tool_count()) {
-      const DraftStats& d = dig.draft(k);
-      std::printf("    draft force    peak %.5g N at t = %.4g s, mean %.5g N over %ld of %ld steps in contact"
-                  " (horizontal force magnitude)\n",
-                  d.peak_N, d.peak_time_s, d.mean_N(), d.contact_steps, d.steps);
-    }
+                t.name().c_str(), t.force_world.x(), t.force_world.y(), t.force_world.z(), t.work, d.fill_count,
+                d.fill_mass_kg, d.fill_solid_volume_m3);
+    std::printf("    draft force    (horizontal force of the soil on the tool) peak per step %.5g N at t = %.4g s;"
+                " peak of %.3g s means %.5g N at t = %.4g s; mean in the soil %.5g N over %.4g s\n",
+                d.draft_peak_step_N, d.draft_peak_step_time_s, d.draft_interval_s, d.draft_peak_interval_N,
+                d.draft_peak_interval_time_s, d.draft_mean_in_soil_N, d.time_in_soil_s);
+    std::printf("    vertical force peak per step %.5g N\n", d.vertical_peak_step_N);
     std::printf("    final fill     %ld particles, %.5g kg, solid volume %.5g m3; bulk volume %.5g m3"
                 " (%.3g of struck, %.3g of heaped capacity)\n",
-                fill.count, fill.mass, fill.solid_volume, fill.bulk_volume, fill.ratio_struck, fill.ratio_heaped);
-    const double epv = energy_per_volume(t.work, fill.solid_volume);
-    if (std::isfinite(epv))
+                d.fill_count, d.fill_mass_kg, d.fill_solid_volume_m3, d.fill_bulk_volume_m3, d.fill_ratio_struck,
+                d.fill_ratio_heaped);
+    if (std::isfinite(d.energy_per_solid_volume_J_m3))
       std::printf("    energy         work %.5g J, per excavated solid volume %.5g J/m3 (%.4g kJ/m3)\n", t.work,
-                  epv, epv * 1e-3);
+                  d.energy_per_solid_volume_J_m3, d.energy_per_solid_volume_J_m3 * 1e-3);
     else
       std::printf("    energy         work %.5g J, per excavated solid volume: n/a (empty fill)\n", t.work);
   }
@@ -104,17 +105,28 @@ int run_command(const std::vector<std::string>& raw) {
     outputs = std::make_unique<io::OutputSet>(cfg.outputs, out_dir, *sim);
     outputs->on_step(*sim);
     Progress progress(cfg.simulation.duration, stderr);
-    DigReport dig(sim->tools().size());
+    std::vector<metrics::DigMetrics> dig(sim->tools().size());
     while (sim->time() < cfg.simulation.duration - 0.5 * sim->dt()) {
       sim->step();
       for (std::size_t k = 0; k < sim->tools().size(); ++k)
-        dig.sample(k, sim->tools()[k].force_world, sim->tools()[k].contacts.size(), sim->time());
+        dig[k].sample(sim->time(), sim->dt(), sim->tools()[k].force_world, !sim->tools()[k].contacts.empty());
       outputs->on_step(*sim);
       progress.update(sim->time(), sim->step_count());
     }
     outputs->finish(*sim);
     progress.done(sim->time(), sim->step_count());
-    print_summary(*sim, progress.wall_seconds(), outputs.get(), dig);
+    std::vector<metrics::DigFigures> figures;
+    std::vector<std::string> tool_names;
+    for (std::size_t k = 0; k < sim->tools().size(); ++k) {
+      figures.push_back(dig[k].figures(sim->tools()[k].work, sim->tool_fill(k)));
+      tool_names.push_back(sim->tools()[k].name());
+    }
+    print_summary(*sim, progress.wall_seconds(), outputs.get(), figures);
+    if (!figures.empty()) {
+      const std::string path = out_dir + "/dig_summary.yaml";
+      io::write_dig_summary(path, tool_names, figures);
+      std::printf("  wrote            %s\n", path.c_str());
+    }
     if (args.has("save-bed")) {
       // The end state with its contact history: `particles: {from_file: ...}` continues from it.
       const std::string bed = args.value("save-bed", "");

@@ -437,6 +437,9 @@ int DigNode::run() {
       log_->set_attribute("run_real_time_factor", fmt(rtf, 6));
       log_->set_attribute("run_requested_real_time_factor", fmt(p_.real_time_factor, 6));
       log_->set_attribute("run_threads", std::to_string(session_->simulation().threads()));
+      // The dig figures, computed once in the engine (metrics/dig_metrics.h): the script reads them.
+      for (const auto& [name, value] : session_->dig_figures().named())
+        log_->set_attribute("dig:" + name, fmt(value, 9));
       log_->close();
       ROS_INFO("soil_dem_node: log %s closed with %ld frames and %ld series rows", log_->path().c_str(), log_->frames(),
                log_->rows());

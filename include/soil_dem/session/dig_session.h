@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "soil_dem/core/simulation.h"
+#include "soil_dem/metrics/dig_metrics.h"
 #include "soil_dem/scene/scene_config.h"
 #include "soil_dem/tool/robot_model.h"
 #include "soil_dem/tool/trajectory_follower.h"
@@ -98,6 +99,9 @@ class DigSession {
   double bucket_power() const;  // W, F.v + tau.omega of the bucket on the soil now
   // work() per excavated solid volume (J/m^3); NaN with an empty fill.
   double energy_per_solid_volume() const;
+  // The dig figures of the current run (since the start or the last reset(); metrics/dig_metrics.h):
+  // what the node logs at shutdown and scripts/soil_dem_log.py prints.
+  metrics::DigFigures dig_figures() const { return metrics_.figures(work(), fill()); }
 
   const tool::TrajectoryFollower& follower() const { return follower_; }
   const Eigen::VectorXd& initial_position() const { return initial_q_; }
@@ -122,6 +126,7 @@ class DigSession {
   std::string preparation_summary_;
   long steps_ = 0;
   tool::WrenchAverager average_;
+  metrics::DigMetrics metrics_;
   mutable long fill_step_ = -1;  // steps_ at which fill_ was measured
   mutable tool::FillResult fill_;
 };

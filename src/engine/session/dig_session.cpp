@@ -124,6 +124,7 @@ void DigSession::build_run(bool prepare) {
     prepared_bed_file_ = path;
   }
   average_.reset();
+  metrics_.reset();
   fill_step_ = -1;
 }
 
@@ -132,6 +133,7 @@ void DigSession::step() {
   ++steps_;
   const ToolBody& b = bucket();
   average_.add(b.force_world, b.torque_world, b.state().T_world_body, sim_->dt());
+  metrics_.sample(time(), sim_->dt(), b.force_world, !b.contacts.empty());
 }
 
 void DigSession::advance_to(double t) {
@@ -192,8 +194,7 @@ double DigSession::bucket_power() const {
 
 double DigSession::energy_per_solid_volume() const {
   const tool::FillResult& f = fill();
-  if (f.solid_volume <= 0) return std::numeric_limits<double>::quiet_NaN();
-  return work() / f.solid_volume;
+  return metrics::energy_per_volume(work(), f.solid_volume);
 }
 
 }  // namespace soil_dem::session
