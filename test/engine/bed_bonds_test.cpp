@@ -76,14 +76,18 @@ std::set<std::pair<ParticleIndex, ParticleIndex>> bonded_pairs(const BondSet& s)
   return out;
 }
 
-constexpr int kBefore = 6000, kAfter = 3000;  // steps before the save, and after it
+// Time before the save (6000 steps of the former bond-blind step, 0.2 x 4.386e-5 s; the pair's
+// 12-degree-of-freedom limit with the contact in parallel is 3.905e-5 s, docs/contact-models.md),
+// and steps after it.
+constexpr double kBefore = 0.0526;  // s
+constexpr int kAfter = 3000;
 
 TEST(BedBonds, CementedBedSaveReloadContinueIsBitIdentical) {
   const std::string bed = temp_path("continue.h5");
   Simulation original(scene::parse_scene_text(cemented_head() + kGenerated, "cemented.yaml"));
   const long created = original.bonds().created;
   ASSERT_GT(created, 100);
-  for (int s = 0; s < kBefore; ++s) original.step();
+  original.run_until(kBefore);
   const long broken_at_save = original.bonds().broken;
   const std::size_t intact_at_save = original.bonds().bonds.size();
   ASSERT_GT(broken_at_save, 0) << "no bond broke before the save";
@@ -159,7 +163,7 @@ TEST(BedBonds, CementedBedSaveReloadContinueIsBitIdentical) {
 TEST(BedBonds, BrokenBondsStayBrokenAfterReload) {
   const std::string bed = temp_path("broken.h5");
   Simulation original(scene::parse_scene_text(cemented_head() + kGenerated, "cemented.yaml"));
-  for (int s = 0; s < kBefore; ++s) original.step();
+  original.run_until(kBefore);
   ASSERT_GT(original.bonds().broken, 0);
   original.save_bed(bed);
   const io::BedData d = io::read_bed(bed);

@@ -20,6 +20,7 @@
 
 #include "soil_dem/contact/pair_params.h"
 #include "soil_dem/core/types.h"
+#include "soil_dem/state/clump_state.h"
 #include "soil_dem/state/particle_state.h"
 
 namespace soil_dem {
@@ -76,8 +77,17 @@ struct BrokenBondLoad {
 };
 long bond_pass(ParticleState& state, BondSet& set, double dt, std::vector<BrokenBondLoad>* broken_loads);
 
-// Stability limit 2/omega of the stiffest bond mode (translation and rotation of the bonded
-// pair), s; infinity without bonds.
-double bond_critical_step(const ParticleState& state, const BondSet& set);
+// Stability limit 2/omega_max of the bonded pairs, s; infinity without bonds. omega_max^2 is the
+// largest eigenvalue of K v = omega^2 M v over the 12 degrees of freedom of each pair (both
+// centres' translations and rotations): the shear spring couples translation and rotation, so no
+// single-body estimate is safe (one came out 16 % above the limit for equal spheres, 2-5 times
+// below it for radius ratios 2-4). K holds the bond's four springs with the pair's contact springs
+// in parallel (normal, and tangential where the pair has friction; contact_springs() at
+// velocity_scale), whether or not the pair touches now. The contact's dashpot lowers the limit
+// to 2/omega (sqrt(1 + z^2) - z), with z = zeta sqrt(k_n,c / (k_n,c + k_n A)) the damping ratio it
+// leaves the stiffer mode. A clump member moves with its body: its 6 x 6 block of M^-1 is the
+// body's mobility at the member centre (docs/contact-models.md).
+double bond_critical_step(const ParticleState& state, const BondSet& set, const PairTable& pairs,
+                          double velocity_scale, const ClumpState* clumps = nullptr);
 
 }  // namespace soil_dem

@@ -71,6 +71,16 @@ double hertz_restitution(double damping_ratio);
 
 PairTable build_pair_table(const scene::SceneConfig& scene);
 
+// Contact springs as the time-step estimates see them, N/m: the linear law's at r_scale; Hertz's
+// at the overlap of a head-on impact at velocity_scale with effective mass m_eff (the tangent
+// stiffnesses 2 E* a and 8 G* a); Luding's unloading branch when it is stiffer. contact_time is
+// the duration of that impact (half a period of the damped linear spring, 2.94 delta/v for Hertz).
+struct ContactSprings {
+  double kn = 0, kt = 0, contact_time = 0;
+};
+ContactSprings contact_springs(const PairParams& p, double m_eff, double r_eff, double r_scale,
+                               double velocity_scale);
+
 // The contact law a pair actually uses, as a composition of roles with their parameters, e.g.
 // "HertzNormal + CoulombTangential(mu=0.5)" (soil_dem check).
 std::string describe_pair(const PairParams& p);

@@ -1,5 +1,6 @@
 #include "soil_dem/contact/bonds.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <limits>
 
@@ -108,18 +109,94 @@ long bond_pass(ParticleState& s, BondSet& set, double dt, std::vector<BrokenBond
   return broken;
 }
 
-double bond_critical_step(const ParticleState& s, const BondSet& set) {
-  double omega2 = 0;
-  for (const Bond& b : set.bonds) {
-    const double a = b.area();
-    const double k_lin = std::max(b.kn, b.ks) * a;  // N/m
-    const double arm = std::max(s.radius[b.i], s.radius[b.j]);
-    // The shear spring also turns the particles through its lever arm.
-    const double k_rot = std::max(b.kn * b.second_moment(), b.ks * b.polar_moment()) + k_lin * arm * arm;
-    omega2 = std::max(omega2, k_lin * (s.inv_mass[b.i] + s.inv_mass[b.j]));
-    omega2 = std::max(omega2, k_rot * (s.inv_inertia[b.i] + s.inv_inertia[b.j]));
+namespace {
+
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+using Mat12 = Eigen::Matrix<double, 12, 12>;
+
+Eigen::Matrix3d cross_matrix(const Vec3& a) {  // cross_matrix(a) x = a x x
+  Eigen::Matrix3d m;
+  m << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
+  return m;
+}
+
+// Square root of the inverse mass (mobility) of one end, in (translation of the centre, rotation).
+// A sphere: diag(1/m, 1/I). A clump member at d from its body's centre of mass, the body of mass M
+// and world inverse inertia A: a force F and torque t there give the body F and t + d x F, so the
+// centre accelerates by F/M - [d] A ([d] F + t) and the body turns by A ([d] F + t).
+Mat6 mobility_sqrt(const ParticleState& s, ParticleIndex i, const ClumpState* clumps, const std::vector<std::int32_t>& body) {
+  Mat6 w = Mat6::Zero();
+  const std::int32_t b = body.empty() ? -1 : body[i];
+  if (b < 0 || !s.active(i)) {
+    w.diagonal() << Vec3::Constant(std::sqrt(s.inv_mass[i])), Vec3::Constant(std::sqrt(s.inv_inertia[i]));
+    return w;
   }
-  return omega2 > 0 ? 2.0 / std::sqrt(omega2) : std::numeric_limits<double>::infinity();
+  const Eigen::Matrix3d r = clumps->orientation[b].toRotationMatrix();
+  const Eigen::Matrix3d a = r * clumps->inertia[b].cwiseInverse().asDiagonal() * r.transpose();
+  const Eigen::Matrix3d d = cross_matrix(s.position[i] - clumps->position[b]);
+  w.topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() / clumps->mass[b] - d * a * d;
+  w.topRightCorner<3, 3>() = -d * a;
+  w.bottomLeftCorner<3, 3>() = a * d;
+  w.bottomRightCorner<3, 3>() = a;
+  return Eigen::SelfAdjointEigenSolver<Mat6>(w).operatorSqrt();
+}
+
+}  // namespace
+
+double bond_critical_step(const ParticleState& s, const BondSet& set, const PairTable& pairs, double velocity_scale,
+                          const ClumpState* clumps) {
+  std::vector<std::int32_t> body;
+  if (clumps && clumps->size() > 0) {
+    body.assign(s.size(), -1);
+    for (std::size_t b = 0; b < clumps->size(); ++b)
+      for (std::uint32_t k = clumps->member_start[b]; k < clumps->member_start[b + 1]; ++k)
+        body[clumps->member[k]] = static_cast<std::int32_t>(b);
+  }
+  double limit = std::numeric_limits<double>::infinity();
+  for (const Bond& b : set.bonds) {
+    const ParticleIndex i = b.i, j = b.j;
+    const Vec3 d = s.position[j] - s.position[i];
+    const double dist = d.norm();
+    const Vec3 n = dist > 0 ? Vec3(d / dist) : b.normal;
+    const double gap = dist - s.radius[i] - s.radius[j];
+    const double arm_i = s.radius[i] + 0.5 * gap, arm_j = s.radius[j] + 0.5 * gap;
+    // Contact springs of the pair law, as if the pair touched.
+    const PairParams& p = pairs(s.material[i], s.material[j]);
+    const double mi = s.inv_mass[i] > 0 ? 1.0 / s.inv_mass[i] : 0.0, mj = s.inv_mass[j] > 0 ? 1.0 / s.inv_mass[j] : 0.0;
+    const double me = mi > 0 && mj > 0 ? mi * mj / (mi + mj) : std::max(mi, mj);
+    const double r_eff = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j]);
+    const ContactSprings c = contact_springs(p, me, r_eff, 2.0 * r_eff, velocity_scale);
+    const double k_normal = b.kn * b.area() + c.kn;
+    const double k_shear = b.ks * b.area() + (p.friction > 0 ? c.kt : 0.0);
+    // K = k_normal S^T P S + k_shear G^T T G + k_s J D^T P D + k_n I D^T T D over
+    // q = (u_i, theta_i, u_j, theta_j): S q = u_j - u_i (stretch), D q = theta_j - theta_i, and
+    // G q the relative displacement of the two material points at the bond centre (bonds.h).
+    const Eigen::Matrix3d P = n * n.transpose(), T = Eigen::Matrix3d::Identity() - P, N = cross_matrix(n);
+    Eigen::Matrix<double, 3, 12> S = Eigen::Matrix<double, 3, 12>::Zero(), D = S, G = S;
+    S.block<3, 3>(0, 0) = -Eigen::Matrix3d::Identity();
+    S.block<3, 3>(0, 6) = Eigen::Matrix3d::Identity();
+    D.block<3, 3>(0, 3) = -Eigen::Matrix3d::Identity();
+    D.block<3, 3>(0, 9) = Eigen::Matrix3d::Identity();
+    G.block<3, 3>(0, 0) = -Eigen::Matrix3d::Identity();
+    G.block<3, 3>(0, 3) = arm_i * N;
+    G.block<3, 3>(0, 6) = Eigen::Matrix3d::Identity();
+    G.block<3, 3>(0, 9) = arm_j * N;
+    const Mat12 k = k_normal * S.transpose() * P * S + k_shear * G.transpose() * T * G +
+                    b.ks * b.polar_moment() * D.transpose() * P * D +
+                    b.kn * b.second_moment() * D.transpose() * T * D;
+    Mat12 l = Mat12::Zero();
+    l.topLeftCorner<6, 6>() = mobility_sqrt(s, i, clumps, body);
+    l.bottomRightCorner<6, 6>() = mobility_sqrt(s, j, clumps, body);
+    const Mat12 a = l * k * l;
+    const double omega2 = Eigen::SelfAdjointEigenSolver<Mat12>(a, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
+    if (!(omega2 > 0)) continue;
+    // The contact's dashpot damps the mode; its damping ratio there is about zeta sqrt(k_c / k),
+    // the dashpot's coefficient over the mode's stiffness (an estimate: the mode's mass is taken
+    // as the contact's). Verlet's limit with damping: 2/omega (sqrt(1 + zeta^2) - zeta).
+    const double z = p.damping_ratio * std::sqrt(c.kn / k_normal);
+    limit = std::min(limit, 2.0 / std::sqrt(omega2) * (std::sqrt(1.0 + z * z) - z));
+  }
+  return limit;
 }
 
 }  // namespace soil_dem

@@ -2,6 +2,7 @@
 
 #include "soil_dem/contact/contact_law.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -131,6 +132,24 @@ PairTable build_pair_table(const scene::SceneConfig& scene) {
     table.at(b, a) = p;
   }
   return table;
+}
+
+ContactSprings contact_springs(const PairParams& p, double me, double r_eff, double r_scale, double v) {
+  ContactSprings c;
+  if (p.law == scene::NormalLaw::hertz) {
+    const double delta = std::pow(15.0 * me * v * v / (16.0 * p.e_star * std::sqrt(r_eff)), 0.4);
+    c.kn = 2.0 * p.e_star * std::sqrt(r_eff * delta);
+    c.kt = 8.0 * p.g_star * std::sqrt(r_eff * delta);
+    c.contact_time = 2.94 * delta / v;
+  } else {
+    c.kn = p.kn_const + p.kn_per_radius * r_scale;
+    c.kt = p.kt_const + p.kt_per_radius * r_scale;
+    const double z = p.damping_ratio;
+    c.contact_time = M_PI / (std::sqrt(c.kn / me) * std::sqrt(std::max(1e-12, 1.0 - z * z)));
+  }
+  // Luding's unloading branch is the stiffest mode of a cohesive contact.
+  if (p.cohesion == scene::CohesionModel::luding) c.kn = std::max(c.kn, p.luding_k2_max);
+  return c;
 }
 
 namespace {

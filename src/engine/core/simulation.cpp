@@ -304,7 +304,7 @@ void Simulation::make_bonds(const BondSet* adopted) {
   bonds_ = adopted ? *adopted : create_bonds(state_, pairs_, threads_);
   if (bonds_.empty()) return;
   // Bonds are stiffer than the contacts in most cemented samples: they can set the time step.
-  const double bond_dt = bond_critical_step(state_, bonds_);
+  const double bond_dt = bond_critical_step(state_, bonds_, pairs_, dt_report_.velocity_scale, &clumps_);
   if (bond_dt < dt_report_.stability) {
     dt_report_.stability = bond_dt;
     dt_report_.stability_source = "parallel bonds (" + std::to_string(bonds_.bonds.size()) + ")";

@@ -67,23 +67,9 @@ TimeStepReport compute_time_step(const scene::SceneConfig& scene, const Particle
     const double me = wall ? m_eff : sa.mass * mb / (sa.mass + mb);
     const double ra = sa.radius, rb = wall ? 0.0 : sb.radius;
     const double r_eff = wall ? ra : ra * rb / (ra + rb);
-    double kn, kt, contact_time;
-    if (p.law == scene::NormalLaw::hertz) {
-      const double v = rep.velocity_scale;
-      const double delta =
-          std::pow(15.0 * me * v * v / (16.0 * p.e_star * std::sqrt(r_eff)), 0.4);
-      kn = 2.0 * p.e_star * std::sqrt(r_eff * delta);
-      kt = 8.0 * p.g_star * std::sqrt(r_eff * delta);
-      contact_time = 2.94 * delta / v;
-    } else {
-      const double r_scale = wall ? ra : 2.0 * r_eff;
-      kn = p.kn_const + p.kn_per_radius * r_scale;
-      kt = p.kt_const + p.kt_per_radius * r_scale;
-      const double z = p.damping_ratio;
-      contact_time = M_PI / (std::sqrt(kn / me) * std::sqrt(std::max(1e-12, 1.0 - z * z)));
-    }
-    // Luding's unloading branch is the stiffest mode of a cohesive contact.
-    if (p.cohesion == scene::CohesionModel::luding) kn = std::max(kn, p.luding_k2_max);
+    const double r_scale = wall ? ra : 2.0 * r_eff;
+    const ContactSprings springs = contact_springs(p, me, r_eff, r_scale, rep.velocity_scale);
+    const double kn = springs.kn, kt = springs.kt, contact_time = springs.contact_time;
     double omega = std::sqrt(kn / me);
     if (p.friction > 0) omega = std::max(omega, std::sqrt(3.5 * kt / me));
     const double z = p.damping_ratio;
