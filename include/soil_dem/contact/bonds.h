@@ -61,8 +61,11 @@ struct BondSet {
 };
 
 // Bonds between every pair whose pair parameters enable bonding (bond_gap >= 0) and whose surface
-// gap is below bond_gap, at the current positions. Fixed-fixed pairs are not bonded.
-BondSet create_bonds(const ParticleState& state, const PairTable& pairs, int threads);
+// gap is below bond_gap, at the current positions. Fixed-fixed pairs are not bonded, nor two
+// members of one clump (body_of: the clump of each particle, -1 for free spheres; the body holds
+// its members, and such a bond would only add stiffness to the time step).
+BondSet create_bonds(const ParticleState& state, const PairTable& pairs, int threads,
+                     const std::vector<std::int32_t>* body_of = nullptr);
 
 // Adds the bond forces and moments to state.force / state.torque; with dt > 0 advances the
 // incremental parts by the motion of this step and breaks the bonds whose stress reaches a

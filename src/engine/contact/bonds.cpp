@@ -22,7 +22,8 @@ double BondSet::energy() const {
   return e;
 }
 
-BondSet create_bonds(const ParticleState& state, const PairTable& pairs, int threads) {
+BondSet create_bonds(const ParticleState& state, const PairTable& pairs, int threads,
+                     const std::vector<std::int32_t>* body_of) {
   BondSet set;
   double max_gap = -1;
   for (const PairParams& p : pairs.all()) max_gap = std::max(max_gap, p.bond_gap);
@@ -39,6 +40,7 @@ BondSet create_bonds(const ParticleState& state, const PairTable& pairs, int thr
       const ParticleIndex j = nl.j[k];
       const PairParams& p = pairs(state.material[i], state.material[j]);
       if (p.bond_gap < 0) continue;
+      if (body_of && (*body_of)[i] >= 0 && (*body_of)[i] == (*body_of)[j]) continue;
       const double dist = (state.position[j] - state.position[i]).norm();
       if (dist - state.radius[i] - state.radius[j] > p.bond_gap) continue;
       Bond b;

@@ -103,6 +103,14 @@ void adopt_bed(io::BedData& bed, const scene::SceneConfig& scene, ParticleState&
   clumps = bed.clumps;
 }
 
+// The body of each particle (-1 for free spheres).
+void index_bodies(const ClumpState& c, std::size_t particles, std::vector<std::int32_t>& body) {
+  body.assign(particles, -1);
+  for (std::size_t b = 0; b < c.size(); ++b)
+    for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1]; ++k)
+      body[c.member[k]] = static_cast<std::int32_t>(b);
+}
+
 // A bed's bonds keep the stiffness and strength they were made with, so they are adopted only
 // when the scene's pair table would have made them alike: a difference is most likely a scene
 // edited by mistake, and silently running the old calibration (or a mix) would be worse.
@@ -301,7 +309,19 @@ void Simulation::particles_edited() {
 }
 
 void Simulation::make_bonds(const BondSet* adopted) {
-  bonds_ = adopted ? *adopted : create_bonds(state_, pairs_, threads_);
+  const bool with_clumps = clumps_.size() > 0;
+  if (with_clumps && impl_->clump_of.size() != state_.size()) index_bodies(clumps_, state_.size(), impl_->clump_of);
+  const std::vector<std::int32_t>* body = with_clumps ? &impl_->clump_of : nullptr;
+  bonds_ = adopted ? *adopted : create_bonds(state_, pairs_, threads_, body);
+  if (adopted && body) {
+    // A bed saved before members of one clump were kept apart may hold such bonds: inert (the
+    // body is rigid) but counted and stiff in the time step. They are dropped, as never made.
+    const auto& of = *body;
+    const auto inside = [&](const Bond& b) { return of[b.i] >= 0 && of[b.i] == of[b.j]; };
+    const auto end = std::remove_if(bonds_.bonds.begin(), bonds_.bonds.end(), inside);
+    bonds_.created -= static_cast<long>(bonds_.bonds.end() - end);
+    bonds_.bonds.erase(end, bonds_.bonds.end());
+  }
   if (bonds_.empty()) return;
   // Bonds are stiffer than the contacts in most cemented samples: they can set the time step.
   const double bond_dt = bond_critical_step(state_, bonds_, pairs_, dt_report_.velocity_scale, &clumps_);
@@ -413,12 +433,7 @@ void Simulation::rebuild_neighbors() {
 
 // Members of one clump overlap by construction and are held by the body, not by contacts.
 void Simulation::drop_intra_clump_pairs() {
-  if (impl_->clump_of.size() != state_.size()) {
-    impl_->clump_of.assign(state_.size(), -1);
-    for (std::size_t b = 0; b < clumps_.size(); ++b)
-      for (std::uint32_t k = clumps_.member_start[b]; k < clumps_.member_start[b + 1]; ++k)
-        impl_->clump_of[clumps_.member[k]] = static_cast<std::int32_t>(b);
-  }
+  if (impl_->clump_of.size() != state_.size()) index_bodies(clumps_, state_.size(), impl_->clump_of);
   const auto& body = impl_->clump_of;
   NeighborList& nl = neighbors_;
   const std::size_t stride = static_cast<std::size_t>(nl.history_stride);
@@ -506,11 +521,14 @@ void Simulation::compute_forces(double history_dt) {
         }
       },
       impl_->law);
+  // A free sphere's broken-bond load comes off its stored force now, after its second half kick;
+  // a clump member's only after its body's (below), or the body would never get that half kick.
+  const auto member = [&](ParticleIndex i) { return with_clumps && impl_->clump_of[i] >= 0; };
   for (const BrokenBondLoad& b : broken_loads) {
-    state_.force[b.i] -= b.force_i;
-    state_.force[b.j] += b.force_i;
-    state_.torque[b.i] -= b.torque_i;
-    state_.torque[b.j] -= b.torque_j;
+    if (!member(b.i)) state_.force[b.i] -= b.force_i;
+    if (!member(b.j)) state_.force[b.j] += b.force_i;
+    if (!member(b.i)) state_.torque[b.i] -= b.torque_i;
+    if (!member(b.j)) state_.torque[b.j] -= b.torque_j;
   }
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     Vec3 f = Vec3::Zero();
@@ -525,9 +543,28 @@ void Simulation::compute_forces(double history_dt) {
   }
   wall_work_ += tool_work;
   detail::ClumpStepSums clump_sums;
-  if (with_clumps)
+  if (with_clumps) {
     clump_sums = detail::clump_gather_kick(clumps_, state_, gravity_, dt_, history_dt > 0,
                                            scene_.simulation.global_damping, plane);
+    const auto take_off = [&](ParticleIndex i, const Vec3& f, const Vec3& t) {
+      if (!member(i)) return;
+      const auto b = static_cast<std::size_t>(impl_->clump_of[i]);
+      state_.force[i] -= f;
+      state_.torque[i] -= t;
+      Vec3 df = f, dm = (state_.position[i] - clumps_.position[b]).cross(f) + t;
+      if (plane) {  // as the gather drops them
+        df.y() = 0.0;
+        dm.x() = 0.0;
+        dm.z() = 0.0;
+      }
+      clumps_.force[b] -= df;
+      clumps_.torque[b] -= dm;
+    };
+    for (const BrokenBondLoad& b : broken_loads) {
+      take_off(b.i, b.force_i, b.torque_i);
+      take_off(b.j, -b.force_i, b.torque_j);
+    }
+  }
   long bad = -1;
   last_kinetic_ = clump_sums.kinetic;
   if (observe) contact_work_ += clump_sums.contact_work;
