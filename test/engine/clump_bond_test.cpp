@@ -125,5 +125,36 @@ TEST(ClumpBond, NoBondJoinsTwoMembersOfOneClump) {
   EXPECT_EQ(sim.bonds().created, static_cast<long>(sim.bonds().bonds.size()));
 }
 
+// A rod moving out through the domain's +x face goes as one body when its leading member is out
+// (its centre of mass still inside): every member removed and counted, the body no longer moves
+// and carries no energy.
+TEST(ClumpDomain, AClumpLeavesTheDomainWhole) {
+  Simulation sim(scene::parse_scene_text(
+      head("restitution: 0.5, friction: 0") +
+          "domain: {min: [-0.2, -0.2, -0.2], max: [0.1, 0.2, 0.2]}\n"
+          "particles: [{clumps: {material: gravel, " + rod_template(4) +
+          ", region: {min: [-0.1, -0.1, -0.1], max: [0.05, 0.1, 0.1]}, count: 1}}]\n"
+          "simulation: {duration: 1, threads: 1, gravity: [0, 0, 0], time_step: {dt: 1e-4}}\n",
+      "leave.yaml"));
+  pose(sim, 0, Eigen::Quaterniond::Identity(), Vec3(0, 0, 0));
+  sim.mutable_clumps().velocity[0] = Vec3(1.0, 0, 0);
+  sim.particles_edited();
+  const double ke0 = sim.energies().kinetic();
+  ASSERT_GT(ke0, 0);
+  while (sim.removed_particles() == 0 && sim.time() < 0.2) sim.step();
+  const ParticleState& s = sim.particles();
+  const ClumpState& c = sim.clumps();
+  ASSERT_GT(sim.removed_particles(), 0) << "the rod never left";
+  EXPECT_EQ(sim.removed_particles(), 4) << "members left one at a time";
+  EXPECT_EQ(sim.removed_clumps(), 1);
+  for (ParticleIndex i : c.member) EXPECT_FALSE(s.active(i)) << "member " << i;
+  EXPECT_LT(c.position[0].x(), 0.1) << "removed when its first member left, its centre still inside";
+  EXPECT_EQ(sim.energies().kinetic(), 0.0);
+  const Vec3 at_removal = c.position[0];
+  for (int k = 0; k < 100; ++k) sim.step();
+  EXPECT_EQ(c.position[0], at_removal);
+  EXPECT_EQ(sim.removed_particles(), 4);
+}
+
 }  // namespace
 }  // namespace soil_dem

@@ -138,6 +138,8 @@ class Simulation {
     return k < tool_cavities_.size() && tool_cavities_[k] ? &*tool_cavities_[k] : nullptr;
   }
   long removed_particles() const { return removed_; }
+  // Clumps that left the domain; each went whole (its members are in removed_particles()).
+  long removed_clumps() const { return removed_clumps_; }
 
   EnergyReport energies() const;
   ContactStats contact_stats() const;
@@ -194,6 +196,7 @@ class Simulation {
   double time_ = 0;
   long steps_ = 0;
   long removed_ = 0;
+  long removed_clumps_ = 0;
   int threads_ = 1;
   bool force_rebuild_ = true;
   double contact_damping_ = 0;    // J, contact dashpots

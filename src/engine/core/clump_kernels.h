@@ -40,9 +40,15 @@ inline Vec3 body_angular_velocity(const Eigen::Quaterniond& q, const Vec3& l_wor
   return q * Vec3(l_body.cwiseQuotient(inertia));
 }
 
+// A body is removed with all its members (remove_bodies_outside), so its first member says.
+inline bool body_removed(const ClumpState& c, const ParticleState& s, std::size_t b) {
+  return !s.active(c.member[c.member_start[b]]);
+}
+
 // Sets the members' positions (optionally) and velocities from their bodies.
 inline void place_members(const ClumpState& c, ParticleState& s, bool positions) {
   for (std::size_t b = 0; b < c.size(); ++b) {
+    if (body_removed(c, s, b)) continue;
     const Vec3 w = body_angular_velocity(c.orientation[b], c.angular_momentum[b], c.inertia[b]);
     for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1]; ++k) {
       const ParticleIndex i = c.member[k];
@@ -63,6 +69,7 @@ inline double clump_kick_drift(ClumpState& c, ParticleState& s, const std::vecto
                                bool plane) {
   const double h = 0.5 * dt;
   for (std::size_t b = 0; b < c.size(); ++b) {
+    if (body_removed(c, s, b)) continue;
     c.velocity[b] += h / c.mass[b] * c.force[b];
     c.angular_momentum[b] += h * c.torque[b];
     c.position[b] += dt * c.velocity[b];
@@ -76,8 +83,36 @@ inline double clump_kick_drift(ClumpState& c, ParticleState& s, const std::vecto
   }
   place_members(c, s, true);
   double max_disp2 = 0;
-  for (ParticleIndex i : c.member) max_disp2 = std::max(max_disp2, (s.position[i] - at_build[i]).squaredNorm());
+  for (ParticleIndex i : c.member)
+    if (s.active(i)) max_disp2 = std::max(max_disp2, (s.position[i] - at_build[i]).squaredNorm());
   return max_disp2;
+}
+
+// A clump leaves the domain whole, when the first of its members' centres is outside: every
+// active particle then stays inside the domain (what the neighbour grid and the outputs assume,
+// as for free spheres), and the body's mass, momentum and energy go with all of its members at
+// once instead of a body that keeps its mass while its members vanish one by one. Returns the
+// members removed; `bodies` counts the bodies.
+inline long remove_bodies_outside(const ClumpState& c, ParticleState& s, const Vec3& lo, const Vec3& hi,
+                                  long& bodies) {
+  long members = 0;
+  for (std::size_t b = 0; b < c.size(); ++b) {
+    if (body_removed(c, s, b)) continue;
+    bool out = false;
+    for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1] && !out; ++k) {
+      const Vec3& x = s.position[c.member[k]];
+      out = (x.array() < lo.array()).any() || (x.array() > hi.array()).any();
+    }
+    if (!out) continue;
+    for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1]; ++k) {
+      const ParticleIndex i = c.member[k];
+      s.flags[i] |= kRemoved;
+      s.refresh_inverse(i);
+      ++members;
+    }
+    ++bodies;
+  }
+  return members;
 }
 
 struct ClumpStepSums {
@@ -99,6 +134,7 @@ inline ClumpStepSums clump_gather_kick(ClumpState& c, ParticleState& s, const Ve
   ClumpStepSums sums;
   const double h = 0.5 * dt;
   for (std::size_t b = 0; b < c.size(); ++b) {
+    if (body_removed(c, s, b)) continue;
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1]; ++k) {
       const ParticleIndex i = c.member[k];

@@ -637,7 +637,8 @@ void Simulation::step() {
     state_.torque[i].setZero();
     max_disp2 = std::max(max_disp2, (state_.position[i] - neighbors_.position_at_build[i]).squaredNorm());
     const Vec3& x = state_.position[i];
-    if ((x.array() < lo.array()).any() || (x.array() > hi.array()).any()) {
+    // A clump member's position is its body's business: the body leaves whole (below).
+    if (!(state_.flags[i] & kClumpMember) && ((x.array() < lo.array()).any() || (x.array() > hi.array()).any())) {
       state_.flags[i] |= kRemoved;
       state_.refresh_inverse(i);
       ++left;
@@ -648,9 +649,11 @@ void Simulation::step() {
                           " s): particle " + std::to_string(state_.id[entered_bad]) +
                           " entered the step with a non-finite position or velocity (set from "
                           "outside the engine); no contact is involved");
-  if (clumps_.size() > 0)
+  if (clumps_.size() > 0) {
     max_disp2 = std::max(max_disp2, detail::clump_kick_drift(clumps_, state_, neighbors_.position_at_build, dt_,
                                                                  scene_.simulation.plane_strain));
+    left += detail::remove_bodies_outside(clumps_, state_, lo, hi, removed_clumps_);
+  }
   double max_wall_disp = 0;
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     Wall& wall = walls_[w];
@@ -797,6 +800,7 @@ EnergyReport Simulation::energies() const {
   });
   double kt = sums[0], kr = sums[1], pg = sums[2];
   for (std::size_t b = 0; b < clumps_.size(); ++b) {  // the bodies carry their members' energy
+    if (detail::body_removed(clumps_, state_, b)) continue;
     const Vec3 w = detail::body_angular_velocity(clumps_.orientation[b], clumps_.angular_momentum[b],
                                                  clumps_.inertia[b]);
     kt += 0.5 * clumps_.mass[b] * clumps_.velocity[b].squaredNorm();
