@@ -156,5 +156,87 @@ TEST(ClumpDomain, AClumpLeavesTheDomainWhole) {
   EXPECT_EQ(sim.removed_particles(), 4);
 }
 
+struct Impact {
+  double m = 0, m_b = 0;     // kg, body mass and effective mass at the contact point
+  double approach = 0;       // m/s, normal speed of the contact point before
+  double rebound = 0;        // m/s, after
+  double impulse = 0;        // N s, from the change of the body's momentum
+  Vec3 d_cross_n = Vec3::Zero();
+  Vec3 delta_l = Vec3::Zero();  // kg m^2/s, change of the body's angular momentum
+};
+
+// A 4-member rod falls at 0.5 m/s onto the frictionless plane z = 0, turned by `turn` from lying
+// along x; measured over its first contact, with the lowest member as the contact.
+Impact rod_impact(const Eigen::Quaterniond& turn) {
+  const double e = 0.5, v0 = 0.5;
+  Simulation sim(scene::parse_scene_text(
+      head("restitution: 0.5, friction: 0", e) +
+          "domain: {min: [-0.5, -0.5, -0.5], max: [0.5, 0.5, 0.5]}\n"
+          "particles: [{clumps: {material: gravel, " + rod_template(4) +
+          ", region: {min: [-0.1, -0.1, 0], max: [0.1, 0.1, 0.2]}, count: 1}}]\n"
+          "walls: [{name: ground, material: steel, plane: {point: [0, 0, 0], normal: [0, 0, 1]}}]\n"
+          "simulation: {duration: 1, threads: 1, gravity: [0, 0, 0], time_step: {dt: 2e-6}}\n",
+      "rod.yaml"));
+  pose(sim, 0, turn, Vec3::Zero());
+  sim.particles_edited();
+  const ParticleState& s = sim.particles();
+  ClumpState& c = sim.mutable_clumps();
+  std::size_t low = c.member[0];
+  for (ParticleIndex i : c.member)
+    if (s.position[i].z() < s.position[low].z()) low = i;
+  pose(sim, 0, turn, Vec3(0, 0, kR + 0.001 - s.position[low].z()));
+  c.velocity[0] = Vec3(0, 0, -v0);
+  sim.particles_edited();
+  Impact r;
+  r.m = c.mass[0];
+  const Vec3 n = Vec3::UnitZ();
+  const Vec3 v_before = c.velocity[0], l_before = c.angular_momentum[0];
+  const Vec3 d = s.position[low] - c.position[0];
+  const Eigen::Matrix3d rot = c.orientation[0].toRotationMatrix();
+  const Eigen::Matrix3d inv_i = rot * c.inertia[0].cwiseInverse().asDiagonal() * rot.transpose();
+  r.d_cross_n = d.cross(n);
+  r.m_b = 1.0 / (1.0 / r.m + r.d_cross_n.dot(inv_i * r.d_cross_n));
+  r.approach = v0;
+  bool touched = false;
+  while (sim.time() < 0.05) {
+    sim.step();
+    const long contacts = sim.contact_stats().wall_contacts;
+    if (contacts > 1) ADD_FAILURE() << "a second member touched";
+    if (contacts > 0) touched = true;
+    if (touched && contacts == 0) break;
+  }
+  EXPECT_TRUE(touched);
+  const Vec3 w = sim.clumps().angular_velocity(0);
+  r.rebound = (c.velocity[0] + w.cross(s.position[low] - c.position[0])).dot(n);
+  r.impulse = r.m * (c.velocity[0] - v_before).dot(n);
+  r.delta_l = c.angular_momentum[0] - l_before;
+  return r;
+}
+
+TEST(ClumpContactMass, RodEndOnReboundsWithTheInputRestitution) {
+  // Axis along -z: the end member leads, d x n = 0, so m_b = M.
+  const Impact r = rod_impact(Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * M_PI, Vec3::UnitY())));
+  std::printf("[clump impact] end-on: m_b/M %.4f, restitution %.4f (input 0.5)\n", r.m_b / r.m,
+              r.rebound / r.approach);
+  EXPECT_NEAR(r.m_b / r.m, 1.0, 1e-6);  // the octree centroid is within 1e-4 R of the axis
+  EXPECT_NEAR(r.rebound / r.approach, 0.5, 0.01);
+  EXPECT_NEAR(r.impulse, 1.5 * r.m * r.approach, 0.01 * r.m * r.approach);
+}
+
+TEST(ClumpContactMass, RodStruckSideOnAtOneEndFollowsRigidBodyImpulseTheory) {
+  // Lying along x, tilted 10 degrees: one end member strikes, far off the centre of mass.
+  const Impact r = rod_impact(Eigen::Quaterniond(Eigen::AngleAxisd(10.0 * M_PI / 180.0, Vec3::UnitY())));
+  // Impulse theory with restitution e at the contact point: J = (1 + e) m_b v, dV = J/M n,
+  // dL = (d x n) J.
+  const double j = 1.5 * r.m_b * r.approach;
+  std::printf("[clump impact] side-on at an end: m_b/M %.4f, contact-point restitution %.4f (input 0.5), "
+              "impulse %.5g N s (theory %.5g), dL %.5g (theory %.5g) kg m^2/s\n",
+              r.m_b / r.m, r.rebound / r.approach, r.impulse, j, r.delta_l.norm(), (r.d_cross_n * j).norm());
+  EXPECT_LT(r.m_b / r.m, 0.5);
+  EXPECT_NEAR(r.rebound / r.approach, 0.5, 0.02);
+  EXPECT_NEAR(r.impulse / j, 1.0, 0.02);
+  EXPECT_LT((r.delta_l - r.d_cross_n * j).norm(), 0.03 * (r.d_cross_n * j).norm());
+}
+
 }  // namespace
 }  // namespace soil_dem

@@ -151,7 +151,7 @@ TEST(ClumpDynamics, FreeAsymmetricClumpConservesAngularMomentumAndEnergy) {
           "domain: {min: [-1, -1, -1], max: [1, 1, 1]}\n"
           "particles: [{clumps: {material: gravel, template: equant, scale: 0.02,"
           " region: {min: [-0.05, -0.05, -0.05], max: [0.05, 0.05, 0.05]}, count: 1}}]\n"
-          "simulation: {duration: 1, threads: 1, gravity: [0, 0, 0], time_step: {dt: 2e-4}}\n",
+          "simulation: {duration: 1, threads: 1, gravity: [0, 0, 0], time_step: {dt: 1.6e-4}}\n",
       "spin.yaml");
   Simulation sim(cfg);
   ASSERT_EQ(sim.clumps().size(), 1u);
@@ -172,7 +172,9 @@ TEST(ClumpDynamics, FreeAsymmetricClumpConservesAngularMomentumAndEnergy) {
   EXPECT_LT((start.l - l0).norm(), 1e-3 * l0.norm()) << "members move with their body";
   const Vec3 axis0 = c.orientation[0] * Vec3::UnitY();
   double worst_energy = 0, worst_l = 0, min_alignment = 1;
-  for (int s = 0; s < 20000; ++s) {  // 4 s: about 40 turns, several flips of the spin axis
+  // dt is below the critical step of a member contact (with the body's effective mass at the
+  // member, docs/particle-models.md), though this clump never touches anything.
+  for (int s = 0; s < 25000; ++s) {  // 4 s: about 40 turns, several flips of the spin axis
     sim.step();
     if (s % 50 != 0) continue;
     const Recovered now = from_members(sim, tmpl, mp, 2650);
@@ -254,7 +256,7 @@ TEST(ClumpDynamics, ClumpBedReloadsAndContinuesIdentically) {
       head + "particles: [{clumps: {material: gravel, template: flat, scale: 0.015, region: {min: [0, 0, 0],"
              " max: [0.06, 0.06, 0.1]}, count: 25}}]\n" + walls,
       "clumps.yaml"));
-  for (int s = 0; s < 10000; ++s) original.step();  // 0.22 s: landed and colliding
+  original.run_until(0.22);  // landed and colliding
   ASSERT_GT(original.contact_stats().contacts + original.contact_stats().wall_contacts, 15);
   const std::string bed = "/tmp/soil_dem_clump_bed_" + std::to_string(::getpid()) + ".h5";
   original.save_bed(bed);

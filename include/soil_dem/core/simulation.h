@@ -210,8 +210,11 @@ class Simulation {
   std::unique_ptr<Impl> impl_;
 };
 
-// Critical time step of a built scene (used by the constructor and by `soil_dem check`).
+// Critical time step of a built scene (used by the constructor and by `soil_dem check`). With
+// clumps, a member's contacts see its body's effective mass at the contact point, lower than the
+// body's mass (docs/particle-models.md): the estimate takes the lightest.
 TimeStepReport compute_time_step(const scene::SceneConfig& scene, const ParticleState& state,
-                                 const PairTable& pairs, const std::vector<Wall>& walls);
+                                 const PairTable& pairs, const std::vector<Wall>& walls,
+                                 const ClumpState* clumps = nullptr);
 
 }  // namespace soil_dem

@@ -157,6 +157,7 @@ struct Simulation::Impl {
   std::vector<std::vector<double>> wall_works;
   Vec3 domain_min, domain_max;
   std::vector<std::int32_t> clump_of;  // body of each particle, -1 for free spheres
+  std::vector<Eigen::Matrix3d> body_inv_inertia;  // world frame, per body, this evaluation
   std::vector<double> clump_volume;    // m^3 per body (mass over the members' density), for fills
 };
 
@@ -220,7 +221,7 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   for (int a = 0; a < 3; ++a)
     energy_reference_[a] = gravity_[a] > 0 ? impl_->domain_max[a] : impl_->domain_min[a];
 
-  dt_report_ = compute_time_step(scene_, state_, pairs_, walls_);
+  dt_report_ = compute_time_step(scene_, state_, pairs_, walls_, &clumps_);
   dt_ = dt_report_.dt;
   // A bed continues with the step it was integrated with while that step is below this scene's
   // critical step (the fraction_of_critical estimate depends on the current velocities, so a
@@ -497,13 +498,31 @@ void Simulation::compute_forces(double history_dt) {
   const bool observe = options_.track_dissipation;
   const bool plane = scene_.simulation.plane_strain;
   const bool with_clumps = clumps_.size() > 0;
+  if (with_clumps) {
+    if (impl_->clump_of.size() != state_.size()) index_bodies(clumps_, state_.size(), impl_->clump_of);
+    auto& inv_i = impl_->body_inv_inertia;
+    inv_i.resize(clumps_.size());
+    for (std::size_t b = 0; b < clumps_.size(); ++b) {
+      if (plane) {  // the body turns about y alone (clump_kernels.h)
+        inv_i[b].setZero();
+        inv_i[b](1, 1) = 1.0 / clumps_.inertia[b].y();
+      } else {
+        const Eigen::Matrix3d r = clumps_.orientation[b].toRotationMatrix();
+        inv_i[b] = r * clumps_.inertia[b].cwiseInverse().asDiagonal() * r.transpose();
+      }
+    }
+    c.body_of = impl_->clump_of.data();
+    c.body_com = clumps_.position.data();
+    c.body_inv_inertia = inv_i.data();
+  }
   double tool_work = 0;
   std::vector<BrokenBondLoad> broken_loads;
   std::visit(
       [&](const auto& law) {
         using Law = std::decay_t<decltype(law)>;
         if (observe) {
-          detail::pair_pass<Law, true>(c);
+          if (with_clumps) detail::pair_pass<Law, true, true>(c);
+          else detail::pair_pass<Law, true>(c);
           for (auto& tool : tools_) detail::tool_pass<Law, true>(c, tool, tool_work);
           if (!bonds_.empty()) bond_pass(state_, bonds_, history_dt, &broken_loads);
           if (plane && with_clumps) detail::particle_pass<Law, true, true, true>(c);
@@ -511,7 +530,8 @@ void Simulation::compute_forces(double history_dt) {
           else if (with_clumps) detail::particle_pass<Law, true, false, true>(c);
           else detail::particle_pass<Law, true>(c);
         } else {
-          detail::pair_pass<Law, false>(c);
+          if (with_clumps) detail::pair_pass<Law, false, true>(c);
+          else detail::pair_pass<Law, false>(c);
           for (auto& tool : tools_) detail::tool_pass<Law, false>(c, tool, tool_work);
           if (!bonds_.empty()) bond_pass(state_, bonds_, history_dt, &broken_loads);
           if (plane && with_clumps) detail::particle_pass<Law, false, true, true>(c);

@@ -55,12 +55,36 @@ struct StepContext {
   double history_dt;  // s, history advance (0 for a force evaluation without time passing)
   bool kick;          // apply the second half kick
   int threads;        // OpenMP threads of this simulation (not the process-wide default)
+  // Clump scenes: the body of each particle (-1 for a free sphere), the bodies' centres of mass
+  // and world inverse inertia tensors, for contact_inv_mass(). Null without clumps.
+  const std::int32_t* body_of = nullptr;
+  const Vec3* body_com = nullptr;
+  const Eigen::Matrix3d* body_inv_inertia = nullptr;
 };
+
+// Inverse of the mass a contact on particle i sees along n. A clump member moves with its body,
+// whose impulse response at the contact point along n is 1/m_b = 1/M + (d x n) . I^-1 (d x n)
+// (rigid-body impact; Stronge, Impact Mechanics, 2000, ch. 5), d from the body's centre of mass;
+// d x n is the same for every point on the line of n through the member centre, so d is the
+// member centre. The member's inv_mass holds 1/M. A free sphere: its own inverse mass.
+inline double contact_inv_mass(const StepContext& c, const ParticleState& s, std::size_t i, const Vec3& n) {
+  if (!c.body_of || c.body_of[i] < 0) return s.inv_mass[i];
+  const std::int32_t b = c.body_of[i];
+  const Vec3 dn = (s.position[i] - c.body_com[b]).cross(n);
+  return s.inv_mass[i] + dn.dot(c.body_inv_inertia[b] * dn);
+}
+
+// The same as a mass, for contacts with walls and tools (a free sphere's mass bit for bit).
+inline double contact_mass(const StepContext& c, const ParticleState& s, std::size_t i, const Vec3& n) {
+  if (!c.body_of || c.body_of[i] < 0) return s.mass[i];
+  return 1.0 / contact_inv_mass(c, s, i, n);
+}
 
 // Loops over particles use contiguous static blocks (one per thread), so the pair pass and the
 // particle pass give each thread the same particles and a thread's writes stay in its cache.
 
-template <class Law, bool kObserve>
+// kClumps: the effective mass of a pair touching a clump member is the body's at the contact.
+template <class Law, bool kObserve, bool kClumps = false>
 void pair_pass(StepContext& c) {
   ParticleState& s = *c.state;
   NeighborList& nl = *c.neighbors;
@@ -134,7 +158,11 @@ void pair_pass(StepContext& c) {
         in.overlap = rsum - dist;
         in.r_eff = ri * r[j] / rsum;
         in.r_scale = 2.0 * in.r_eff;
-        in.m_eff = 1.0 / (inv_m[i] + inv_m[j]);
+        if constexpr (kClumps) {
+          in.m_eff = 1.0 / (contact_inv_mass(c, s, i, in.n) + contact_inv_mass(c, s, j, in.n));
+        } else {
+          in.m_eff = 1.0 / (inv_m[i] + inv_m[j]);
+        }
         const double arm_i = ri - 0.5 * in.overlap, arm_j = r[j] - 0.5 * in.overlap;
         in.v_rel = v[i] - v[j];
         if constexpr (Law::kHasTangential) in.v_rel += (arm_i * w[i] + arm_j * w[j]).cross(in.n);
@@ -227,7 +255,11 @@ void particle_pass(StepContext& c) {
         in.overlap = -gap;
         in.r_eff = ri;
         in.r_scale = ri;
-        in.m_eff = s.mass[i];
+        if constexpr (kClumps) {
+          in.m_eff = contact_mass(c, s, i, in.n);
+        } else {
+          in.m_eff = s.mass[i];
+        }
         const double arm = ri - 0.5 * in.overlap;
         in.v_rel = s.velocity[i] - wall.velocity;
         if constexpr (Law::kHasTangential) in.v_rel += arm * s.angular_velocity[i].cross(in.n);
@@ -350,7 +382,7 @@ void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
       in.overlap = ri + tool.sphero_radius() - k.distance;
       in.r_eff = ri;
       in.r_scale = ri;
-      in.m_eff = s.mass[i];
+      in.m_eff = contact_mass(c, s, i, in.n);
       const double arm = ri - 0.5 * in.overlap;
       const Vec3 p = s.position[i] + arm * in.n;
       const Vec3 v_tool = tool.velocity_at(p);

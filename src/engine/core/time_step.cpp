@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <map>
 
+#include <Eigen/Eigenvalues>
+
 #include "soil_dem/core/simulation.h"
 
 namespace soil_dem {
@@ -22,12 +24,40 @@ struct Smallest {
   double radius = std::numeric_limits<double>::infinity();
   double mass = 0;
   bool present = false;
+  bool clump = false;  // a clump member's candidate (see below)
 };
+
+// The lightest mass a contact on clump member i can see. Its body (mass M, world inverse inertia
+// A, member centre at d from the centre of mass) moves at a contact point along n as a mass
+// 1/m = 1/M + (d x n) . A (d x n) (the contact point is on the line of n through the member
+// centre, so d is the member centre); the largest over n is 1/M + lambda_max(B), B = [d]^T A [d].
+// Along a tangent t the contact point adds its lever arm r: 1/m_t <= 1/M + 3.5 lambda_max(B) +
+// 1.4 r^2 lambda_max(A) (Young's inequality, weighted as a sphere's 3.5 = 1 + r^2 / (0.4 r^2)).
+// The estimate's tangential mode is 3.5 k_t / m, so the mass returned covers both modes.
+// Plane strain: the body turns about y only, A = e_y e_y^T / I_y.
+double lightest_member_mass(const ClumpState& c, std::size_t b, const Vec3& d, double r, bool plane) {
+  Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+  if (plane) {
+    a(1, 1) = 1.0 / c.inertia[b].y();
+  } else {
+    const Eigen::Matrix3d rot = c.orientation[b].toRotationMatrix();
+    a = rot * c.inertia[b].cwiseInverse().asDiagonal() * rot.transpose();
+  }
+  Eigen::Matrix3d dx;
+  dx << 0, -d.z(), d.y(), d.z(), 0, -d.x(), -d.y(), d.x(), 0;
+  const double lb = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(dx.transpose() * a * dx).eigenvalues().maxCoeff();
+  const double la = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(a).eigenvalues().maxCoeff();
+  const double inv_m = 1.0 / c.mass[b];
+  const double inv_n = inv_m + std::max(lb, 0.0);
+  const double inv_t = inv_m + 3.5 * std::max(lb, 0.0) + 1.4 * r * r * std::max(la, 0.0);
+  return 1.0 / std::max(inv_n, inv_t / 3.5);
+}
 
 }  // namespace
 
 TimeStepReport compute_time_step(const scene::SceneConfig& scene, const ParticleState& state,
-                                 const PairTable& pairs, const std::vector<Wall>& walls) {
+                                 const PairTable& pairs, const std::vector<Wall>& walls,
+                                 const ClumpState* clumps) {
   TimeStepReport rep;
   const std::size_t nm = scene.materials.size();
   std::vector<Smallest> smallest(nm);
@@ -41,6 +71,40 @@ TimeStepReport compute_time_step(const scene::SceneConfig& scene, const Particle
       s.mass = state.mass[i];
     }
     v_max = std::max(v_max, state.velocity[i].norm() + state.angular_velocity[i].norm() * state.radius[i]);
+  }
+  // Clump members: a member's mass is not its own sphere's, so the smallest sphere need not be
+  // the stiffest mode. Every estimate grows with the radius (or does not depend on it) and falls
+  // with the mass, so the candidates are the members (radius, lightest mass) that no other member
+  // has both a larger radius and a smaller mass than: a handful per template (bodies of one
+  // template give the same pairs, kept once within 1e-9).
+  std::vector<std::vector<Smallest>> lightest(nm);
+  if (clumps) {
+    std::vector<std::vector<std::pair<double, double>>> members(nm);  // (radius, mass)
+    for (std::size_t b = 0; b < clumps->size(); ++b) {
+      for (std::uint32_t k = clumps->member_start[b]; k < clumps->member_start[b + 1]; ++k) {
+        const ParticleIndex i = clumps->member[k];
+        if (!state.active(i)) continue;
+        members[state.material[i]].emplace_back(
+            state.radius[i], lightest_member_mass(*clumps, b, state.position[i] - clumps->position[b],
+                                                  state.radius[i], scene.simulation.plane_strain));
+      }
+    }
+    for (std::size_t a = 0; a < nm; ++a) {
+      auto& m = members[a];
+      std::sort(m.begin(), m.end(), [](const auto& x, const auto& y) {
+        return x.first != y.first ? x.first > y.first : x.second < y.second;
+      });
+      double lightest_so_far = std::numeric_limits<double>::infinity();
+      for (const auto& [r, mass] : m) {
+        if (mass >= lightest_so_far * (1 - 1e-9)) continue;
+        lightest_so_far = mass;
+        Smallest c;
+        c.radius = r;
+        c.mass = mass;
+        c.present = c.clump = true;
+        lightest[a].push_back(c);
+      }
+    }
   }
   double wall_speed = 0;
   for (const auto& w : walls) {
@@ -58,11 +122,9 @@ TimeStepReport compute_time_step(const scene::SceneConfig& scene, const Particle
   // Two bodies can meet head-on, each at the largest speed seen.
   rep.velocity_scale = std::max(2.0 * v_max + fall + wall_speed, 1e-3);
 
-  auto consider_pair = [&](MaterialId a, MaterialId b, bool wall) {
+  auto consider_candidates = [&](MaterialId a, MaterialId b, bool wall, const Smallest& sa, const Smallest& sb) {
     const PairParams& p = pairs(a, b);
-    const Smallest& sa = smallest[a];
     const double m_eff = wall ? sa.mass : 0.5 * sa.mass;  // two smallest spheres meet
-    const Smallest& sb = smallest[b];
     const double mb = wall ? 0.0 : sb.mass;
     const double me = wall ? m_eff : sa.mass * mb / (sa.mass + mb);
     const double ra = sa.radius, rb = wall ? 0.0 : sb.radius;
@@ -76,13 +138,23 @@ TimeStepReport compute_time_step(const scene::SceneConfig& scene, const Particle
     const double limit = 2.0 / omega * (std::sqrt(1.0 + z * z) - z);
     const std::string who = std::string(wall ? "wall contact of material '" : "contact of materials '") +
                             scene.materials[a].name + (wall ? "" : "'-'" + scene.materials[b].name) +
-                            "' (smallest radius " + fmt(ra) + " m" +
+                            (sa.clump || (!wall && sb.clump) ? "' (clump members, radius " : "' (smallest radius ") +
+                            fmt(ra) + " m" +
                             (p.law == scene::NormalLaw::hertz ? ", impact speed " + fmt(rep.velocity_scale) + " m/s" : "") + ")";
     if (limit < rep.stability) {
       rep.stability = limit;
       rep.stability_source = "stability limit 2/omega of the " + who;
     }
     rep.contact_time = std::min(rep.contact_time, contact_time);
+  };
+  auto consider_pair = [&](MaterialId a, MaterialId b, bool wall) {
+    consider_candidates(a, b, wall, smallest[a], smallest[b]);
+    for (const Smallest& ca : lightest[a]) consider_candidates(a, b, wall, ca, smallest[b]);
+    if (wall) return;
+    for (const Smallest& cb : lightest[b]) {
+      consider_candidates(a, b, wall, smallest[a], cb);
+      for (const Smallest& ca : lightest[a]) consider_candidates(a, b, wall, ca, cb);
+    }
   };
 
   std::vector<bool> e_based(nm, false);
