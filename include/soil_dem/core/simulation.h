@@ -138,6 +138,8 @@ class Simulation {
     return k < tool_cavities_.size() && tool_cavities_[k] ? &*tool_cavities_[k] : nullptr;
   }
   long removed_particles() const { return removed_; }
+  // Clumps that left the domain; each went whole (its members are in removed_particles()).
+  long removed_clumps() const { return removed_clumps_; }
 
   EnergyReport energies() const;
   ContactStats contact_stats() const;
@@ -194,6 +196,7 @@ class Simulation {
   double time_ = 0;
   long steps_ = 0;
   long removed_ = 0;
+  long removed_clumps_ = 0;
   int threads_ = 1;
   bool force_rebuild_ = true;
   double contact_damping_ = 0;    // J, contact dashpots
@@ -207,8 +210,11 @@ class Simulation {
   std::unique_ptr<Impl> impl_;
 };
 
-// Critical time step of a built scene (used by the constructor and by `soil_dem check`).
+// Critical time step of a built scene (used by the constructor and by `soil_dem check`). With
+// clumps, a member's contacts see its body's effective mass at the contact point, lower than the
+// body's mass (docs/particle-models.md): the estimate takes the lightest.
 TimeStepReport compute_time_step(const scene::SceneConfig& scene, const ParticleState& state,
-                                 const PairTable& pairs, const std::vector<Wall>& walls);
+                                 const PairTable& pairs, const std::vector<Wall>& walls,
+                                 const ClumpState* clumps = nullptr);
 
 }  // namespace soil_dem

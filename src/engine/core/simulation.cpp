@@ -103,6 +103,14 @@ void adopt_bed(io::BedData& bed, const scene::SceneConfig& scene, ParticleState&
   clumps = bed.clumps;
 }
 
+// The body of each particle (-1 for free spheres).
+void index_bodies(const ClumpState& c, std::size_t particles, std::vector<std::int32_t>& body) {
+  body.assign(particles, -1);
+  for (std::size_t b = 0; b < c.size(); ++b)
+    for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1]; ++k)
+      body[c.member[k]] = static_cast<std::int32_t>(b);
+}
+
 // A bed's bonds keep the stiffness and strength they were made with, so they are adopted only
 // when the scene's pair table would have made them alike: a difference is most likely a scene
 // edited by mistake, and silently running the old calibration (or a mix) would be worse.
@@ -149,6 +157,7 @@ struct Simulation::Impl {
   std::vector<std::vector<double>> wall_works;
   Vec3 domain_min, domain_max;
   std::vector<std::int32_t> clump_of;  // body of each particle, -1 for free spheres
+  std::vector<Eigen::Matrix3d> body_inv_inertia;  // world frame, per body, this evaluation
   std::vector<double> clump_volume;    // m^3 per body (mass over the members' density), for fills
 };
 
@@ -212,7 +221,7 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   for (int a = 0; a < 3; ++a)
     energy_reference_[a] = gravity_[a] > 0 ? impl_->domain_max[a] : impl_->domain_min[a];
 
-  dt_report_ = compute_time_step(scene_, state_, pairs_, walls_);
+  dt_report_ = compute_time_step(scene_, state_, pairs_, walls_, &clumps_);
   dt_ = dt_report_.dt;
   // A bed continues with the step it was integrated with while that step is below this scene's
   // critical step (the fraction_of_critical estimate depends on the current velocities, so a
@@ -301,10 +310,22 @@ void Simulation::particles_edited() {
 }
 
 void Simulation::make_bonds(const BondSet* adopted) {
-  bonds_ = adopted ? *adopted : create_bonds(state_, pairs_, threads_);
+  const bool with_clumps = clumps_.size() > 0;
+  if (with_clumps && impl_->clump_of.size() != state_.size()) index_bodies(clumps_, state_.size(), impl_->clump_of);
+  const std::vector<std::int32_t>* body = with_clumps ? &impl_->clump_of : nullptr;
+  bonds_ = adopted ? *adopted : create_bonds(state_, pairs_, threads_, body);
+  if (adopted && body) {
+    // A bed saved before members of one clump were kept apart may hold such bonds: inert (the
+    // body is rigid) but counted and stiff in the time step. They are dropped, as never made.
+    const auto& of = *body;
+    const auto inside = [&](const Bond& b) { return of[b.i] >= 0 && of[b.i] == of[b.j]; };
+    const auto end = std::remove_if(bonds_.bonds.begin(), bonds_.bonds.end(), inside);
+    bonds_.created -= static_cast<long>(bonds_.bonds.end() - end);
+    bonds_.bonds.erase(end, bonds_.bonds.end());
+  }
   if (bonds_.empty()) return;
   // Bonds are stiffer than the contacts in most cemented samples: they can set the time step.
-  const double bond_dt = bond_critical_step(state_, bonds_);
+  const double bond_dt = bond_critical_step(state_, bonds_, pairs_, dt_report_.velocity_scale, &clumps_);
   if (bond_dt < dt_report_.stability) {
     dt_report_.stability = bond_dt;
     dt_report_.stability_source = "parallel bonds (" + std::to_string(bonds_.bonds.size()) + ")";
@@ -413,12 +434,7 @@ void Simulation::rebuild_neighbors() {
 
 // Members of one clump overlap by construction and are held by the body, not by contacts.
 void Simulation::drop_intra_clump_pairs() {
-  if (impl_->clump_of.size() != state_.size()) {
-    impl_->clump_of.assign(state_.size(), -1);
-    for (std::size_t b = 0; b < clumps_.size(); ++b)
-      for (std::uint32_t k = clumps_.member_start[b]; k < clumps_.member_start[b + 1]; ++k)
-        impl_->clump_of[clumps_.member[k]] = static_cast<std::int32_t>(b);
-  }
+  if (impl_->clump_of.size() != state_.size()) index_bodies(clumps_, state_.size(), impl_->clump_of);
   const auto& body = impl_->clump_of;
   NeighborList& nl = neighbors_;
   const std::size_t stride = static_cast<std::size_t>(nl.history_stride);
@@ -482,13 +498,31 @@ void Simulation::compute_forces(double history_dt) {
   const bool observe = options_.track_dissipation;
   const bool plane = scene_.simulation.plane_strain;
   const bool with_clumps = clumps_.size() > 0;
+  if (with_clumps) {
+    if (impl_->clump_of.size() != state_.size()) index_bodies(clumps_, state_.size(), impl_->clump_of);
+    auto& inv_i = impl_->body_inv_inertia;
+    inv_i.resize(clumps_.size());
+    for (std::size_t b = 0; b < clumps_.size(); ++b) {
+      if (plane) {  // the body turns about y alone (clump_kernels.h)
+        inv_i[b].setZero();
+        inv_i[b](1, 1) = 1.0 / clumps_.inertia[b].y();
+      } else {
+        const Eigen::Matrix3d r = clumps_.orientation[b].toRotationMatrix();
+        inv_i[b] = r * clumps_.inertia[b].cwiseInverse().asDiagonal() * r.transpose();
+      }
+    }
+    c.body_of = impl_->clump_of.data();
+    c.body_com = clumps_.position.data();
+    c.body_inv_inertia = inv_i.data();
+  }
   double tool_work = 0;
   std::vector<BrokenBondLoad> broken_loads;
   std::visit(
       [&](const auto& law) {
         using Law = std::decay_t<decltype(law)>;
         if (observe) {
-          detail::pair_pass<Law, true>(c);
+          if (with_clumps) detail::pair_pass<Law, true, true>(c);
+          else detail::pair_pass<Law, true>(c);
           for (auto& tool : tools_) detail::tool_pass<Law, true>(c, tool, tool_work);
           if (!bonds_.empty()) bond_pass(state_, bonds_, history_dt, &broken_loads);
           if (plane && with_clumps) detail::particle_pass<Law, true, true, true>(c);
@@ -496,7 +530,8 @@ void Simulation::compute_forces(double history_dt) {
           else if (with_clumps) detail::particle_pass<Law, true, false, true>(c);
           else detail::particle_pass<Law, true>(c);
         } else {
-          detail::pair_pass<Law, false>(c);
+          if (with_clumps) detail::pair_pass<Law, false, true>(c);
+          else detail::pair_pass<Law, false>(c);
           for (auto& tool : tools_) detail::tool_pass<Law, false>(c, tool, tool_work);
           if (!bonds_.empty()) bond_pass(state_, bonds_, history_dt, &broken_loads);
           if (plane && with_clumps) detail::particle_pass<Law, false, true, true>(c);
@@ -506,11 +541,14 @@ void Simulation::compute_forces(double history_dt) {
         }
       },
       impl_->law);
+  // A free sphere's broken-bond load comes off its stored force now, after its second half kick;
+  // a clump member's only after its body's (below), or the body would never get that half kick.
+  const auto member = [&](ParticleIndex i) { return with_clumps && impl_->clump_of[i] >= 0; };
   for (const BrokenBondLoad& b : broken_loads) {
-    state_.force[b.i] -= b.force_i;
-    state_.force[b.j] += b.force_i;
-    state_.torque[b.i] -= b.torque_i;
-    state_.torque[b.j] -= b.torque_j;
+    if (!member(b.i)) state_.force[b.i] -= b.force_i;
+    if (!member(b.j)) state_.force[b.j] += b.force_i;
+    if (!member(b.i)) state_.torque[b.i] -= b.torque_i;
+    if (!member(b.j)) state_.torque[b.j] -= b.torque_j;
   }
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     Vec3 f = Vec3::Zero();
@@ -525,9 +563,28 @@ void Simulation::compute_forces(double history_dt) {
   }
   wall_work_ += tool_work;
   detail::ClumpStepSums clump_sums;
-  if (with_clumps)
+  if (with_clumps) {
     clump_sums = detail::clump_gather_kick(clumps_, state_, gravity_, dt_, history_dt > 0,
                                            scene_.simulation.global_damping, plane);
+    const auto take_off = [&](ParticleIndex i, const Vec3& f, const Vec3& t) {
+      if (!member(i)) return;
+      const auto b = static_cast<std::size_t>(impl_->clump_of[i]);
+      state_.force[i] -= f;
+      state_.torque[i] -= t;
+      Vec3 df = f, dm = (state_.position[i] - clumps_.position[b]).cross(f) + t;
+      if (plane) {  // as the gather drops them
+        df.y() = 0.0;
+        dm.x() = 0.0;
+        dm.z() = 0.0;
+      }
+      clumps_.force[b] -= df;
+      clumps_.torque[b] -= dm;
+    };
+    for (const BrokenBondLoad& b : broken_loads) {
+      take_off(b.i, b.force_i, b.torque_i);
+      take_off(b.j, -b.force_i, b.torque_j);
+    }
+  }
   long bad = -1;
   last_kinetic_ = clump_sums.kinetic;
   if (observe) contact_work_ += clump_sums.contact_work;
@@ -600,7 +657,8 @@ void Simulation::step() {
     state_.torque[i].setZero();
     max_disp2 = std::max(max_disp2, (state_.position[i] - neighbors_.position_at_build[i]).squaredNorm());
     const Vec3& x = state_.position[i];
-    if ((x.array() < lo.array()).any() || (x.array() > hi.array()).any()) {
+    // A clump member's position is its body's business: the body leaves whole (below).
+    if (!(state_.flags[i] & kClumpMember) && ((x.array() < lo.array()).any() || (x.array() > hi.array()).any())) {
       state_.flags[i] |= kRemoved;
       state_.refresh_inverse(i);
       ++left;
@@ -611,9 +669,11 @@ void Simulation::step() {
                           " s): particle " + std::to_string(state_.id[entered_bad]) +
                           " entered the step with a non-finite position or velocity (set from "
                           "outside the engine); no contact is involved");
-  if (clumps_.size() > 0)
+  if (clumps_.size() > 0) {
     max_disp2 = std::max(max_disp2, detail::clump_kick_drift(clumps_, state_, neighbors_.position_at_build, dt_,
                                                                  scene_.simulation.plane_strain));
+    left += detail::remove_bodies_outside(clumps_, state_, lo, hi, removed_clumps_);
+  }
   double max_wall_disp = 0;
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     Wall& wall = walls_[w];
@@ -760,6 +820,7 @@ EnergyReport Simulation::energies() const {
   });
   double kt = sums[0], kr = sums[1], pg = sums[2];
   for (std::size_t b = 0; b < clumps_.size(); ++b) {  // the bodies carry their members' energy
+    if (detail::body_removed(clumps_, state_, b)) continue;
     const Vec3 w = detail::body_angular_velocity(clumps_.orientation[b], clumps_.angular_momentum[b],
                                                  clumps_.inertia[b]);
     kt += 0.5 * clumps_.mass[b] * clumps_.velocity[b].squaredNorm();
