@@ -44,6 +44,9 @@ struct ContactInput {
   double inertia_eff; // I* of the relative rotation, kg m^2 (rolling damping)
   Vec3 v_rel;         // velocity of i relative to j at the contact point, m/s
   Vec3 w_rel;         // w_i - w_j, rad/s
+  // 0.5 (w_i + w_j), rad/s (a wall's w is 0, a tool's its w_world): the pair's mean spin, whose
+  // component along n turns the tangent-plane springs with the pair (twist_with_pair).
+  Vec3 w_mean = Vec3::Zero();
   double dt;          // s; 0 evaluates the force without advancing the history
 };
 
@@ -229,6 +232,19 @@ SOIL_DEM_INLINE double rotate_into_plane(Vec3& xi, const Vec3& n) {
   return len2_old;
 }
 
+// Turns a tangent-plane spring (xi . n = 0) about n by `angle`: the spring is attached to the
+// contact patch, which turns with the pair's mean spin about the normal (Yade's ScGeom twist,
+// LIGGGHTS' tangential history rotation: 0.5 (w_i + w_j) . n dt). Without it a pair spinning
+// together about n drags its stretched spring across the patch and the force turns against them.
+// Cayley form of the rotation, by 2 atan(angle / 2) = angle (1 - angle^2 / 12 + ...): exactly
+// orthogonal, so the length (the stored energy) is kept to round-off, with one division and no
+// sin or cos in the inner loop.
+SOIL_DEM_INLINE void twist_with_pair(Vec3& xi, const Vec3& n, double angle) {
+  const double t = 0.5 * angle;
+  const double s = 1.0 / (1.0 + t * t);
+  xi = ((1.0 - t * t) * s) * xi + (2.0 * t * s) * n.cross(xi);
+}
+
 struct NoTangential {
   static constexpr int kHistory = 0;
   static constexpr const char* kName = "";
@@ -236,7 +252,8 @@ struct NoTangential {
 
 // Tangential spring with history and a Coulomb cap |f_t| <= mu f_n (Cundall & Strack 1979;
 // seed 000 eq. 2). The stored spring is carried into the current tangent plane with its length
-// kept, so a rotating contact neither loses nor gains elastic energy from the projection.
+// kept, so a rotating contact neither loses nor gains elastic energy from the projection, and
+// turned about the normal with the pair's mean spin (twist_with_pair).
 struct CoulombTangential {
   static constexpr int kHistory = 3;
   static constexpr const char* kName = "CoulombTangential";
@@ -245,6 +262,7 @@ struct CoulombTangential {
                            double cn, double* h, ContactOutput& out) {
     Vec3 xi(h[0], h[1], h[2]);
     rotate_into_plane(xi, c.n);
+    twist_with_pair(xi, c.n, c.w_mean.dot(c.n) * c.dt);
     const Vec3 vt = c.v_rel - c.v_rel.dot(c.n) * c.n;
     xi += vt * c.dt;
     // c_t = 2 zeta sqrt(m* k_t) = c_n sqrt(k_t / S_n), and k_t / S_n is fixed per pair.
@@ -289,6 +307,7 @@ struct SpringRolling {
                            double /*cn*/, double* h, ContactOutput& out) {
     Vec3 xi(h[0], h[1], h[2]);
     rotate_into_plane(xi, c.n);
+    twist_with_pair(xi, c.n, c.w_mean.dot(c.n) * c.dt);  // a tangent-plane spring like f_t's
     const Vec3 vr = -c.r_eff * c.w_rel.cross(c.n);
     xi += vr * c.dt;
     const double kr = kt;

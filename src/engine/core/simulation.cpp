@@ -923,6 +923,7 @@ std::vector<ContactRecord> Simulation::contacts() const {
             in.v_rel = s.velocity[i] - v_other +
                        (c.arm_i * s.angular_velocity[i] + c.arm_j * w_other).cross(in.n);
             in.w_rel = s.angular_velocity[i] - w_other;
+            in.w_mean = 0.5 * (s.angular_velocity[i] + w_other);
             const double isum = s.inv_inertia[i] + (wall ? 0.0 : s.inv_inertia[c.other]);
             in.inertia_eff = isum > 0 ? 1.0 / isum : 0.0;
             in.dt = 0;  // evaluate with the stored history; nothing advances

@@ -137,7 +137,10 @@ void pair_pass(StepContext& c) {
         in.m_eff = 1.0 / (inv_m[i] + inv_m[j]);
         const double arm_i = ri - 0.5 * in.overlap, arm_j = r[j] - 0.5 * in.overlap;
         in.v_rel = v[i] - v[j];
-        if constexpr (Law::kHasTangential) in.v_rel += (arm_i * w[i] + arm_j * w[j]).cross(in.n);
+        if constexpr (Law::kHasTangential) {
+          in.v_rel += (arm_i * w[i] + arm_j * w[j]).cross(in.n);
+          in.w_mean = 0.5 * (w[i] + w[j]);
+        }
         if constexpr (Law::kHasRolling) {
           in.w_rel = w[i] - w[j];
           const double isum = inv_i[i] + inv_i[j];
@@ -230,7 +233,10 @@ void particle_pass(StepContext& c) {
         in.m_eff = s.mass[i];
         const double arm = ri - 0.5 * in.overlap;
         in.v_rel = s.velocity[i] - wall.velocity;
-        if constexpr (Law::kHasTangential) in.v_rel += arm * s.angular_velocity[i].cross(in.n);
+        if constexpr (Law::kHasTangential) {
+          in.v_rel += arm * s.angular_velocity[i].cross(in.n);
+          in.w_mean = 0.5 * s.angular_velocity[i];  // walls translate only
+        }
         if constexpr (Law::kHasRolling) {
           in.w_rel = s.angular_velocity[i];
           in.inertia_eff = s.inv_inertia[i] > 0 ? 1.0 / s.inv_inertia[i] : 0.0;
@@ -356,6 +362,7 @@ void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
       const Vec3 v_tool = tool.velocity_at(p);
       in.v_rel = s.velocity[i] - v_tool;
       if constexpr (Law::kHasTangential) in.v_rel += arm * s.angular_velocity[i].cross(in.n);
+      if constexpr (Law::kHasTangential) in.w_mean = 0.5 * (s.angular_velocity[i] + tool.state().w_world);
       if constexpr (Law::kHasRolling) {
         in.w_rel = s.angular_velocity[i] - tool.state().w_world;
         in.inertia_eff = s.inv_inertia[i] > 0 ? 1.0 / s.inv_inertia[i] : 0.0;
