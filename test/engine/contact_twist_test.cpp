@@ -62,7 +62,8 @@ void kernel_turns_spring(const PairParams& p, double overlap) {
       ASSERT_LT((out.rolling_torque_i - turned_about_x(out0.rolling_torque_i, phi)).norm(),
                 1e-12 * out0.rolling_torque_i.norm());
     }
-    // Nothing slides and no dashpot works.
+    // Nothing slides, no dashpot works, nothing is lost (the overlap is constant).
+    ASSERT_EQ(out.friction_work, 0.0);
     ASSERT_EQ(out.tangential_damping_work, 0.0);
   }
   EXPECT_GT(phi, 0.7);  // 0.8 rad in all: a clear turn, the spring did not stay put

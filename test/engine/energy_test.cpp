@@ -1,7 +1,9 @@
 // Energy bookkeeping of the engine: with no dissipation the total mechanical energy (kinetic +
 // gravitational + elastic) is conserved by the velocity-Verlet integrator; with dissipation
 // (contact dashpots, Coulomb slip, Cundall global damping) and moving walls the balance
-// total + dissipated - wall work stays constant.
+// total + dissipated - wall work stays constant. Every dissipation term is booked where it
+// happens (no residual), so the balance checks them against the integration.
+// Tolerances are about 3 times the figures measured on 2026-12-17 (printed by each test).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -132,15 +134,20 @@ TEST(Energy, ElasticFrictionlessTotalEnergyDriftBelowOnePerMilleOver1e5Steps) {
   EXPECT_GT(contact_samples, 150);
   EXPECT_GT(max_contacts, 100);
   EXPECT_EQ(sim.removed_particles(), 0);
-  EXPECT_LT(max_drift, 1e-3);
-  EXPECT_LT(std::abs(e1.total() - total0) / total0, 1e-3);
+  EXPECT_LT(max_drift, 1.5e-4);  // measured 4.84e-5
+  EXPECT_LT(std::abs(e1.total() - total0) / total0, 1.5e-4);
   // Nothing dissipates in an elastic frictionless scene.
   EXPECT_LT(std::abs(e1.damping_dissipation) + std::abs(e1.friction_dissipation), 1e-6 * total0);
 }
 
 // (b) Hertz with dashpots (e = 0.5) and Coulomb friction (mu = 0.5): most of the energy is
-// dissipated, and the balance total + damping + friction stays constant.
-TEST(Energy, DampedFrictionalBalanceClosesWithinHalfPercent) {
+// dissipated, and the balance total + damping + friction stays constant. Until 2026-12-17 the
+// friction term was the residual of the balance, which then closed by construction (2.1e-4).
+// Booked per contact it closes to 4.7e-3: the dashpots' work is booked with the mid-step
+// velocity that sets their force, while the integrator's kinetic energy sees the force act over
+// the end-of-step velocity, a first-order difference (+1.4 % of E0 in this box with the
+// dashpots alone, friction off; docs/contact-models.md).
+TEST(Energy, DampedFrictionalBalanceClosesWithoutResidual) {
   BoxSpec spec;
   spec.count = 500;
   spec.side = 0.11;
@@ -168,13 +175,13 @@ TEST(Energy, DampedFrictionalBalanceClosesWithinHalfPercent) {
   EXPECT_GT(e1.damping_dissipation, 0.05 * total0);
   EXPECT_GT(e1.friction_dissipation, 0.05 * total0);
   EXPECT_LT(e1.kinetic(), 0.02 * total0);
-  EXPECT_LT(max_dev, 5e-3);
-  EXPECT_LT(std::abs(e1.balance() - balance0) / total0, 5e-3);
+  EXPECT_LT(max_dev, 1.5e-2);  // measured 4.73e-3
+  EXPECT_LT(std::abs(e1.balance() - balance0) / total0, 1.5e-2);
 }
 
 // (c) Cundall global damping (lambda 0.3) on an otherwise elastic frictionless scene: the only
 // dissipation is the global damping, and it is booked so the balance closes.
-TEST(Energy, GlobalDampingDissipatesAndBalanceClosesWithinHalfPercent) {
+TEST(Energy, GlobalDampingDissipatesAndBalanceClosesWithinOnePerMille) {
   BoxSpec spec;
   spec.count = 500;
   spec.side = 0.11;
@@ -199,8 +206,8 @@ TEST(Energy, GlobalDampingDissipatesAndBalanceClosesWithinHalfPercent) {
   EXPECT_GT(e1.damping_dissipation, 0.3 * total0);
   EXPECT_LT(e1.total(), 0.7 * total0);
   EXPECT_EQ(e1.friction_dissipation, 0.0);
-  EXPECT_LT(max_dev, 5e-3);
-  EXPECT_LT(std::abs(e1.balance() - balance0) / total0, 5e-3);
+  EXPECT_LT(max_dev, 1.2e-3);  // measured 4.14e-4
+  EXPECT_LT(std::abs(e1.balance() - balance0) / total0, 1.2e-3);
 }
 
 // A bed settled in a box (floor and four sides), then rewritten as explicit spheres at rest with
@@ -299,8 +306,8 @@ TEST(Energy, MovingWallWorkEntersTheBalance) {
   EXPECT_GT(max_lid_load, 1.0);  // the lid really pressed on the bed
   EXPECT_GT(e1.wall_work, 0.0);
   EXPECT_GT(e1.wall_work, 0.01 * e0.total());  // enough work for the check to mean something
-  EXPECT_LT(max_dev / scale, 5e-3);
-  EXPECT_LT(std::abs(e1.balance() - balance0) / scale, 5e-3);
+  EXPECT_LT(max_dev / scale, 1.2e-4);  // measured 4.03e-5
+  EXPECT_LT(std::abs(e1.balance() - balance0) / scale, 1.2e-4);
 }
 
 // Wall::work is documented per wall ("cumulative work done by the wall on the particles"): the

@@ -154,8 +154,9 @@ TEST_P(ObliqueImpactSliding, TangentialImpulseIsMuTimesNormal) {
   const double predicted = r.slip_in - 3.5 * kMu * r.j_n / r.mass;
   EXPECT_NEAR(r.slip_out / predicted, 1.0, 0.01) << "slip " << r.slip_out << " vs " << predicted;
   EXPECT_LE(r.energy_out, r.energy_in * (1 + 1e-9));
-  // Kinetic + elastic + dissipated is conserved (the engine's energy bookkeeping closes).
-  EXPECT_NEAR(r.balance_out, r.balance_in, 0.01 * r.energy_in) << "energy balance drift";
+  // Kinetic + elastic + dissipated is conserved: the slip work booked per step closes the
+  // engine's energy balance (measured 2026-12-17: at most 7.1e-5 of the impact energy).
+  EXPECT_NEAR(r.balance_out, r.balance_in, 2.5e-4 * r.energy_in) << "energy balance drift";
 }
 
 INSTANTIATE_TEST_SUITE_P(ObliqueImpact, ObliqueImpactSliding,
@@ -185,9 +186,10 @@ TEST_P(ObliqueImpactSticking, TangentialImpulseBelowCoulombLimit) {
   EXPECT_LT(r.slip_in - 3.5 * kMu * r.j_n / r.mass, 0.0) << "the case is below the limit angle";
   EXPECT_LT(std::abs(r.slip_out), r.slip_in);
   EXPECT_LE(r.energy_out, r.energy_in * (1 + 1e-9));
-  // (No energy-balance check here: the total-form Mindlin spring f_t = k_t(delta) xi changes its
-  // stored energy when the overlap changes at fixed xi, so a partly stuck contact drifts the
-  // balance by a few 0.1 % of the impact energy; it is recorded in the "result" property.)
+  // The incremental Mindlin spring with rescale books what the rescale takes, so the balance
+  // closes here too (measured 2026-12-17: at most 2.6e-4 of the impact energy; the total form
+  // f_t = k_t(delta) xi it replaced created 0.7 to 3 % of it while the overlap grew).
+  EXPECT_NEAR(r.balance_out, r.balance_in, 1e-3 * r.energy_in) << "energy balance drift";
 }
 
 INSTANTIATE_TEST_SUITE_P(ObliqueImpact, ObliqueImpactSticking,

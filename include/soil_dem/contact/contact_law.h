@@ -55,12 +55,13 @@ struct ContactOutput {
   Vec3 tangential = Vec3::Zero();   // N, tangential part of force_i (its torque uses lever arms)
   Vec3 rolling_torque_i = Vec3::Zero();  // N m on i (j gets the opposite)
   double normal_force = 0;          // N, scalar, positive in compression
-  // Dashpot work of this step, filled only when the kernel is asked to observe. Friction
-  // dissipation is not summed per contact: with Mindlin's overlap-dependent k_t the stored
-  // energy is not a function of the spring alone. Simulation::energies takes it as the work of all
-  // contact forces minus the change of stored energy minus the dashpot work, which closes exactly.
+  // Energy terms of this step, filled only when the kernel is asked to observe. They are booked
+  // per contact, so the energy balance of Simulation::energies is an independent check.
   double normal_damping_work = 0;      // J taken by the normal dashpot
   double tangential_damping_work = 0;  // J taken by tangential/rolling dashpots while sticking
+  // J taken by Coulomb sliding and rolling slip (force times slip), by the rescale of stretched
+  // springs when Mindlin's k_t changes with the overlap, and by Luding's plastic branches.
+  double friction_work = 0;
 };
 
 struct NormalResponse {
@@ -69,6 +70,7 @@ struct NormalResponse {
   double kt;         // N/m, tangential spring stiffness of the same law
   double energy;     // J stored in the normal spring
   double adhesion = 0;  // N, attraction the Coulomb limit adds to f_n (cohesive roles only)
+  double kt_exponent = 0;  // p in k_t ~ delta^p (Mindlin: 1/2), for the spring rescale
 };
 
 // Linear spring-dashpot, plain (k constant; Cundall & Strack 1979, seeds 001-003) or size-scaled
@@ -93,7 +95,7 @@ struct HertzNormal {
   static SOIL_DEM_INLINE NormalResponse respond(const PairParams& p, const ContactInput& c) {
     const double a = std::sqrt(c.r_eff * c.overlap);
     const double f = (4.0 / 3.0) * p.e_star * a * c.overlap;
-    return {f, 2.0 * p.e_star * a, 8.0 * p.g_star * a, 0.4 * f * c.overlap};
+    return {f, 2.0 * p.e_star * a, 8.0 * p.g_star * a, 0.4 * f * c.overlap, 0.0, 0.5};
   }
 };
 
@@ -167,6 +169,24 @@ struct LudingNormal {
     c0.dt = 0;
     return respond(p, c0, &tmp);
   }
+  // Plastic work of the step (J, >= 0 up to the step's round-off): the work of the elastic force
+  // over the overlap change (trapezoid) minus the change of the stored energy. Every branch is
+  // linear in delta, so on an un/reloading line the two cancel and on the loading and cohesive
+  // branches it is the energy the plastic history took. A contact that formed in this step
+  // started from delta = 0 with nothing stored.
+  static SOIL_DEM_INLINE double plastic_work(const PairParams& p, const ContactInput& c, double dmax_old,
+                                             const NormalResponse& now, double approach) {
+    if (c.dt <= 0) return 0.0;
+    ContactInput c0 = c;
+    double dd = approach * c.dt;
+    c0.overlap = c.overlap - dd;
+    if (c0.overlap < 0) {
+      c0.overlap = 0;
+      dd = c.overlap;
+    }
+    const NormalResponse before = respond_const(p, c0, &dmax_old);
+    return 0.5 * (before.f_elastic + now.f_elastic) * dd - (now.energy - before.energy);
+  }
 };
 
 // Per-pair choice among the dry laws and Luding's, for scenes that enable Luding cohesion. The
@@ -183,6 +203,11 @@ struct CohesiveNormal {
                                                       const double* h) {
     if (p.cohesion == scene::CohesionModel::luding) return LudingNormal::respond_const(p, c, h);
     return MixedNormal::respond(p, c);
+  }
+  static SOIL_DEM_INLINE double plastic_work(const PairParams& p, const ContactInput& c, double dmax_old,
+                                             const NormalResponse& now, double approach) {
+    if (p.cohesion == scene::CohesionModel::luding) return LudingNormal::plastic_work(p, c, dmax_old, now, approach);
+    return 0.0;
   }
 };
 
@@ -245,6 +270,38 @@ SOIL_DEM_INLINE void twist_with_pair(Vec3& xi, const Vec3& n, double angle) {
   xi = ((1.0 - t * t) * s) * xi + (2.0 * t * s) * n.cross(xi);
 }
 
+// Mindlin's k_t grows with the overlap. A spring kept as a displacement in the total form
+// f_t = -k_t(delta) xi gains 0.5 (k_t,new - k_t,old) |xi|^2 at fixed xi whenever the overlap grows,
+// with no work done (docs/contact-models.md, measured). The incremental form with rescale on
+// unloading (LAMMPS granular `mindlin_rescale`) instead keeps the force while loading, f_new =
+// f_old - k_t,new v_t dt, and scales it by k_t,new / k_t,old while unloading: in the stored
+// displacement xi = -f / k_t both are xi *= min(k_t,old / k_t,new, 1). Either way the spring
+// energy can only fall; the J it loses is returned (booked as dissipation by the kernels).
+// kt_ratio = k_t,old / k_t,new; 1 for the linear laws.
+SOIL_DEM_INLINE double rescale_spring(Vec3& xi, double kt, double kt_ratio) {
+  const double keep = kt_ratio < 1.0 ? kt_ratio : 1.0;
+  const double lost = 0.5 * kt * xi.squaredNorm() * (kt_ratio - keep * keep);
+  xi *= keep;
+  return lost;
+}
+
+// Energy the Coulomb cap takes from a spring of stiffness k in one step: the frictional work,
+// the spring's mean force over the step times the slip, with xi0 the spring at the start of the
+// step, xi_trial = xi0 + v_t dt the uncapped and xi = -f / k the capped spring; the slip is the
+// part of the step's displacement the spring did not take, xi_trial - xi:
+//   0.5 k (xi0 + xi) . (xi_trial - xi).
+// With it the spring's energy change plus this work is 0.5 k (xi0 + xi) . v_t dt, the trapezoidal
+// work of the spring force over the step, in sliding steps as in sticking ones and as for a
+// linear normal spring: the balance then sees a capped spring exactly as an elastic one. The
+// two other readings are off by a finite amount per step: the difference of the trial and the
+// capped elastic energies, 0.5 k (|xi_trial|^2 - |xi|^2), books the trapezoidal work of the
+// uncapped force, 0.5 k |v_t dt|^2 too much in every step of steady sliding; the end-of-step force
+// times the slip misses 0.5 k |xi - xi0|^2, which is large at the onset of sliding, where the
+// dashpot share of the capped force loads the spring in one step.
+SOIL_DEM_INLINE double slip_work(double k, const Vec3& xi0, const Vec3& xi_trial, const Vec3& xi) {
+  return 0.5 * k * (xi0 + xi).dot(xi_trial - xi);
+}
+
 struct NoTangential {
   static constexpr int kHistory = 0;
   static constexpr const char* kName = "";
@@ -253,18 +310,22 @@ struct NoTangential {
 // Tangential spring with history and a Coulomb cap |f_t| <= mu f_n (Cundall & Strack 1979;
 // seed 000 eq. 2). The stored spring is carried into the current tangent plane with its length
 // kept, so a rotating contact neither loses nor gains elastic energy from the projection, and
-// turned about the normal with the pair's mean spin (twist_with_pair).
+// turned about the normal with the pair's mean spin (twist_with_pair). With Mindlin's k_t it is
+// the incremental spring with rescale (rescale_spring).
 struct CoulombTangential {
   static constexpr int kHistory = 3;
   static constexpr const char* kName = "CoulombTangential";
   template <bool kObserve>
-  static SOIL_DEM_INLINE void apply(const PairParams& p, const ContactInput& c, double kt, double fn,
-                           double cn, double* h, ContactOutput& out) {
+  static SOIL_DEM_INLINE void apply(const PairParams& p, const ContactInput& c, double kt, double kt_ratio,
+                                    double fn, double cn, double* h, ContactOutput& out) {
     Vec3 xi(h[0], h[1], h[2]);
     rotate_into_plane(xi, c.n);
     twist_with_pair(xi, c.n, c.w_mean.dot(c.n) * c.dt);
+    const double rescaled = rescale_spring(xi, kt, kt_ratio);
+    const Vec3 xi0 = xi;
     const Vec3 vt = c.v_rel - c.v_rel.dot(c.n) * c.n;
     xi += vt * c.dt;
+    const Vec3 xi_trial = xi;
     // c_t = 2 zeta sqrt(m* k_t) = c_n sqrt(k_t / S_n), and k_t / S_n is fixed per pair.
     const double ct = cn * p.tangential_damping_scale;
     Vec3 ft = -kt * xi - ct * vt;
@@ -280,7 +341,14 @@ struct CoulombTangential {
       sliding = true;
     }
     if constexpr (kObserve) {
-      if (!sliding) out.tangential_damping_work += ct * vt.squaredNorm() * c.dt;
+      out.friction_work += rescaled;
+      // (An evaluation at dt = 0 may cap the spring, but the engine then restores the history.)
+      if (sliding && c.dt > 0) out.friction_work += slip_work(kt, xi0, xi_trial, xi);
+      else out.tangential_damping_work += ct * vt.squaredNorm() * c.dt;
+    } else {
+      (void)rescaled;
+      (void)xi0;
+      (void)xi_trial;
     }
     h[0] = xi.x();
     h[1] = xi.y();
@@ -303,14 +371,17 @@ struct SpringRolling {
   static constexpr int kHistory = 3;
   static constexpr const char* kName = "SpringRolling";
   template <bool kObserve>
-  static SOIL_DEM_INLINE void apply(const PairParams& p, const ContactInput& c, double kt, double fn,
-                           double /*cn*/, double* h, ContactOutput& out) {
+  static SOIL_DEM_INLINE void apply(const PairParams& p, const ContactInput& c, double kt, double kt_ratio,
+                                    double fn, double /*cn*/, double* h, ContactOutput& out) {
     Vec3 xi(h[0], h[1], h[2]);
     rotate_into_plane(xi, c.n);
     twist_with_pair(xi, c.n, c.w_mean.dot(c.n) * c.dt);  // a tangent-plane spring like f_t's
+    const double kr = kt;
+    const double rescaled = rescale_spring(xi, kr, kt_ratio);
+    const Vec3 xi0 = xi;
     const Vec3 vr = -c.r_eff * c.w_rel.cross(c.n);
     xi += vr * c.dt;
-    const double kr = kt;
+    const Vec3 xi_trial = xi;
     const double m_roll = c.inertia_eff / (c.r_eff * c.r_eff);
     const double cr = 2.0 * p.rolling_damping * std::sqrt(m_roll * kr);
     Vec3 fr = -kr * xi - cr * vr;
@@ -323,7 +394,15 @@ struct SpringRolling {
       slipping = true;
     }
     if constexpr (kObserve) {
-      if (!slipping) out.tangential_damping_work += cr * vr.squaredNorm() * c.dt;
+      // The rolling torque -R* n x f_r on the relative spin does the work f_r . v_r, so the
+      // rolling slip is booked as the sliding one.
+      out.friction_work += rescaled;
+      if (slipping && c.dt > 0) out.friction_work += slip_work(kr, xi0, xi_trial, xi);
+      else out.tangential_damping_work += cr * vr.squaredNorm() * c.dt;
+    } else {
+      (void)rescaled;
+      (void)xi0;
+      (void)xi_trial;
     }
     h[0] = xi.x();
     h[1] = xi.y();
@@ -401,6 +480,8 @@ struct ContactLaw {
   template <bool kObserve>
   static SOIL_DEM_INLINE ContactOutput evaluate(const PairParams& p, const ContactInput& c, double* h) {
     ContactOutput out;
+    double dmax_old = 0;  // Luding's history before this step, for its plastic work
+    if constexpr (kObserve && Normal::kHistory > 0) dmax_old = h[kNormalOffset];
     const NormalResponse nr = normal(p, c, h);
     const double approach = c.v_rel.dot(c.n);  // d(delta)/dt
     const double cn = 2.0 * p.damping_ratio * std::sqrt(c.m_eff * nr.stiffness);
@@ -415,16 +496,25 @@ struct ContactLaw {
     out.force_i = -fn * c.n;
     if constexpr (kObserve) {
       out.normal_damping_work = (fn_contact - nr.f_elastic) * approach * c.dt;  // the dashpot's share
+      if constexpr (Normal::kHistory > 0) out.friction_work += Normal::plastic_work(p, c, dmax_old, nr, approach);
     }
     // Coulomb and rolling limits see the compression plus the adhesion holding the contact
     // together (as in Luding 2008), so an adhesive contact in tension still has friction.
     double fn_limit = fn_contact;
     if constexpr (Normal::kCohesive) fn_limit += nr.adhesion;
+    // k_t,old / k_t,new for the spring rescale: the overlap of the previous step is
+    // delta - (d delta/dt) dt, with the approach speed at mid-step as the integrator moved the
+    // bodies. A contact that formed in this step has no spring to rescale.
+    double kt_ratio = 1.0;
     if constexpr (kHasTangential) {
-      Tangential::template apply<kObserve>(p, c, nr.kt, fn_limit, cn, h + kTangentialOffset, out);
+      if (nr.kt_exponent != 0.0 && c.dt > 0) {
+        const double rel = 1.0 - approach * c.dt / c.overlap;  // delta_old / delta
+        if (rel > 0) kt_ratio = nr.kt_exponent == 0.5 ? std::sqrt(rel) : std::pow(rel, nr.kt_exponent);
+      }
+      Tangential::template apply<kObserve>(p, c, nr.kt, kt_ratio, fn_limit, cn, h + kTangentialOffset, out);
     }
     if constexpr (kHasRolling) {
-      Rolling::template apply<kObserve>(p, c, nr.kt, fn_limit, cn, h + kRollingOffset, out);
+      Rolling::template apply<kObserve>(p, c, nr.kt, kt_ratio, fn_limit, cn, h + kRollingOffset, out);
     }
     return out;
   }

@@ -141,7 +141,6 @@ void check_bed_bonds(const BondSet& bonds, const ParticleState& state, const Pai
 
 struct Simulation::Impl {
   LawVariant law;
-  bool luding = false;  // some pair uses Luding's plastic law
   std::vector<std::vector<Vec3>> force_buffers;
   std::vector<std::vector<Vec3>> torque_buffers;
   std::vector<detail::ThreadAccumulator> accumulators;
@@ -150,6 +149,7 @@ struct Simulation::Impl {
   Vec3 domain_min, domain_max;
   std::vector<std::int32_t> clump_of;  // body of each particle, -1 for free spheres
   std::vector<double> clump_volume;    // m^3 per body (mass over the members' density), for fills
+  double friction = 0;  // J booked by the contacts since the counters were reset (ThreadAccumulator)
 };
 
 Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
@@ -222,7 +222,6 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
     dt_ = dt_report_.dt = bed->dt;
 
   impl_->law = select_law(scene_);
-  for (const PairParams& p : pairs_.all()) impl_->luding |= p.cohesion == scene::CohesionModel::luding;
   neighbors_.history_stride = history_size(impl_->law);
   for (const PairParams& p : pairs_.all())
     if (p.cohesion == scene::CohesionModel::capillary)
@@ -330,6 +329,7 @@ std::string Simulation::contact_law_name() const {
 
 void Simulation::reset_energy_counters() {
   contact_damping_ = global_damping_ = contact_work_ = wall_work_ = 0;
+  impl_->friction = 0;
   for (auto& w : walls_) w.work = 0;
   const auto stored = stored_energy();
   stored_reference_ = stored.normal + stored.tangential + stored.bond;
@@ -535,6 +535,7 @@ void Simulation::compute_forces(double history_dt) {
   for (const auto& a : impl_->accumulators) {
     last_kinetic_ += a.kinetic;
     contact_damping_ += a.contact_damping;
+    impl_->friction += a.friction;
     global_damping_ += a.global_damping;
     contact_work_ += a.contact_work;
     wall_work_ += a.prescribed_work;
@@ -775,19 +776,11 @@ EnergyReport Simulation::energies() const {
   e.fracture_energy = bonds_.released_energy - fracture_reference_;
   if (options_.track_dissipation) {
     e.damping_dissipation = contact_damping_ + global_damping_;
-    // What the contacts took from the bodies (the walls' work in, the particles' work out) and
-    // neither stored nor lost in a dashpot: Coulomb and rolling slip, plus what Mindlin's
-    // overlap-dependent k_t adds to or removes from a stretched spring.
-    // It is a residual, so with friction the energy balance checks the integration (kinetic and
-    // potential energy change against the contact work); without a tangential spring it is 0 and
-    // the balance also checks the stored energy and the dashpot bookkeeping.
-    // Luding's plastic normal work is not a dashpot's either, so it is booked here too.
-    const bool tangential = impl_->luding || std::visit(
-        [](const auto& law) { return std::decay_t<decltype(law)>::kHasTangential; }, impl_->law);
-    e.friction_dissipation =
-        tangential ? wall_work_ - contact_work_ - (el - stored_reference_) - contact_damping_ -
-                         e.fracture_energy
-                   : 0.0;
+    // Booked per contact in the step (ContactOutput::friction_work): Coulomb sliding and rolling
+    // slip as force times slip, what the rescale of Mindlin's springs takes when the overlap
+    // changes, and Luding's plastic work. Nothing here is a residual, so the balance checks the
+    // integration, the stored energy and every dissipation term against each other.
+    e.friction_dissipation = impl_->friction;
   } else {
     e.damping_dissipation = global_damping_;
   }

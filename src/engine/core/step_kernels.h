@@ -24,6 +24,7 @@ namespace soil_dem::detail {
 
 struct alignas(64) ThreadAccumulator {
   double contact_damping = 0;  // J: contact dashpots (normal; tangential/rolling while sticking)
+  double friction = 0;         // J: sliding and rolling slip, spring rescale, Luding plastic work
   double global_damping = 0;   // J: Cundall damping
   // J: work of all contact forces on the moving particles, booked with the end-of-step velocity:
   // a force of step n+1 acts through that step's second half kick and the next step's first, whose
@@ -38,6 +39,12 @@ struct alignas(64) ThreadAccumulator {
   long touched_lo = std::numeric_limits<long>::max();
   long touched_hi = -1;
 };
+
+// The observed energy terms of one contact evaluation, booked on the thread's accumulator.
+inline void book_dissipation(ThreadAccumulator& acc, const contact::ContactOutput& out) {
+  acc.contact_damping += out.normal_damping_work + out.tangential_damping_work;
+  acc.friction += out.friction_work;
+}
 
 struct StepContext {
   ParticleState* state;
@@ -160,9 +167,7 @@ void pair_pass(StepContext& c) {
           ti += out.rolling_torque_i;
           tq[j] -= out.rolling_torque_i;
         }
-        if constexpr (kObserve) {
-          acc.contact_damping += out.normal_damping_work + out.tangential_damping_work;
-        }
+        if constexpr (kObserve) book_dissipation(acc, out);
       }
       f[i] += fi;
       tq[i] += ti;
@@ -249,9 +254,7 @@ void particle_pass(StepContext& c) {
         if constexpr (Law::kHasRolling) tq += out.rolling_torque_i;
         wall_force[nl.wall[e]] -= out.force_i;
         wall_work[nl.wall[e]] += out.force_i.dot(wall.velocity) * c.history_dt;
-        if constexpr (kObserve) {
-          acc.contact_damping += out.normal_damping_work + out.tangential_damping_work;
-        }
+        if constexpr (kObserve) book_dissipation(acc, out);
       }
       if constexpr (kClumps) {
         if (s.flags[i] & kClumpMember) {
@@ -400,7 +403,7 @@ void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
       tool.work += w;
       external_work += w;
       if constexpr (kObserve) {
-        acc.contact_damping += out.normal_damping_work + out.tangential_damping_work;
+        book_dissipation(acc, out);
       }
       tc.point_world = p;
       tc.force_world = out.force_i;
