@@ -208,7 +208,9 @@ class Simulation {
 };
 
 // Critical time step of a built scene (used by the constructor and by `soil_dem check`).
+// tool_speed: m/s, the largest speed of a tool surface point over the run (it counts as a wall's).
 TimeStepReport compute_time_step(const scene::SceneConfig& scene, const ParticleState& state,
-                                 const PairTable& pairs, const std::vector<Wall>& walls);
+                                 const PairTable& pairs, const std::vector<Wall>& walls,
+                                 double tool_speed = 0.0);
 
 }  // namespace soil_dem

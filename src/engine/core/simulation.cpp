@@ -182,12 +182,14 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   }
   walls_ = build_walls(scene_);
   controllers_.resize(walls_.size());
+  double tool_time = scene_.simulation.duration;  // s, over which the tools' speed is sampled
   for (const auto& tc : scene_.tools) {
     MaterialId material = 0;
     while (material < scene_.materials.size() && scene_.materials[material].name != tc.material) ++material;
     if (material == scene_.materials.size())
       throw Error(scene_.source + ": tool '" + tc.name + "': unknown material '" + tc.material + "'");
     tool::BuiltTool built = tool::build_tool(tc, material);
+    tool_time = std::max(tool_time, built.duration);
     built.body.set_state(built.driver(0.0));
     tools_.push_back(std::move(built.body));
     tool_drivers_.push_back(std::move(built.driver));
@@ -212,7 +214,19 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   for (int a = 0; a < 3; ++a)
     energy_reference_[a] = gravity_[a] > 0 ? impl_->domain_max[a] : impl_->domain_min[a];
 
-  dt_report_ = compute_time_step(scene_, state_, pairs_, walls_);
+  // The fastest point of the scene's tools over the run: each driver sampled at 2001 instants,
+  // each sample bounded as the neighbour list bounds a tool's motion (origin speed plus spin
+  // times the reach). Tools added later (add_tool: a live driver) are not known here.
+  double tool_speed = 0;
+  for (std::size_t k = 0; k < tools_.size(); ++k) {
+    const double reach = tools_[k].bounding_centre().norm() + tools_[k].bounding_radius();
+    constexpr int kSamples = 2000;
+    for (int q = 0; q <= kSamples; ++q) {
+      const ToolState st = tool_drivers_[k](tool_time * q / kSamples);
+      tool_speed = std::max(tool_speed, st.v_world.norm() + st.w_world.norm() * reach);
+    }
+  }
+  dt_report_ = compute_time_step(scene_, state_, pairs_, walls_, tool_speed);
   dt_ = dt_report_.dt;
   // A bed continues with the step it was integrated with while that step is below this scene's
   // critical step (the fraction_of_critical estimate depends on the current velocities, so a

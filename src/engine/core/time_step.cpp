@@ -27,7 +27,7 @@ struct Smallest {
 }  // namespace
 
 TimeStepReport compute_time_step(const scene::SceneConfig& scene, const ParticleState& state,
-                                 const PairTable& pairs, const std::vector<Wall>& walls) {
+                                 const PairTable& pairs, const std::vector<Wall>& walls, double tool_speed) {
   TimeStepReport rep;
   const std::size_t nm = scene.materials.size();
   std::vector<Smallest> smallest(nm);
@@ -51,6 +51,10 @@ TimeStepReport compute_time_step(const scene::SceneConfig& scene, const Particle
     if (const auto* s = std::get_if<scene::ServoMotion>(&w.motion))
       wall_speed = std::max(wall_speed, s->max_speed);
   }
+  // A tool surface moving into the particles is a rigid body of infinite mass like a wall: its
+  // fastest point (Simulation samples the drivers over the run) sets the impact speed as a wall
+  // of that speed does.
+  wall_speed = std::max(wall_speed, tool_speed);
   const auto& d = scene.domain;
   const Vec3 g(scene.simulation.gravity.x, scene.simulation.gravity.y, scene.simulation.gravity.z);
   const Vec3 extent(d.max.x - d.min.x, d.max.y - d.min.y, d.max.z - d.min.z);
