@@ -339,7 +339,9 @@ TEST(ClumpDynamics, GlobalDampingSettlesAClumpBedWithAClosedBalance) {
   // restitution 0.5 the damped bed is not the quicker to come to rest).
   EXPECT_GT(e.damping_dissipation, 1.1 * plain.energies().damping_dissipation);
   const double scale = std::abs(e.gravitational - damped.energies().gravitational) + e.damping_dissipation;
-  EXPECT_NEAR(e.balance(), b0, 0.02 * scale) << "dissipated " << e.damping_dissipation << " J";
+  // The friction is booked per contact since 2026-12-17 (it was the balance's residual), so the
+  // balance sees the dashpots' first-order booking (docs/contact-models.md): measured 2.5e-2.
+  EXPECT_NEAR(e.balance(), b0, 0.075 * scale) << "dissipated " << e.damping_dissipation << " J";
 }
 
 }  // namespace

@@ -150,7 +150,9 @@ TEST(PlaneStrain, PlanarClumpsStayExactlyInThePlane) {
     for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1]; ++k)
       ASSERT_LT((p.position[c.member[k]] - (c.position[b] + c.orientation[b] * c.member_offset[k])).norm(), 1e-12);
   const EnergyReport e = sim.energies();
-  EXPECT_NEAR(e.balance(), b0, 0.02 * (e.damping_dissipation + e.friction_dissipation));
+  // The friction is booked per contact since 2026-12-17 (it was the balance's residual), so the
+  // balance sees the dashpots' first-order booking (docs/contact-models.md): measured 3.8e-2.
+  EXPECT_NEAR(e.balance(), b0, 0.11 * (e.damping_dissipation + e.friction_dissipation));
 }
 
 // A planar clump spinning freely in plane strain turns at the constant rate L_y / I_y, with the
