@@ -213,8 +213,9 @@ class Simulation {
 // Critical time step of a built scene (used by the constructor and by `soil_dem check`). With
 // clumps, a member's contacts see its body's effective mass at the contact point, lower than the
 // body's mass (docs/particle-models.md): the estimate takes the lightest.
+// tool_speed: m/s, the largest speed of a tool surface point over the run (it counts as a wall's).
 TimeStepReport compute_time_step(const scene::SceneConfig& scene, const ParticleState& state,
                                  const PairTable& pairs, const std::vector<Wall>& walls,
-                                 const ClumpState* clumps = nullptr);
+                                 const ClumpState* clumps = nullptr, double tool_speed = 0.0);
 
 }  // namespace soil_dem

@@ -149,7 +149,6 @@ void check_bed_bonds(const BondSet& bonds, const ParticleState& state, const Pai
 
 struct Simulation::Impl {
   LawVariant law;
-  bool luding = false;  // some pair uses Luding's plastic law
   std::vector<std::vector<Vec3>> force_buffers;
   std::vector<std::vector<Vec3>> torque_buffers;
   std::vector<detail::ThreadAccumulator> accumulators;
@@ -159,6 +158,7 @@ struct Simulation::Impl {
   std::vector<std::int32_t> clump_of;  // body of each particle, -1 for free spheres
   std::vector<Eigen::Matrix3d> body_inv_inertia;  // world frame, per body, this evaluation
   std::vector<double> clump_volume;    // m^3 per body (mass over the members' density), for fills
+  double friction = 0;  // J booked by the contacts since the counters were reset (ThreadAccumulator)
 };
 
 Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
@@ -191,12 +191,14 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   }
   walls_ = build_walls(scene_);
   controllers_.resize(walls_.size());
+  double tool_time = scene_.simulation.duration;  // s, over which the tools' speed is sampled
   for (const auto& tc : scene_.tools) {
     MaterialId material = 0;
     while (material < scene_.materials.size() && scene_.materials[material].name != tc.material) ++material;
     if (material == scene_.materials.size())
       throw Error(scene_.source + ": tool '" + tc.name + "': unknown material '" + tc.material + "'");
     tool::BuiltTool built = tool::build_tool(tc, material);
+    tool_time = std::max(tool_time, built.duration);
     built.body.set_state(built.driver(0.0));
     tools_.push_back(std::move(built.body));
     tool_drivers_.push_back(std::move(built.driver));
@@ -221,7 +223,19 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   for (int a = 0; a < 3; ++a)
     energy_reference_[a] = gravity_[a] > 0 ? impl_->domain_max[a] : impl_->domain_min[a];
 
-  dt_report_ = compute_time_step(scene_, state_, pairs_, walls_, &clumps_);
+  // The fastest point of the scene's tools over the run: each driver sampled at 2001 instants,
+  // each sample bounded as the neighbour list bounds a tool's motion (origin speed plus spin
+  // times the reach). Tools added later (add_tool: a live driver) are not known here.
+  double tool_speed = 0;
+  for (std::size_t k = 0; k < tools_.size(); ++k) {
+    const double reach = tools_[k].bounding_centre().norm() + tools_[k].bounding_radius();
+    constexpr int kSamples = 2000;
+    for (int q = 0; q <= kSamples; ++q) {
+      const ToolState st = tool_drivers_[k](tool_time * q / kSamples);
+      tool_speed = std::max(tool_speed, st.v_world.norm() + st.w_world.norm() * reach);
+    }
+  }
+  dt_report_ = compute_time_step(scene_, state_, pairs_, walls_, &clumps_, tool_speed);
   dt_ = dt_report_.dt;
   // A bed continues with the step it was integrated with while that step is below this scene's
   // critical step (the fraction_of_critical estimate depends on the current velocities, so a
@@ -231,7 +245,6 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
     dt_ = dt_report_.dt = bed->dt;
 
   impl_->law = select_law(scene_);
-  for (const PairParams& p : pairs_.all()) impl_->luding |= p.cohesion == scene::CohesionModel::luding;
   neighbors_.history_stride = history_size(impl_->law);
   for (const PairParams& p : pairs_.all())
     if (p.cohesion == scene::CohesionModel::capillary)
@@ -351,6 +364,7 @@ std::string Simulation::contact_law_name() const {
 
 void Simulation::reset_energy_counters() {
   contact_damping_ = global_damping_ = contact_work_ = wall_work_ = 0;
+  impl_->friction = 0;
   for (auto& w : walls_) w.work = 0;
   const auto stored = stored_energy();
   stored_reference_ = stored.normal + stored.tangential + stored.bond;
@@ -592,6 +606,7 @@ void Simulation::compute_forces(double history_dt) {
   for (const auto& a : impl_->accumulators) {
     last_kinetic_ += a.kinetic;
     contact_damping_ += a.contact_damping;
+    impl_->friction += a.friction;
     global_damping_ += a.global_damping;
     contact_work_ += a.contact_work;
     wall_work_ += a.prescribed_work;
@@ -836,19 +851,11 @@ EnergyReport Simulation::energies() const {
   e.fracture_energy = bonds_.released_energy - fracture_reference_;
   if (options_.track_dissipation) {
     e.damping_dissipation = contact_damping_ + global_damping_;
-    // What the contacts took from the bodies (the walls' work in, the particles' work out) and
-    // neither stored nor lost in a dashpot: Coulomb and rolling slip, plus what Mindlin's
-    // overlap-dependent k_t adds to or removes from a stretched spring.
-    // It is a residual, so with friction the energy balance checks the integration (kinetic and
-    // potential energy change against the contact work); without a tangential spring it is 0 and
-    // the balance also checks the stored energy and the dashpot bookkeeping.
-    // Luding's plastic normal work is not a dashpot's either, so it is booked here too.
-    const bool tangential = impl_->luding || std::visit(
-        [](const auto& law) { return std::decay_t<decltype(law)>::kHasTangential; }, impl_->law);
-    e.friction_dissipation =
-        tangential ? wall_work_ - contact_work_ - (el - stored_reference_) - contact_damping_ -
-                         e.fracture_energy
-                   : 0.0;
+    // Booked per contact in the step (ContactOutput::friction_work): Coulomb sliding and rolling
+    // slip as force times slip, what the rescale of Mindlin's springs takes when the overlap
+    // changes, and Luding's plastic work. Nothing here is a residual, so the balance checks the
+    // integration, the stored energy and every dissipation term against each other.
+    e.friction_dissipation = impl_->friction;
   } else {
     e.damping_dissipation = global_damping_;
   }
@@ -985,6 +992,7 @@ std::vector<ContactRecord> Simulation::contacts() const {
             in.v_rel = s.velocity[i] - v_other +
                        (c.arm_i * s.angular_velocity[i] + c.arm_j * w_other).cross(in.n);
             in.w_rel = s.angular_velocity[i] - w_other;
+            in.w_mean = 0.5 * (s.angular_velocity[i] + w_other);
             const double isum = s.inv_inertia[i] + (wall ? 0.0 : s.inv_inertia[c.other]);
             in.inertia_eff = isum > 0 ? 1.0 / isum : 0.0;
             in.dt = 0;  // evaluate with the stored history; nothing advances

@@ -24,6 +24,7 @@ namespace soil_dem::detail {
 
 struct alignas(64) ThreadAccumulator {
   double contact_damping = 0;  // J: contact dashpots (normal; tangential/rolling while sticking)
+  double friction = 0;         // J: sliding and rolling slip, spring rescale, Luding plastic work
   double global_damping = 0;   // J: Cundall damping
   // J: work of all contact forces on the moving particles, booked with the end-of-step velocity:
   // a force of step n+1 acts through that step's second half kick and the next step's first, whose
@@ -38,6 +39,12 @@ struct alignas(64) ThreadAccumulator {
   long touched_lo = std::numeric_limits<long>::max();
   long touched_hi = -1;
 };
+
+// The observed energy terms of one contact evaluation, booked on the thread's accumulator.
+inline void book_dissipation(ThreadAccumulator& acc, const contact::ContactOutput& out) {
+  acc.contact_damping += out.normal_damping_work + out.tangential_damping_work;
+  acc.friction += out.friction_work;
+}
 
 struct StepContext {
   ParticleState* state;
@@ -165,7 +172,10 @@ void pair_pass(StepContext& c) {
         }
         const double arm_i = ri - 0.5 * in.overlap, arm_j = r[j] - 0.5 * in.overlap;
         in.v_rel = v[i] - v[j];
-        if constexpr (Law::kHasTangential) in.v_rel += (arm_i * w[i] + arm_j * w[j]).cross(in.n);
+        if constexpr (Law::kHasTangential) {
+          in.v_rel += (arm_i * w[i] + arm_j * w[j]).cross(in.n);
+          in.w_mean = 0.5 * (w[i] + w[j]);
+        }
         if constexpr (Law::kHasRolling) {
           in.w_rel = w[i] - w[j];
           const double isum = inv_i[i] + inv_i[j];
@@ -185,9 +195,7 @@ void pair_pass(StepContext& c) {
           ti += out.rolling_torque_i;
           tq[j] -= out.rolling_torque_i;
         }
-        if constexpr (kObserve) {
-          acc.contact_damping += out.normal_damping_work + out.tangential_damping_work;
-        }
+        if constexpr (kObserve) book_dissipation(acc, out);
       }
       f[i] += fi;
       tq[i] += ti;
@@ -262,7 +270,10 @@ void particle_pass(StepContext& c) {
         }
         const double arm = ri - 0.5 * in.overlap;
         in.v_rel = s.velocity[i] - wall.velocity;
-        if constexpr (Law::kHasTangential) in.v_rel += arm * s.angular_velocity[i].cross(in.n);
+        if constexpr (Law::kHasTangential) {
+          in.v_rel += arm * s.angular_velocity[i].cross(in.n);
+          in.w_mean = 0.5 * s.angular_velocity[i];  // walls translate only
+        }
         if constexpr (Law::kHasRolling) {
           in.w_rel = s.angular_velocity[i];
           in.inertia_eff = s.inv_inertia[i] > 0 ? 1.0 / s.inv_inertia[i] : 0.0;
@@ -275,9 +286,7 @@ void particle_pass(StepContext& c) {
         if constexpr (Law::kHasRolling) tq += out.rolling_torque_i;
         wall_force[nl.wall[e]] -= out.force_i;
         wall_work[nl.wall[e]] += out.force_i.dot(wall.velocity) * c.history_dt;
-        if constexpr (kObserve) {
-          acc.contact_damping += out.normal_damping_work + out.tangential_damping_work;
-        }
+        if constexpr (kObserve) book_dissipation(acc, out);
       }
       if constexpr (kClumps) {
         if (s.flags[i] & kClumpMember) {
@@ -388,6 +397,7 @@ void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
       const Vec3 v_tool = tool.velocity_at(p);
       in.v_rel = s.velocity[i] - v_tool;
       if constexpr (Law::kHasTangential) in.v_rel += arm * s.angular_velocity[i].cross(in.n);
+      if constexpr (Law::kHasTangential) in.w_mean = 0.5 * (s.angular_velocity[i] + tool.state().w_world);
       if constexpr (Law::kHasRolling) {
         in.w_rel = s.angular_velocity[i] - tool.state().w_world;
         in.inertia_eff = s.inv_inertia[i] > 0 ? 1.0 / s.inv_inertia[i] : 0.0;
@@ -437,7 +447,7 @@ void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
       tool.work += w;
       external_work += w;
       if constexpr (kObserve) {
-        acc.contact_damping += out.normal_damping_work + out.tangential_damping_work;
+        book_dissipation(acc, out);
       }
       tc.point_world = p;
       tc.force_world = out.force_i;
