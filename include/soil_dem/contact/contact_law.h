@@ -2,8 +2,8 @@
 // empty default, in the spirit of LAMMPS GRANULAR's roles and MercuryDPM's species but with no
 // virtual call and no shared blackboard: every role is a struct of static SOIL_DEM_INLINE functions and
 // declares how many history doubles it keeps per contact. A scene picks one composition once per
-// run (see kernel_dispatch.h), so the inner loop is monomorphic and a scene without friction or
-// rolling resistance carries neither their arithmetic nor their history.
+// run (the LawVariant of src/engine/core/simulation.cpp), so the inner loop is monomorphic and a
+// scene without friction or rolling resistance carries neither their arithmetic nor their history.
 //
 // Roles: Normal (elastic normal force; may keep history, e.g. Luding's maximum overlap),
 // Tangential, Rolling, and Cohesion (a non-contact attraction acting up to a rupture distance,
@@ -14,7 +14,8 @@
 //      the static functions its role needs (see the existing ones), each naming the paper and
 //      equation it implements;
 //   2. add its parameters to PairParams and its YAML keys to the scene loader and docs;
-//   3. add the composition to kernel_dispatch.h (only the combinations scenes really use);
+//   3. add the composition to LawVariant in src/engine/core/simulation.cpp (only the
+//      combinations scenes really use);
 //   4. add a test in test/engine/ against a closed-form solution.
 #pragma once
 
