@@ -1,5 +1,6 @@
 # Work the bucket has done on the soil since the dig started (or the last ~reset), published by
-# soil_dem_node on ~dig_energy at ~energy_rate (seed 002, sections 4.2-4.4).
+# soil_dem_node on ~dig_energy at ~energy_rate ("Excavator buckets" n.d., sections 4.2-4.4;
+# docs/references.md).
 std_msgs/Header header              # stamp: simulated time
 float64 work                        # J, integral of F.v + tau.omega of the bucket on the soil
 float64 power                       # W, F.v + tau.omega at the stamp

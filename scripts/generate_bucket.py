@@ -75,7 +75,8 @@ WIDTH_DIVISIONS = 20            # wrapper strips across the width
 SIDE_RINGS = 4                  # concentric rings of the side plate triangulation
 BUCKET_MASS = 750.0             # kg (inertial only)
 
-# Teeth (seed 002, Fig. 5): wedges on the lip, continuing the bottom plate.
+# Teeth ("Excavator buckets" n.d., Fig. 5; docs/references.md): wedges on the lip, continuing the
+# bottom plate.
 TEETH_Y = (-0.40, -0.20, 0.00, 0.20, 0.40)
 TOOTH_LENGTH = 0.16             # protrusion beyond the lip
 TOOTH_OVERLAP = 0.06            # how far the wedge reaches back over the bottom plate

@@ -1,5 +1,5 @@
-# Equant and flat gravel grains as clumps of overlapping spheres (seed 003, Fig. 2) poured into a
-# box. docs/particle-models.md describes the clump model.
+# Equant and flat gravel grains as clumps of overlapping spheres (Orosz et al. n.d., Fig. 2;
+# docs/references.md) poured into a box. docs/particle-models.md describes the clump model.
 name: gravel_clumps
 materials:
   - {name: gravel, density: 2650, youngs_modulus: 1.0e8, poisson_ratio: 0.25}

@@ -1,10 +1,11 @@
-# Reference dig: seed 002's setting (Numerical analysis of the performance of excavator buckets
-# for dry granular media; Tables 1 and 2, case 2: Soil 1, bucket without teeth, no cohesion).
+# Reference dig: the setting of "Excavator buckets" n.d. (Numerical analysis of the performance
+# of excavator buckets for dry granular media, docs/references.md; Tables 1 and 2, case 2: Soil 1,
+# bucket without teeth, no cohesion).
 #
 # Soil 1 (Table 1): diameters 30-60 mm, linear contact Kn 3.5e5 N/m, Kt 1e5 N/m, mu 0.34,
-# porosity 0.47, rolling resistance on. The seed gives the grading only as Dmin, Dmax, Cu = 1.56
+# porosity 0.47, rolling resistance on. The paper gives the grading only as Dmin, Dmax, Cu = 1.56
 # and Cc = 1.11; the sieve curve below has exactly those: D10 = 33 mm, D30 = 43.4 mm
-# (D30^2 / (D10 D60) = 1.11), D60 = 51.5 mm (D60 / D10 = 1.56). The seed gives no density,
+# (D30^2 / (D10 D60) = 1.11), D60 = 51.5 mm (D60 / D10 = 1.56). The paper gives no density,
 # restitution or rolling coefficient: 2650 kg/m3, restitution 0.3 and rolling_friction 0.1 are
 # this scene's choices (its damping "G = -0.2 1/s" has no counterpart here).
 #
@@ -14,11 +15,11 @@
 # at its start pose). Deposition
 # packs these frictional spheres denser than 0.47, so the settled surface lies below z = 0.
 #
-# Dig: the bucket tip follows seed 002's circle, radius 3.20 m at 0.41 m/s, centre (6.0, 2.7) in
-# the arm's x-z plane, so its lowest point is 0.50 m below the ground; it starts in the air at
-# (8.64, 0.89) (polar angle -0.60 rad), enters the bed near x = 7.7, crosses it towards the
-# machine, leaves the ground near x = 4.3 and is lifted out to 0.54 m above the ground at
-# x = 3.64 (polar angle -2.40 rad), clear of the bin's end wall at x = 3.2: 5.76 m of arc in
+# Dig: the bucket tip follows the circle of "Excavator buckets" n.d., radius 3.20 m at 0.41 m/s,
+# centre (6.0, 2.7) in the arm's x-z plane, so its lowest point is 0.50 m below the ground; it
+# starts in the air at (8.64, 0.89) (polar angle -0.60 rad), enters the bed near x = 7.7, crosses it
+# towards the machine, leaves the ground near x = 4.3 and is lifted out to 0.54 m above the ground
+# at x = 3.64 (polar angle -2.40 rad), clear of the bin's end wall at x = 3.2: 5.76 m of arc in
 # 14.0 s. The tip pitch follows the arc (tangent - 0.10 rad; a larger offset is out of the
 # arm's reach at the start point). At the start pose the bucket's lowest point over the bin is at
 # z = 1.01 m, above the insertion region (top 0.95 m), so no grain lands on it. Plain bucket of urdf/; for the toothed bucket set

@@ -2,17 +2,17 @@
 # a coarse gravel bed along a joint trajectory: it comes down from the air, enters the bed at
 # about t = 0.8 s, drags towards the machine, curls and lifts out by t = 5.5 s.
 #
-# Soil: seed 002's Soil 1 contact parameters (linear law, Kn 3.5e5 N/m, Kt 1e5 N/m, mu 0.34), but
-# coarser than its 30-60 mm (here 40-70 mm, uniform in diameter) so that the run stays under a
-# minute on two cores; restitution 0.3 and the steel-gravel pair (same law and stiffness, mu 0.34)
-# are this scene's choices, and rolling resistance is left off. The bed (1.5 m x 1.24 m, ~0.40 m
-# deep, 4550 spheres, surface near z = 0) is made by random insertion into the bin and gravity
-# deposition (the bucket waits in the air meanwhile). The lip cuts about 0.1 m deep and stays at
-# least 0.29 m (four grain diameters) above the bin floor: in a 0.22 m bed the curl pressed grains
-# onto the floor (49 kN normal force on the bucket at t = 3.9 s, against 15 kN here; draft peak
-# 12.6 kN against 5.7 kN; measured with `soil_dem run`, 2 threads, 2026-12-15). The world frame is
-# the excavator's base frame: ground at z = 0, the machine at x = 0, the arm digging in the x-z
-# plane.
+# Soil: the Soil 1 contact parameters of "Excavator buckets" n.d. (linear law, Kn 3.5e5 N/m,
+# Kt 1e5 N/m, mu 0.34; docs/references.md), but coarser than its 30-60 mm (here 40-70 mm, uniform in
+# diameter) so that the run stays under a minute on two cores; restitution 0.3 and the steel-gravel
+# pair (same law and stiffness, mu 0.34) are this scene's choices, and rolling resistance is left
+# off. The bed (1.5 m x 1.24 m, ~0.40 m deep, 4550 spheres, surface near z = 0) is made by random
+# insertion into the bin and gravity deposition (the bucket waits in the air meanwhile). The lip
+# cuts about 0.1 m deep and stays at least 0.29 m (four grain diameters) above the bin floor: in a
+# 0.22 m bed the curl pressed grains onto the floor (49 kN normal force on the bucket at t = 3.9 s,
+# against 15 kN here; draft peak 12.6 kN against 5.7 kN; measured with `soil_dem run`, 2 threads,
+# 2026-12-15). The world frame is the excavator's base frame: ground at z = 0, the machine at x = 0,
+# the arm digging in the x-z plane.
 #
 #   soil_dem run config/scenes/small_dig.yaml      (make demo: --out out/demo)
 #   /usr/bin/python3 scripts/plot_run.py out/demo  (PNG plots of the timeseries)

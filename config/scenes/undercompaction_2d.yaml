@@ -1,11 +1,12 @@
-# A plane-strain sample of aluminium rods prepared by undercompaction in layers, after seed 001
-# (sample generation; Table 2: damping 0, compression velocity 5 m/s, porosity 0.22) at a third
-# of its 1,907 rods: radii 1.6 and 3.0 mm, 3:2 by mass (5.3 small rods per large one), in a box
-# 0.11 m wide. Rod stiffness and friction from seed 001 Table 5 (E = 80 MPa, 11 degrees); the
-# restitution 0.3 is ours (the seed's Yade run needs none to settle, this engine's damping is off).
-# The target is 0.16, not the seed's 0.22: under gravity these rods (mu = 0.194) deposit at an
-# area porosity of about 0.16, so a looser target is not held by the piston (the layers sink
-# below their strokes: asked for 0.22 this scene ends at 0.160; docs/particle-models.md).
+# A plane-strain sample of aluminium rods prepared by undercompaction in layers, after "Shallow
+# foundation" n.d. (sample generation, docs/references.md; Table 2: damping 0, compression velocity
+# 5 m/s, porosity 0.22) at a third of its 1,907 rods: radii 1.6 and 3.0 mm, 3:2 by mass (5.3 small
+# rods per large one), in a box 0.11 m wide. Rod stiffness and friction from "Shallow foundation"
+# n.d., Table 5 (E = 80 MPa, 11 degrees); the restitution 0.3 is ours (the paper's Yade run needs
+# none to settle, this engine's damping is off). The target is 0.16, not the paper's 0.22: under
+# gravity these rods (mu = 0.194) deposit at an area porosity of about 0.16, so a looser target is
+# not held by the piston (the layers sink below their strokes: asked for 0.22 this scene ends at
+# 0.160; docs/particle-models.md).
 #   soil_dem run config/scenes/undercompaction_2d.yaml --save-bed rods_bed.h5
 name: undercompaction_2d
 materials:

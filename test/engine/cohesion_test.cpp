@@ -1,6 +1,7 @@
 // Cohesive contact roles against their closed forms: Luding's hysteretic law (Luding 2008) along a
 // prescribed load-unload-pull path and in a head-on impact (restitution sqrt(k1/k2)), and the
-// linear capillary bridge of seed 000 (force vs separation, rupture distance, energy).
+// linear capillary bridge of Obermayr & Dressler n.d. (force vs separation,
+// rupture distance, energy; docs/references.md).
 #include <gtest/gtest.h>
 
 #include <algorithm>

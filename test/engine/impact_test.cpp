@@ -288,7 +288,8 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 // ------------------------------------------------------------------------------------------
-// Size-scaled linear law (seed 000): k_n = pi/2 E r, so t_c is proportional to R
+// Size-scaled linear law (Obermayr & Dressler n.d.; docs/references.md): k_n = pi/2 E r, so t_c is
+// proportional to R
 // ------------------------------------------------------------------------------------------
 
 class ImpactScaledLinear : public ::testing::TestWithParam<bool> {};

@@ -61,7 +61,7 @@ inline scene::InteractionConfig linear(const std::string& a, const std::string& 
   return ic;
 }
 
-// Size-scaled linear law of seed 000: k_n = pi/2 E r.
+// Size-scaled linear law of Obermayr & Dressler n.d. (docs/references.md): k_n = pi/2 E r.
 inline scene::InteractionConfig scaled_linear(const std::string& a, const std::string& b,
                                               double restitution, double friction = 0.0) {
   scene::InteractionConfig ic;

@@ -1,6 +1,6 @@
-// Surface loading and wear of a tool (seed 002 section 4.5): per-triangle impulses, stresses,
-// frictional work at the Coulomb limit, time at the limit, Archard wear, and their export to
-// HDF5 (/tools/<name>/surface) and PLY.
+// Surface loading and wear of a tool ("Excavator buckets" n.d., sec. 4.5; docs/references.md):
+// per-triangle impulses, stresses, frictional work at the Coulomb limit, time at the limit, Archard
+// wear, and their export to HDF5 (/tools/<name>/surface) and PLY.
 #include <gtest/gtest.h>
 #include <hdf5.h>
 

@@ -321,7 +321,7 @@ TEST(TrajectoryErrors, JointLimitsAreEnforced) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Cartesian arc (seed 002: radius 3.20 m, tip speed 0.41 m/s)
+// Cartesian arc ("Excavator buckets" n.d.: radius 3.20 m, tip speed 0.41 m/s; docs/references.md)
 // ---------------------------------------------------------------------------------------------
 ArcPath dig_arc() {
   ArcPath p;

@@ -1,5 +1,6 @@
-// Undercompaction in layers (seed 001's sample generation): a graded plane-strain sample reaches
-// the target porosity, its layers end equally dense, and bad settings are named by their key.
+// Undercompaction in layers (the sample generation of "Shallow foundation" n.d.;
+// docs/references.md): a graded plane-strain sample reaches the target porosity, its layers end
+// equally dense, and bad settings are named by their key.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,8 +13,8 @@
 namespace soil_dem {
 namespace {
 
-// Seed 001 Table 2 settings (damping 0, piston 5 m/s) on a small sample: 400 disks of 4-6 mm
-// in a 60 mm wide box, generated loose (area fraction about 0.33) over 0.4 m.
+// "Shallow foundation" n.d., Table 2 settings (damping 0, piston 5 m/s) on a small sample: 400
+// disks of 4-6 mm in a 60 mm wide box, generated loose (area fraction about 0.33) over 0.4 m.
 std::string layered_box(const std::string& preparation, const std::string& extra = "") {
   return "name: layers\n"
          "materials: [{name: grain, density: 2700, youngs_modulus: 8e7, poisson_ratio: 0.3},\n"

@@ -1,6 +1,7 @@
 // Parallel bonds for cemented soil and rock (Potyondy & Cundall 2004, "A bonded-particle model for
-// rock", IJRMMS 41:1329; seed 000 ref. 4). A bond is a short elastic beam of circular
-// cross-section between two particles, acting beside (not instead of) their contact law:
+// rock", IJRMMS 41:1329; Obermayr & Dressler n.d., ref. 4; docs/references.md). A bond is a short
+// elastic beam of circular cross-section between two particles, acting beside (not instead of)
+// their contact law:
 //   radius  R = lambda min(r_i, r_j),  A = pi R^2,  I = pi R^4 / 4,  J = pi R^4 / 2
 //   normal  F_n = k_n A (d - d_0)          (tension positive; d_0 the centre distance when bonded)
 //   shear   dF_s = k_s A dU_s,  twist dM_t = k_s J dtheta_n,  bending dM_b = k_n I dtheta_s

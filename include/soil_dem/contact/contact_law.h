@@ -75,8 +75,9 @@ struct NormalResponse {
   double kt_exponent = 0;  // p in k_t ~ delta^p (Mindlin: 1/2), for the spring rescale
 };
 
-// Linear spring-dashpot, plain (k constant; Cundall & Strack 1979, seeds 001-003) or size-scaled
-// (k_n = pi/2 E r, seed 000 eq. 1); one formula k = k0 + k1 r covers both.
+// Linear spring-dashpot, plain (k constant; Cundall & Strack 1979, "Shallow foundation", "Excavator
+// buckets" and Orosz et al., all n.d.; docs/references.md) or size-scaled (k_n = pi/2 E r, Obermayr
+// & Dressler n.d., eq. 1); one formula k = k0 + k1 r covers both.
 struct LinearNormal {
   static constexpr int kHistory = 0;
   static constexpr bool kCohesive = false;
@@ -88,7 +89,7 @@ struct LinearNormal {
   }
 };
 
-// Hertz normal force with Mindlin's no-slip tangential stiffness (Johnson 1985; seed 004):
+// Hertz normal force with Mindlin's no-slip tangential stiffness (Johnson 1985; Yang & Wang n.d.):
 // f = 4/3 E* sqrt(R*) delta^1.5, S_n = 2 E* a, k_t = 8 G* a, a = sqrt(R* delta).
 struct HertzNormal {
   static constexpr int kHistory = 0;
@@ -112,8 +113,8 @@ struct MixedNormal {
   }
 };
 
-// Luding's hysteretic spring with adhesion (Luding 2008, Granular Matter 10:235, section 2; seed
-// 002 section 3.1 with K_n = k1, B_n = k2_max, B_t = k_c):
+// Luding's hysteretic spring with adhesion (Luding 2008, Granular Matter 10:235, section 2;
+// "Excavator buckets" n.d., sec. 3.1 with K_n = k1, B_n = k2_max, B_t = k_c):
 //   loading           f = k1 delta                  while delta reaches a new maximum
 //   un/reloading      f = k2 (delta - delta0)       delta0 = (1 - k1/k2) delta_max
 //   cohesive limit    f = -kc delta                 where k2 (delta - delta0) would fall below it
@@ -219,9 +220,10 @@ struct NoCohesion {
   static constexpr const char* kName = "";
 };
 
-// Linear capillary cohesion (seed 000, "cohesive soil"): an attraction c(delta) that grows
-// linearly as the surfaces approach, from 0 at the rupture gap d_r to f_c at contact, and stays f_c
-// while they overlap, so the bridge pulls before the contact forms and after it parts:
+// Linear capillary cohesion (Obermayr & Dressler n.d., "cohesive soil"): an attraction c(delta)
+// that grows linearly as the surfaces approach, from 0 at the rupture gap d_r to f_c at contact,
+// and stays f_c while they overlap, so the bridge pulls before the contact forms and after it
+// parts:
 //   c = f_c                        delta >= 0
 //   c = f_c (1 + delta / d_r)      -d_r < delta < 0
 //   c = 0                          delta <= -d_r.
@@ -310,10 +312,10 @@ struct NoTangential {
 };
 
 // Tangential spring with history and a Coulomb cap |f_t| <= mu f_n (Cundall & Strack 1979;
-// seed 000 eq. 2). The stored spring is carried into the current tangent plane with its length
-// kept, so a rotating contact neither loses nor gains elastic energy from the projection, and
-// turned about the normal with the pair's mean spin (twist_with_pair). With Mindlin's k_t it is
-// the incremental spring with rescale (rescale_spring).
+// Obermayr & Dressler n.d., eq. 2). The stored spring is carried into the current tangent plane
+// with its length kept, so a rotating contact neither loses nor gains elastic energy from the
+// projection, and turned about the normal with the pair's mean spin (twist_with_pair). With
+// Mindlin's k_t it is the incremental spring with rescale (rescale_spring).
 struct CoulombTangential {
   static constexpr int kHistory = 3;
   static constexpr const char* kName = "CoulombTangential";
@@ -367,9 +369,10 @@ struct NoRolling {
 };
 
 // Rolling resistance as an elastic-perfectly-plastic spring on the accumulated rolling
-// displacement (seed 000 eq. 3; Luding 2008): v_r = -R* (w_i - w_j) x n, f_r = -k_r xi_r - c_r v_r
-// capped at mu_r f_n, torque on i = -R* n x f_r. The spring is k_r = k_t as in seed 000; the
-// dashpot is a fraction of critical damping of the rolling mode (I*/R*^2 against k_r).
+// displacement (Obermayr & Dressler n.d., eq. 3; Luding 2008): v_r = -R* (w_i - w_j) x n, f_r =
+// -k_r xi_r - c_r v_r capped at mu_r f_n, torque on i = -R* n x f_r. The spring is k_r = k_t as in
+// Obermayr & Dressler n.d.; the dashpot is a fraction of critical damping of the rolling mode
+// (I*/R*^2 against k_r).
 struct SpringRolling {
   static constexpr int kHistory = 3;
   static constexpr const char* kName = "SpringRolling";

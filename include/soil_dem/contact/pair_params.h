@@ -12,7 +12,8 @@ namespace soil_dem {
 struct PairParams {
   scene::NormalLaw law = scene::NormalLaw::hertz;
   // Linear family: k = k_const + k_per_radius * r_c (one of the two is zero), so the plain and the
-  // size-scaled law (seed 000, eq. 1: k_n = pi/2 E r) share one kernel.
+  // size-scaled law (Obermayr & Dressler n.d., eq. 1: k_n = pi/2 E r; docs/references.md) share one
+  // kernel.
   double kn_const = 0, kn_per_radius = 0;
   double kt_const = 0, kt_per_radius = 0;
   // Hertz-Mindlin: effective moduli of the pair (Johnson, Contact Mechanics, ch. 4 and 7).

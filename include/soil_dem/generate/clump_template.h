@@ -1,10 +1,11 @@
-// Clump templates (rigid unions of overlapping spheres, seed 003) and their mass properties.
-// The union's volume, centre of mass and inertia are integrated over the union itself, so the
-// overlap of member spheres is counted once (a naive sum of sphere masses counts it twice).
+// Clump templates (rigid unions of overlapping spheres, Orosz et al. n.d.; docs/references.md) and
+// their mass properties. The union's volume, centre of mass and inertia are integrated over the
+// union itself, so the overlap of member spheres is counted once (a naive sum of sphere masses
+// counts it twice).
 //
-// Shapes: a clump is one kind of body made of spheres. A convex polyhedron (seed 003, Elias's
-// volumetric law) would be another kind with its own template (vertices/faces) and its own mass
-// properties here, but not member spheres: see docs/particle-models.md, "Shapes".
+// Shapes: a clump is one kind of body made of spheres. A convex polyhedron (Orosz et al. n.d.,
+// Elias's volumetric law) would be another kind with its own template (vertices/faces) and its own
+// mass properties here, but not member spheres: see docs/particle-models.md, "Shapes".
 #pragma once
 
 #include <Eigen/Core>
@@ -52,8 +53,8 @@ double union_area_xz(const std::vector<ClumpSphere>& disks, int depth = 12);
 // template's extent.
 std::optional<Vec3> template_plane_normal(const std::vector<ClumpSphere>& spheres);
 
-// Built-in gravel grains after seed 003, Fig. 2 (the figure gives no coordinates; these are our
-// reading of it): "equant" (bounding box 1 x 0.8 x 0.76) and "flat" (0.99 x 0.76 x 0.4),
+// Built-in gravel grains after Orosz et al. n.d., Fig. 2 (the figure gives no coordinates; these
+// are our reading of it): "equant" (bounding box 1 x 0.8 x 0.76) and "flat" (0.99 x 0.76 x 0.4),
 // longest dimension 1 (scale with the clump source's `scale`). Empty name list when unknown.
 ClumpTemplate builtin_clump_template(const std::string& name);
 std::vector<std::string> builtin_clump_template_names();

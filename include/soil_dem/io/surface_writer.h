@@ -1,5 +1,5 @@
-// Per-triangle surface loads of a tool (seed 002 section 4.5) in HDF5 (C API). Layout of the
-// group /tools/<name>/surface:
+// Per-triangle surface loads of a tool ("Excavator buckets" n.d., sec. 4.5; docs/references.md) in
+// HDF5 (C API). Layout of the group /tools/<name>/surface:
 //   attributes: elapsed_s, wear_coefficient, wear_hardness_Pa
 //   vertices (V x 3, float64, m, tool body (bucket) frame), triangles (T x 3, uint32),
 //   normal_stress_Pa, tangential_stress_Pa, friction_work_J, time_at_limit_s, wear_volume_m3

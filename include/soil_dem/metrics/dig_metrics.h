@@ -1,6 +1,7 @@
-// Dig figures (seed 002, sections 4.2-4.4), computed in this one place for the CLI's summary, the
-// node's log and topics, and the files the scripts read (scripts/soil_dem_log.py reads them back,
-// it does not recompute them). Each figure is named by what it is:
+// Dig figures ("Excavator buckets" n.d., sections 4.2-4.4; docs/references.md), computed in this
+// one place for the CLI's summary, the node's log and topics, and the files the scripts read
+// (scripts/soil_dem_log.py reads them back, it does not recompute them). Each figure is named by
+// what it is:
 //
 //   draft force          magnitude of the horizontal (world x-y) part of the force of the soil on
 //                        the tool: the component opposing the horizontal motion while the bucket

@@ -20,22 +20,25 @@ struct MaterialConfig {
   double poisson_ratio = 0.3;      // -, [0, 0.5)
 };
 
+// Normal laws and the papers that use them (docs/references.md); the linear law is used by
+// "Shallow foundation", "Excavator buckets" and Orosz et al. (all n.d.).
 enum class NormalLaw {
-  linear,         // f_n = k_n delta (seeds 001-003)
-  scaled_linear,  // f_n = (pi/2) E r delta, r = harmonic-mean radius (seed 000)
-  hertz           // f_n = 4/3 E* sqrt(R* delta) delta (seed 004)
+  linear,         // f_n = k_n delta
+  scaled_linear,  // f_n = (pi/2) E r delta, r = harmonic-mean radius (Obermayr & Dressler n.d.)
+  hertz           // f_n = 4/3 E* sqrt(R* delta) delta (Yang & Wang n.d.)
 };
 
 // Contact cohesion of a material pair (docs/contact-models.md).
 enum class CohesionModel { none, luding, capillary };
 struct CohesionConfig {
   CohesionModel model = CohesionModel::none;
-  // Luding 2008 hysteretic law; k1 is the pair's normal_stiffness (normal: linear).
-  double unloading_stiffness = 0;       // k2_max (Luding's \hat k_2; seed 002 B_n), N/m, > k1
-  double cohesive_stiffness = 0;        // k_c (seed 002 B_t), N/m, >= 0
+  // Luding 2008 hysteretic law; k1 is the pair's normal_stiffness (normal: linear). B_n and B_t
+  // of "Excavator buckets" n.d. are k2_max and k_c.
+  double unloading_stiffness = 0;       // k2_max (Luding's \hat k_2; B_n), N/m, > k1
+  double cohesive_stiffness = 0;        // k_c (B_t), N/m, >= 0
   double plastic_overlap_fraction = 0;  // phi_f, -, (0, 1]
-  // Linear capillary cohesion (seed 000): attraction f_c at contact falling linearly to 0 at
-  // the rupture distance.
+  // Linear capillary cohesion (Obermayr & Dressler n.d.): attraction f_c at contact falling
+  // linearly to 0 at the rupture distance.
   double max_force = 0;         // f_c, N, > 0
   double rupture_distance = 0;  // d_r, m, > 0 (surface gap at which the bridge breaks)
 };
@@ -128,9 +131,9 @@ struct RandomParticles {
   long max_attempts_per_particle = 1000;
 };
 
-// Rigid clumps of overlapping spheres (seed 003) inserted at random positions and orientations
-// without overlap. The template is built in ("equant", "flat": longest dimension 1) or given as
-// spheres in its own frame; every length of the template is multiplied by `scale`.
+// Rigid clumps of overlapping spheres (Orosz et al. n.d.) inserted at random positions and
+// orientations without overlap. The template is built in ("equant", "flat": longest dimension 1) or
+// given as spheres in its own frame; every length of the template is multiplied by `scale`.
 struct ClumpSphereConfig {
   Vec3Config centre;  // m (before scale), template frame
   double radius = 0;  // m (before scale), > 0
@@ -228,7 +231,8 @@ struct StrikePlaneConfig {
   Vec3Config point;   // m, body frame
   Vec3Config normal;  // unit, body frame, pointing out of the cavity (out of the mouth)
 };
-// Archard wear of the tool surface (seed 002 section 4.5): volume = coefficient x work / hardness.
+// Archard wear of the tool surface ("Excavator buckets" n.d., sec. 4.5): volume = coefficient x
+// work / hardness.
 struct WearConfig {
   double coefficient = 1e-4;  // -, > 0
   double hardness = 2e9;      // Pa, > 0
@@ -277,14 +281,15 @@ struct RadiusExpansionConfig {
   double max_time = 5.0;            // s, > 0: simulated time allowed for the expansion
 };
 // Undercompaction in layers (Jiang et al., Computers and Geotechnics 30:579, 2003, with one void
-// ratio for every layer and a slow decompression, as seed 001 uses; docs/particle-models.md): the
-// particles are split by height into `layers`; each is dropped loosely on the previous ones and a
-// piston (a plane wall of the scene) pushes it down to the height at which the layers so far hold
-// the target porosity, then rises slowly until it no longer touches. Then the sample settles.
+// ratio for every layer and a slow decompression, as "Shallow foundation" n.d. uses;
+// docs/particle-models.md): the particles are split by height into `layers`; each is dropped
+// loosely on the previous ones and a piston (a plane wall of the scene) pushes it down to the
+// height at which the layers so far hold the target porosity, then rises slowly until it no longer
+// touches. Then the sample settles.
 struct UndercompactionConfig {
   double target_porosity = 0;        // -, within the grading's reachable range (loader checks)
   long layers = 0;                   // >= 1
-  double piston_speed = 5.0;         // m/s, > 0: compression (seed 001 Table 2)
+  double piston_speed = 5.0;         // m/s, > 0: compression ("Shallow foundation" n.d., Table 2)
   double decompression_speed = 0.05; // m/s, > 0: withdrawal after each compression
   std::string piston;                // wall (face) name; "": the only plane wall facing down
   double tolerance = 0.01;           // -, (0, 0.05]: accepted |porosity - target| after the settle

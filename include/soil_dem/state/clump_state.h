@@ -1,7 +1,8 @@
-// Rigid clumps of spheres (seed 003): each body owns member spheres that stay ordinary particles
-// in ParticleState (so contacts, walls and tools see only spheres). Per step the members' forces
-// and torques are gathered to the body, the body is integrated, and the members' positions and
-// velocities are set from it. Structure of arrays over bodies; members in CSR order.
+// Rigid clumps of spheres (Orosz et al. n.d.; docs/references.md): each body owns member spheres
+// that stay ordinary particles in ParticleState (so contacts, walls and tools see only spheres).
+// Per step the members' forces and torques are gathered to the body, the body is integrated, and
+// the members' positions and velocities are set from it. Structure of arrays over bodies; members
+// in CSR order.
 #pragma once
 
 #include <Eigen/Geometry>

@@ -1,6 +1,7 @@
 // A kinematically driven rigid tool (the bucket): a triangle mesh dilated by a sphero-radius
-// (spheropolyhedron, seed 002 section 3), whose pose and twist come from a driver each step. The
-// soil cannot push it off its path; the reaction is measured as a wrench.
+// (spheropolyhedron, "Excavator buckets" n.d., sec. 3; docs/references.md), whose pose and twist
+// come from a driver each step. The soil cannot push it off its path; the reaction is measured as a
+// wrench.
 #pragma once
 
 #include <array>
@@ -46,7 +47,7 @@ struct ToolContact {
   bool sliding = false;
 };
 
-// Archard abrasive wear of the tool surface (seed 002 section 4.5): volume = k W / H.
+// Archard abrasive wear of the tool surface ("Excavator buckets" n.d., sec. 4.5): volume = k W / H.
 struct WearParams {
   double coefficient = 1e-4;  // k, dimensionless wear coefficient
   double hardness = 2e9;      // H, Pa

@@ -1,6 +1,7 @@
 // Joint trajectories of the digging arm, sampled with the semantics of ros_control's
 // joint_trajectory_controller (without ROS), and Cartesian tip paths (an arc of given radius and
-// tip speed, seed 002) turned into joint trajectories by inverse kinematics.
+// tip speed, "Excavator buckets" n.d.; docs/references.md) turned into joint trajectories by
+// inverse kinematics.
 //
 // Semantics (joint_trajectory_controller, QuinticSplineSegment):
 //  - Waypoints are joined by one polynomial segment each; a segment is quintic when both its end
@@ -85,11 +86,11 @@ class Trajectory {
 // Circular tip path in the arm plane (the base frame's x-z plane) at constant tip speed.
 struct ArcPath {
   double centre_x = 0, centre_z = 0;  // m, circle centre
-  double radius = 3.20;               // m (seed 002)
+  double radius = 3.20;               // m ("Excavator buckets" n.d.)
   double start_angle = 0;             // rad: polar angle of the start point about the centre,
                                       // counter-clockwise from +x (x to the right, z up)
   double sweep = -3.14159265358979323846;  // rad, signed: negative runs clockwise
-  double tip_speed = 0.41;            // m/s along the arc (seed 002)
+  double tip_speed = 0.41;            // m/s along the arc ("Excavator buckets" n.d.)
   enum class PitchMode {
     follow_arc,  // tip pitch = polar angle + pitch_offset (the bucket turns with the arc)
     fixed,       // tip pitch = pitch_offset

@@ -96,8 +96,9 @@ PairTable build_pair_table(const scene::SceneConfig& scene) {
         p.tangential_damping_scale = std::sqrt(p.kt_const / p.kn_const);
         break;
       case scene::NormalLaw::scaled_linear: {
-        // Seed 000 uses one modulus E for the bulk; for a pair of materials the harmonic mean
-        // of the two moduli keeps the law symmetric and reduces to E for one material.
+        // Obermayr & Dressler n.d. (docs/references.md) uses one modulus E for the bulk; for a pair
+        // of materials the harmonic mean of the two moduli keeps the law symmetric and reduces to E
+        // for one material.
         const double e_pair = 2.0 / (1.0 / ma.youngs_modulus + 1.0 / mb.youngs_modulus);
         p.kn_per_radius = 0.5 * M_PI * e_pair;
         p.kt_per_radius = ic.tangential_stiffness_ratio * p.kn_per_radius;

@@ -305,8 +305,9 @@ void particle_pass(StepContext& c) {
       if constexpr (kPlane) f.y() = 0.0;
       Vec3 fd = Vec3::Zero(), td = Vec3::Zero();
       if (c.global_damping > 0) {
-        // Cundall's non-viscous damping (seed 003, eq. 5): each component of the force is reduced
-        // by lambda |F| against the sign of the velocity estimated at the end of the step.
+        // Cundall's non-viscous damping (Orosz et al. n.d., eq. 5; docs/references.md): each
+        // component of the force is reduced by lambda |F| against the sign of the velocity
+        // estimated at the end of the step.
         const Vec3 v_est = s.velocity[i] + half_dt * s.inv_mass[i] * f;
         const Vec3 w_est = s.angular_velocity[i] + half_dt * s.inv_inertia[i] * tq;
         for (int a = 0; a < 3; ++a) {

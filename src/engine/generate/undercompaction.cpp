@@ -1,7 +1,7 @@
 // Undercompaction in layers (Jiang et al. 2003 with one void ratio and a slow decompression, as
-// seed 001 prepares its samples). The piston is one of the scene's plane walls, driven through a
-// wall controller; the layers not yet placed are parked as removed particles, so no other part of
-// the engine sees them until they are dropped in.
+// "Shallow foundation" n.d. (docs/references.md) prepares its samples). The piston is one of the
+// scene's plane walls, driven through a wall controller; the layers not yet placed are parked as
+// removed particles, so no other part of the engine sees them until they are dropped in.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
