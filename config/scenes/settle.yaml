@@ -1,4 +1,5 @@
-# The standard "settle" scene (shared/peers, `soil_dem bench settle`): 10,000 glass-like spheres,
+# The standard "settle" scene (the peer benchmark shared with other DEM engines, kept outside this
+# repository; `soil_dem bench settle`): 10,000 glass-like spheres,
 # R = 5 mm, released from a loose jittered lattice into a box and settled under gravity.
 name: settle
 materials:

@@ -1,5 +1,6 @@
-// soil_dem bench settle: the standard throughput benchmark of shared/peers (settle from a loose
-// lattice, then time a window on the dense bed). Prints one key=value line.
+// soil_dem bench settle: the standard throughput benchmark shared with the peer engines (outside
+// this repository; bench/compare_peers.sh runs both): settle from a loose lattice, then time a
+// window on the dense bed. Prints one key=value line.
 #include <chrono>
 #include <cstdio>
 

@@ -1,4 +1,4 @@
-// Normal impact benchmarks (Chung & Ooi 2011, cases 1-3; shared/reference/impact-benchmarks.md)
+// Normal impact benchmarks (Chung & Ooi 2011, cases 1-3; docs/references.md)
 // and the linear laws against their own closed forms. Every case builds a SceneConfig, runs it
 // through Simulation and records each step: contact duration (first overlap to separation, the
 // crossings interpolated linearly between steps), peak overlap, peak normal force and the normal

@@ -1,6 +1,6 @@
 // Oblique impact of a sphere on a rigid plane with Coulomb friction, Hertz-Mindlin contact, free
 // rotation and no gravity (the other half of Chung & Ooi's benchmark;
-// shared/reference/impact-benchmarks.md). Rigid-body theory with Coulomb friction (and Maw, Barber
+// Chung & Ooi 2011 in docs/references.md). Rigid-body theory with Coulomb friction (and Maw, Barber
 // & Fawcett 1976 for the compliant contact): for tan(theta) > 3.5 mu (1 + e) the contact slides
 // throughout and the tangential impulse is mu times the normal impulse; below it the contact
 // sticks in part, the tangential impulse is smaller than mu J_n and the slip of the contact point

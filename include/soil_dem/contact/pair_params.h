@@ -63,9 +63,10 @@ double linear_damping_ratio(double restitution);
 
 // Damping ratio for the Hertz law with c = 2 zeta sqrt(m* S_n), S_n = 2 E* sqrt(R* delta).
 // This damping gives a restitution that depends on zeta only (not on impact speed), but the linear
-// formula maps e to the wrong zeta (see shared/reference/impact-benchmarks.md). The map is found by
-// integrating the dimensionless impact x'' = -max(0, x^1.5 + 2 sqrt(1.5) zeta x^0.25 x') (the
-// force is not allowed to pull) and inverting.
+// formula maps e to the wrong zeta (the project's shared impact-benchmark notes, which are not
+// part of this repository, show it). The map is found by integrating the dimensionless impact
+// x'' = -max(0, x^1.5 + 2 sqrt(1.5) zeta x^0.25 x') (the force is not allowed to pull) and
+// inverting.
 double hertz_damping_ratio(double restitution);
 // Restitution of that dimensionless impact for a given zeta (exposed for tests).
 double hertz_restitution(double damping_ratio);

@@ -51,7 +51,8 @@ struct Wall {
 // a stress). It returns the wall velocity for the next step, m/s.
 using WallController = std::function<Vec3(const Wall& wall, double time)>;
 
-// Expands scene walls (boxes into faces) into runtime walls. `material_of` maps names to ids.
+// Expands scene walls (boxes into faces) into runtime walls; material names become ids by their
+// order in `scene.materials`.
 std::vector<Wall> build_walls(const scene::SceneConfig& scene);
 
 // The velocity a wall's configured motion law asks for, given its last recorded force.

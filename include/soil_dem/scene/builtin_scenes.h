@@ -1,5 +1,5 @@
-// Scenes built in code: the standard "settle" benchmark (same as shared/peers) and helpers for
-// tests. The YAML files in config/scenes/ describe the same scenes for users.
+// Scenes built in code: the standard "settle" benchmark (the same as the shared peer benchmark,
+// which is not part of this repository) and helpers for tests. The YAML files in config/scenes/ describe the same scenes for users.
 #pragma once
 
 #include "soil_dem/scene/scene_config.h"

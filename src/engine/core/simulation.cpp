@@ -22,7 +22,8 @@ namespace {
 using namespace contact;
 
 // The compositions scenes use. Rolling resistance needs the tangential spring (its stiffness),
-// so there are three tangential/rolling variants per normal law and nine kernels in all.
+// so there are three tangential/rolling variants per normal law: nine dry kernels, and six cohesive
+// ones (with and without the capillary bridge), fifteen in all.
 using LawVariant = std::variant<
     ContactLaw<LinearNormal, NoTangential, NoRolling>,
     ContactLaw<LinearNormal, CoulombTangential, NoRolling>,
