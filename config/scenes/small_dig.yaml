@@ -11,11 +11,12 @@
 # cuts about 0.1 m deep and stays at least 0.29 m (four grain diameters) above the bin floor: in a
 # 0.22 m bed the curl pressed grains onto the floor (49 kN normal force on the bucket at t = 3.9 s,
 # against 15 kN here; draft peak 12.6 kN against 5.7 kN; measured with `soil_dem run`, 2 threads,
-# 2026-12-15). The world frame is the excavator's base frame: ground at z = 0, the machine at x = 0,
+# 2026-12-15, before the tool-contact fix of 2026-12-17; after it, at one thread: vertical peak 12.1 kN,
+# draft peak per step 3.2 kN, docs/tool-contact.md). The world frame is the excavator's base frame: ground at z = 0, the machine at x = 0,
 # the arm digging in the x-z plane.
 #
-#   soil_dem run config/scenes/small_dig.yaml      (make demo: --out out/demo)
-#   /usr/bin/python3 scripts/plot_run.py out/demo  (PNG plots of the timeseries)
+#   soil_dem run config/scenes/small_dig.yaml          (make demo-cli: --out out/demo-cli)
+#   /usr/bin/python3 scripts/plot_run.py out/demo-cli  (PNG plots of the timeseries)
 name: small_dig
 materials:
   - {name: gravel, density: 2650, youngs_modulus: 5.0e7, poisson_ratio: 0.25}

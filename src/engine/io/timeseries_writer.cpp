@@ -1,5 +1,7 @@
 #include "soil_dem/io/timeseries_writer.h"
 
+#include "soil_dem/metrics/dig_metrics.h"
+
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -287,7 +289,7 @@ void TimeSeriesWriter::write(const Simulation& sim) {
           const double w = sim.tools()[k].work;
           for (const double vol : {f.solid_volume, f.bulk_volume}) {
             sep();
-            append_double(line, vol > 0 ? w / vol : std::nan(""));
+            append_double(line, metrics::energy_per_volume(w, vol));
           }
         }
         break;

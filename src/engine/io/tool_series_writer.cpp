@@ -1,5 +1,7 @@
 #include "soil_dem/io/tool_series_writer.h"
 
+#include "soil_dem/metrics/dig_metrics.h"
+
 #include <hdf5.h>
 
 #include <array>
@@ -192,9 +194,8 @@ void ToolSeriesWriter::write(const Simulation& sim) {
         v3(T.translation()),         v3(tool.force_world),        v3(Rt * tool.force_world),
         v3(a.mean_force_world()),    v3(a.mean_force_body()),     v3(tool.torque_world),
         v3(Rt * tool.torque_world),  v3(a.mean_torque_world()),   v3(a.mean_torque_body())};
-    const double nan = std::nan("");
-    const double per_solid = fill.solid_volume > 0 ? work / fill.solid_volume : nan;
-    const double per_bulk = fill.bulk_volume > 0 ? work / fill.bulk_volume : nan;
+    const double per_solid = metrics::energy_per_volume(work, fill.solid_volume);
+    const double per_bulk = metrics::energy_per_volume(work, fill.bulk_volume);
     const std::int64_t count = fill.count;
     std::size_t c = 0;
     m.append(t.columns[c++], row, &time);
