@@ -158,6 +158,7 @@ bool DigNode::on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response&
   try {
     session_->reset();
     log_average_.reset();
+    joint_average_.reset();
     reanchor();
     publish_due(true);
     res.success = true;
@@ -197,7 +198,8 @@ void DigNode::step_once() {
   step_seconds_ += (ros::WallTime::now() - t0).toSec();
   ++diag_steps_;
   const ToolBody& b = session_->bucket();
-  log_average_.add(b.force_world, b.torque_world, b.state().T_world_body, session_->dt());
+  log_average_.add(b.force_world, b.torque_world, b.state().T_world_body, session_->dt(), session_->joint_efforts());
+  joint_average_.add(b.force_world, b.torque_world, b.state().T_world_body, session_->dt(), session_->joint_efforts());
 }
 
 void DigNode::publish_due(bool force_all, bool force_log) {
@@ -215,6 +217,7 @@ void DigNode::publish_due(bool force_all, bool force_log) {
       w.torque_world = log_average_.mean_torque_world();
       w.force_body = log_average_.mean_force_body();
       w.torque_body = log_average_.mean_torque_body();
+      w.joint_efforts = log_average_.mean_joint_torques();
       w.duration = log_average_.duration();
     }
     log_->append(*session_, w);
@@ -238,6 +241,12 @@ void DigNode::publish_joint_states() {
   m.name = session_->robot().joint_names();
   m.position.assign(s.position.data(), s.position.data() + s.position.size());
   m.velocity.assign(s.velocity.data(), s.velocity.data() + s.velocity.size());
+  // Mean over the steps since the previous message, as ~bucket_wrench is over its interval (a
+  // single step's DEM wrench is contact noise); without steps since (paused), the current one.
+  const Eigen::VectorXd effort =
+      joint_average_.duration() > 0 ? joint_average_.mean_joint_torques() : session_->joint_efforts();
+  joint_average_.reset();
+  m.effort.assign(effort.data(), effort.data() + effort.size());
   joint_pub_.publish(m);
 }
 

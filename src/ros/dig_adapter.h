@@ -72,6 +72,7 @@ class DigNode {
 
   Schedule clock_s_, joint_s_, wrench_s_, fill_s_, energy_s_, log_frame_s_, log_series_s_, log_fill_s_;
   tool::WrenchAverager log_average_;  // interval mean for the log rows (its own interval)
+  tool::WrenchAverager joint_average_;  // joint efforts since the last joint_states message
   bool paused_ = false;
   // Pacing: wall time and simulated time at the anchor.
   ros::WallTime anchor_wall_;

@@ -88,6 +88,33 @@ TEST(DigSession, WrenchAverageIsTimeWeightedAndRestarts) {
   EXPECT_EQ(again.force_world, s.current_wrench().force_world);
 }
 
+TEST(DigSession, JointEffortsAreTheJacobianTransposeOfTheBucketWrench) {
+  DigSession s(tiny_dig());
+  EXPECT_EQ(s.joint_efforts(), Eigen::VectorXd::Zero(3));
+  s.command(scene_trajectory(s), s.time());
+  s.advance_to(1.2);
+  (void)s.take_wrench_average();
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(3);
+  int n = 0;
+  for (; n < 50; ++n) {
+    s.step();
+    // Each step's efforts map that step's wrench at the joints it acted at.
+    const WrenchAverage w = s.current_wrench();
+    const Eigen::VectorXd tau = s.robot().joint_torques(s.joint_state().position, w.force_world, w.torque_world);
+    ASSERT_EQ(s.joint_efforts().size(), 3);
+    EXPECT_NEAR((s.joint_efforts() - tau).norm(), 0.0, 1e-12 * (1 + tau.norm()));
+    EXPECT_EQ(w.joint_efforts, s.joint_efforts());
+    sum += tau;
+  }
+  EXPECT_GT(sum.norm(), 0.0);
+  // The interval mean is the mean of the steps' torques (the arm moves, so not J^T of the mean).
+  const WrenchAverage avg = s.take_wrench_average();
+  ASSERT_EQ(avg.joint_efforts.size(), 3);
+  EXPECT_NEAR((avg.joint_efforts - sum / n).norm(), 0.0, 1e-9 * (1 + sum.norm() / n));
+  // Without steps since the last take, the efforts are the current ones.
+  EXPECT_EQ(s.take_wrench_average().joint_efforts, s.joint_efforts());
+}
+
 TEST(DigSession, ResetRestoresTheBedAndKeepsTheClockMonotonic) {
   DigSession s(tiny_dig());
   const std::vector<Vec3> bed = s.simulation().particles().position;

@@ -164,6 +164,53 @@ TEST(RobotModel, TwistMatchesFiniteDifferenceOfThePose) {
   }
 }
 
+// Joint positions of the arm composed by hand (x-z plane), base to bucket link origin.
+std::vector<Eigen::Vector3d> hand_joint_positions(const Eigen::Vector3d& q) {
+  const double th1 = q[0], th2 = th1 - kStickPitch + q[1];
+  const Eigen::Vector3d boom(kFootX, 0.0, kFootZ);
+  const Eigen::Vector3d stick = boom + kBoom * Eigen::Vector3d(std::cos(th1), 0.0, std::sin(th1));
+  const Eigen::Vector3d bucket = stick + kStick * Eigen::Vector3d(std::cos(th2), 0.0, std::sin(th2));
+  return {boom, stick, bucket};
+}
+
+TEST(RobotModel, JointTorquesAreTheJacobianTransposeOfTheBucketWrench) {
+  const RobotModel model = RobotModel::from_file(kPlainUrdf);
+  const Eigen::Vector3d z(0.0, -1.0, 0.0);  // every joint axis of the plain excavator
+  // A load at the lip, given about the tip (the point a hand calculation takes) and handed to the
+  // model about the bucket link origin, as the session holds it.
+  const Vec3 force(-20000.0, 500.0, 15000.0);    // N
+  const Vec3 torque_tip(300.0, -4000.0, 200.0);  // N m about the tip
+  for (const Eigen::Vector3d& q : configurations()) {
+    const std::vector<Eigen::Vector3d> p = hand_joint_positions(q);
+    const Eigen::Isometry3d T = hand_bucket_pose(q);
+    const Eigen::Vector3d tip = T * Eigen::Vector3d(kTipRadius, 0, 0);
+    const Vec3 torque_origin = torque_tip + (tip - T.translation()).cross(Eigen::Vector3d(force));
+    const Eigen::VectorXd tau = model.joint_torques(q, force, torque_origin);
+    ASSERT_EQ(tau.size(), 3);
+    for (int i = 0; i < 3; ++i) {
+      const double expected = z.cross(tip - p[i]).dot(force) + z.dot(torque_tip);
+      EXPECT_NEAR(tau[i], expected, 1e-8 * force.norm()) << "joint " << i << " q " << q.transpose();
+    }
+    // Virtual work: tau . qdot is the power of the wrench on the moving bucket (KDL's twist, a
+    // code path apart from the Jacobian).
+    const Eigen::Vector3d qdot(0.3, -0.5, 0.8);
+    const Twist t = model.bucket_twist(q, qdot);
+    EXPECT_NEAR(tau.dot(qdot), force.dot(t.linear) + torque_origin.dot(t.angular), 1e-8 * force.norm());
+  }
+  // At q = 0 (boom level, tip at x 3.80637 m, z -1.80747 m) a 1 kN downward push on the tip turns
+  // the boom clockwise (negative about -y) with its 3.65637 m lever and the stick and bucket,
+  // whose joints lie beyond the tip, counter-clockwise.
+  const Eigen::VectorXd tau0 = model.joint_torques(Eigen::Vector3d::Zero(), Vec3(0, 0, -1000.0),
+                                                   Vec3(model.tip_pose(Eigen::Vector3d::Zero()).translation() -
+                                                        model.bucket_pose(Eigen::Vector3d::Zero()).translation())
+                                                       .cross(Eigen::Vector3d(0, 0, -1000.0)));
+  EXPECT_NEAR(tau0[0], -3656.36968, 1e-4);
+  EXPECT_NEAR(tau0[1], 2043.63032, 1e-4);
+  EXPECT_NEAR(tau0[2], 1106.09057, 1e-4);
+  EXPECT_THROW(model.joint_torques(Eigen::Vector2d::Zero(), force, torque_tip), Error);
+  EXPECT_THROW(model.joint_torques(Eigen::Vector3d::Zero(), Vec3(NAN, 0, 0), torque_tip), Error);
+}
+
 TEST(RobotModel, InverseKinematicsRoundTrip) {
   const RobotModel model = RobotModel::from_file(kPlainUrdf);
   for (const Eigen::Vector3d& q : configurations()) {

@@ -63,6 +63,26 @@ TEST(WrenchAverage, LinearRampGivesTheMidpoint) {
   EXPECT_LT((b.mean_force_world() - expected).norm(), 1e-10 * expected.norm());
 }
 
+// Joint torques ride along with the same time weights; without them the mean is empty.
+TEST(WrenchAverage, JointTorquesAreTimeWeighted) {
+  WrenchAverager a;
+  const Eigen::Vector3d j0(1000, -250, 40), j1(-300, 90, 12);
+  double t = 0;
+  for (int k = 0; k < 100; ++k) {
+    const double dt = 1e-3 * (1 + 0.5 * std::cos(k));
+    a.add(Vec3::Zero(), Vec3::Zero(), Eigen::Isometry3d::Identity(), dt, j0 + j1 * (t + 0.5 * dt));
+    t += dt;
+  }
+  const Eigen::Vector3d mid = j0 + j1 * (0.5 * t);
+  ASSERT_EQ(a.mean_joint_torques().size(), 3);
+  EXPECT_LT((a.mean_joint_torques() - mid).norm(), 1e-10 * mid.norm());
+  EXPECT_THROW(a.add(Vec3::Zero(), Vec3::Zero(), Eigen::Isometry3d::Identity(), 1e-3, Eigen::VectorXd::Zero(2)),
+               Error);
+  a.reset();
+  a.add(Vec3(1, 2, 3), Vec3::Zero(), Eigen::Isometry3d::Identity(), 1e-3);
+  EXPECT_EQ(a.mean_joint_torques().size(), 0);
+}
+
 // A bucket turning at omega about z under a constant world force F x: in the body frame the force
 // is F (cos wt, -sin wt, 0); its mean over [0, T] is F (sin wT, cos wT - 1, 0) / (wT). The
 // torque about the (moving) body origin transforms the same way.

@@ -301,6 +301,19 @@ TEST_F(DigNodeTest, DigThroughTheCommandTopic) {
   EXPECT_LT(max_force(stamp - 0.3, stamp + 0.5), 1.0);
   const double in_soil = max_force(stamp + 1.0, stamp + 4.5);
   EXPECT_GT(in_soil, 50.0);
+  // Joint efforts (the soil load's torques) likewise: every message has one per joint, zero in the
+  // air, and in the soil of the order of the force times the arm's lever of metres.
+  double effort_air = 0, effort_soil = 0;
+  for (const auto& js : rec->joints) {
+    ASSERT_EQ(js.effort.size(), js.name.size());
+    const double t = js.header.stamp.toSec();
+    double e = 0;
+    for (double v : js.effort) e = std::max(e, std::abs(v));
+    if (t >= stamp - 0.3 && t <= stamp + 0.5) effort_air = std::max(effort_air, e);
+    if (t >= stamp + 1.0 && t <= stamp + 4.5) effort_soil = std::max(effort_soil, e);
+  }
+  EXPECT_LT(effort_air, 1.0);
+  EXPECT_GT(effort_soil, 50.0);
   // Fill grows and stays after lift-out.
   ASSERT_FALSE(rec->fill.empty());
   EXPECT_EQ(rec->fill.front().particle_count, 0);
@@ -421,6 +434,46 @@ TEST_F(DigNodeTest, SigintLeavesACompleteLog) {
   EXPECT_EQ(dims[1], 3u);
   H5Sclose(space);
   H5Dclose(force);
+  // The logged joint efforts are J^T of the logged bucket wrench (world frame, about the bucket
+  // origin) at the logged joints. The row is the mean of each step's J^T w over 10 ms, in which
+  // the arm moves millimetres against its ~10 m reach, so it differs from the mean wrench mapped at
+  // the row's joints by a fraction of a per cent of the load times that reach even with spiky
+  // steps (2 % allowed); a wrong sign, or a torque taken about the tip 1.5 m off, would be 200 %
+  // or about 15 % off.
+  const auto read = [&](const char* name, std::size_t cols) {
+    std::vector<double> v;
+    const hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
+    EXPECT_GE(d, 0) << name;
+    if (d < 0) return v;
+    const hid_t sp = H5Dget_space(d);
+    hsize_t n[2] = {0, 0};
+    H5Sget_simple_extent_dims(sp, n, nullptr);
+    EXPECT_EQ(n[1], cols) << name;
+    v.resize(n[0] * cols);
+    EXPECT_GE(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), 0) << name;
+    H5Sclose(sp);
+    H5Dclose(d);
+    return v;
+  };
+  const std::vector<double> q_rows = read("/series/joint_states/position", 3);
+  const std::vector<double> e_rows = read("/series/joint_states/effort", 3);
+  const std::vector<double> f_rows = read("/series/bucket/force_world", 3);
+  const std::vector<double> m_rows = read("/series/bucket/torque_world", 3);
+  ASSERT_EQ(e_rows.size(), q_rows.size());
+  ASSERT_EQ(f_rows.size(), q_rows.size());
+  ASSERT_EQ(m_rows.size(), q_rows.size());
+  int loaded = 0;
+  for (std::size_t r = 0; r < q_rows.size() / 3; ++r) {
+    const Eigen::Vector3d q = Eigen::Map<const Eigen::Vector3d>(&q_rows[3 * r]);
+    const Eigen::Vector3d e = Eigen::Map<const Eigen::Vector3d>(&e_rows[3 * r]);
+    const soil_dem::Vec3 F = Eigen::Map<const Eigen::Vector3d>(&f_rows[3 * r]);
+    const soil_dem::Vec3 M = Eigen::Map<const Eigen::Vector3d>(&m_rows[3 * r]);
+    const Eigen::VectorXd tau = model->joint_torques(q, F, M);
+    EXPECT_LT((e - tau).norm(), 0.02 * (10.0 * F.norm() + M.norm()) + 1.0) << "row " << r << ": " << e.transpose()
+                                                                             << " vs " << tau.transpose();
+    loaded += F.norm() > 50.0;
+  }
+  EXPECT_GT(loaded, 50);
   H5Gclose(frames);
   H5Fclose(f);
 

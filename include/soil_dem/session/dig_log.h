@@ -3,7 +3,10 @@
 // /frames (docs/ros-node.md):
 //   /log                     attributes: scene_file, scene_yaml (the scene text), and every node
 //                            parameter as read, "param:<name>" (strings)
-//   /series/joint_states     time (N, s), position (N x J, rad), velocity (N x J, rad/s);
+//   /series/joint_states     time (N, s), position (N x J, rad), velocity (N x J, rad/s),
+//                            effort (N x J, N m or N for prismatic joints: the torque the soil
+//                            load on the bucket exerts on each joint, J^T w, mean over the same
+//                            interval as the bucket row; DigSession::joint_efforts);
 //                            attribute joint_names
 //   /series/bucket           time (N, s), position (N x 3, m), orientation (N x 4, x y z w,
 //                            world frame = the URDF root link), force_world / torque_world /
@@ -38,7 +41,7 @@ class DigLog {
 
   void write_frame(const DigSession& session);
   // One row of the joint_states, bucket and energy series at session.time(); `wrench` is the
-  // interval mean to log.
+  // interval mean to log (with its joint_efforts; empty: the session's current ones).
   void append(const DigSession& session, const WrenchAverage& wrench);
   // One row of the fill series (its bulk volume is a voxel measurement, so it has its own rate).
   void append_fill(const DigSession& session);

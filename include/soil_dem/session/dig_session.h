@@ -38,12 +38,16 @@ struct DigSessionOptions {
   int threads = 0;  // 0: the scene's value, then OpenMP's default
 };
 
-// Mean wrench on the bucket over an interval, about the bucket link origin.
+// Mean wrench on the bucket over an interval, about the bucket link origin, and the joint torques
+// it induces.
 struct WrenchAverage {
   Vec3 force_world = Vec3::Zero();   // N
   Vec3 torque_world = Vec3::Zero();  // N m
   Vec3 force_body = Vec3::Zero();    // N, in the bucket frame
   Vec3 torque_body = Vec3::Zero();   // N m, in the bucket frame
+  // N m (N for prismatic joints), one per joint in chain order: the mean over the interval of each
+  // step's RobotModel::joint_torques (the torque the soil load exerts on the joint).
+  Eigen::VectorXd joint_efforts;
   double duration = 0;               // s covered by the average (0: no step yet; then the current wrench)
 };
 
@@ -92,6 +96,11 @@ class DigSession {
   // which restarts the average.
   WrenchAverage current_wrench() const;
   WrenchAverage take_wrench_average();
+  // Joint torques of the current (last step's) wrench at the joint position it acted at:
+  // robot().joint_torques(joint_state().position, force_world, torque_world), N m or N, the torque
+  // the soil load exerts on each joint (the actuator must counter it). Soil load only: the arm is
+  // driven kinematically, so no link gravity or inertia. Zero before the first step of a run.
+  const Eigen::VectorXd& joint_efforts() const { return efforts_; }
   // Fill of the bucket now (count, mass, solid and bulk volume, ratios). The bulk volume is a
   // voxel measurement (tens of ms): the result is cached per step.
   const tool::FillResult& fill() const;
@@ -126,6 +135,7 @@ class DigSession {
   std::string preparation_summary_;
   long steps_ = 0;
   tool::WrenchAverager average_;
+  Eigen::VectorXd efforts_;  // N m or N, of the last step's wrench
   metrics::DigMetrics metrics_;
   mutable long fill_step_ = -1;  // steps_ at which fill_ was measured
   mutable tool::FillResult fill_;

@@ -106,6 +106,16 @@ class RobotModel {
   Twist tip_twist(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) const;
   // 6 x n geometric Jacobian (rows vx vy vz wx wy wz, world coordinates) of the tip origin.
   Eigen::Matrix<double, 6, Eigen::Dynamic> tip_jacobian(const Eigen::VectorXd& q) const;
+  // The same for the bucket link origin.
+  Eigen::Matrix<double, 6, Eigen::Dynamic> bucket_jacobian(const Eigen::VectorXd& q) const;
+
+  // Joint torques (N m; N for prismatic joints) that a wrench applied to the bucket exerts on the
+  // joints at q: tau = J^T w, with J the bucket link origin's Jacobian. `force_world` (N) and
+  // `torque_world` (N m, about the bucket link origin) are in world coordinates, as
+  // ToolBody::force_world / torque_world hold the soil's load on the bucket. Sign: tau_i is the
+  // torque the load exerts on joint i, positive along the joint's axis (the actuator holds the
+  // arm still by exerting -tau_i). A static map: no link gravity, inertia or friction.
+  Eigen::VectorXd joint_torques(const Eigen::VectorXd& q, const Vec3& force_world, const Vec3& torque_world) const;
 
   // Arm-plane description of the tip pose: x and z of the tip origin in the world x-z plane, and
   // the pitch: the angle of the tip frame's x axis in that plane, counter-clockwise from world +x

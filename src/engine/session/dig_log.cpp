@@ -90,7 +90,7 @@ hid_t make_group(hid_t parent, const std::string& name, const std::string& file)
 struct DigLog::Impl {
   std::unique_ptr<io::Hdf5FrameWriter> frames;
   std::vector<hid_t> groups;
-  std::unique_ptr<Column> js_time, js_pos, js_vel;
+  std::unique_ptr<Column> js_time, js_pos, js_vel, js_eff;
   std::unique_ptr<Column> b_time, b_pos, b_quat, b_fw, b_tw, b_fb, b_tb;
   std::unique_ptr<Column> f_time, f_count, f_mass, f_solid, f_bulk, f_struck, f_heaped;
   std::unique_ptr<Column> e_time, e_work, e_power, e_epv;
@@ -100,7 +100,7 @@ struct DigLog::Impl {
 
   ~Impl() { release(); }
   void release() {
-    js_time.reset(), js_pos.reset(), js_vel.reset();
+    js_time.reset(), js_pos.reset(), js_vel.reset(), js_eff.reset();
     b_time.reset(), b_pos.reset(), b_quat.reset(), b_fw.reset(), b_tw.reset(), b_fb.reset(), b_tb.reset();
     f_time.reset(), f_count.reset(), f_mass.reset(), f_solid.reset(), f_bulk.reset(), f_struck.reset(),
         f_heaped.reset();
@@ -140,6 +140,7 @@ DigLog::DigLog(const std::string& path, const DigSession& s, int compression,
   m.js_time = std::make_unique<Column>(js, "time", 0, "s", path);
   m.js_pos = std::make_unique<Column>(js, "position", nj, "rad", path);
   m.js_vel = std::make_unique<Column>(js, "velocity", nj, "rad/s", path);
+  m.js_eff = std::make_unique<Column>(js, "effort", nj, "N m (N for prismatic joints)", path);
 
   const hid_t b = make_group(series, "bucket", path);
   m.groups.push_back(b);
@@ -192,6 +193,10 @@ void DigLog::append(const DigSession& s, const WrenchAverage& w) {
   m.js_time->append(&t);
   m.js_pos->append(js.position.data());
   m.js_vel->append(js.velocity.data());
+  // Rows need one value per joint; a wrench without efforts (none were averaged) logs the current.
+  const Eigen::VectorXd& effort =
+      w.joint_efforts.size() == js.position.size() ? w.joint_efforts : s.joint_efforts();
+  m.js_eff->append(effort.data());
 
   const Eigen::Isometry3d T = s.bucket_pose();
   const Eigen::Quaterniond q(T.linear());

@@ -124,6 +124,7 @@ void DigSession::build_run(bool prepare) {
     prepared_bed_file_ = path;
   }
   average_.reset();
+  efforts_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(robot_->num_joints()));
   metrics_.reset();
   fill_step_ = -1;
 }
@@ -132,7 +133,9 @@ void DigSession::step() {
   sim_->step();
   ++steps_;
   const ToolBody& b = bucket();
-  average_.add(b.force_world, b.torque_world, b.state().T_world_body, sim_->dt());
+  // The step moved the bucket to the pose at time() before computing the forces there.
+  efforts_ = robot_->joint_torques(joint_state().position, b.force_world, b.torque_world);
+  average_.add(b.force_world, b.torque_world, b.state().T_world_body, sim_->dt(), efforts_);
   metrics_.sample(time(), sim_->dt(), b.force_world, !b.contacts.empty());
 }
 
@@ -163,6 +166,7 @@ WrenchAverage DigSession::current_wrench() const {
   w.torque_world = b.torque_world;
   w.force_body = Rt * b.force_world;
   w.torque_body = Rt * b.torque_world;
+  w.joint_efforts = efforts_;
   return w;
 }
 
@@ -173,6 +177,7 @@ WrenchAverage DigSession::take_wrench_average() {
   mean.torque_world = average_.mean_torque_world();
   mean.force_body = average_.mean_force_body();
   mean.torque_body = average_.mean_torque_body();
+  mean.joint_efforts = average_.mean_joint_torques();
   mean.duration = average_.duration();
   average_.reset();
   return mean;

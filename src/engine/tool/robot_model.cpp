@@ -421,15 +421,41 @@ Twist RobotModel::tip_twist(const Eigen::VectorXd& q, const Eigen::VectorXd& qdo
                   impl_->to_jnt(qdot, "joint velocity vector"));
 }
 
-Eigen::Matrix<double, 6, Eigen::Dynamic> RobotModel::tip_jacobian(const Eigen::VectorXd& q) const {
-  KDL::ChainJntToJacSolver solver(impl_->chain_tip);
-  KDL::Jacobian jac(num_joints());
-  if (solver.JntToJac(impl_->to_jnt(q, "joint position vector"), jac) < 0) throw Error("Jacobian failed");
-  Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, num_joints());
+namespace {
+// KDL's Jacobian is that of the chain's last frame origin, in the base frame.
+Eigen::Matrix<double, 6, Eigen::Dynamic> jacobian_of(const KDL::Chain& chain, const KDL::JntArray& q) {
+  KDL::ChainJntToJacSolver solver(chain);
+  KDL::Jacobian jac(q.rows());
+  if (solver.JntToJac(q, jac) < 0) throw Error("Jacobian failed");
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, q.rows());
   for (unsigned r = 0; r < 6; ++r) {
-    for (unsigned c = 0; c < num_joints(); ++c) J(r, c) = jac(r, c);
+    for (unsigned c = 0; c < q.rows(); ++c) J(r, c) = jac(r, c);
   }
   return J;
+}
+}  // namespace
+
+Eigen::Matrix<double, 6, Eigen::Dynamic> RobotModel::tip_jacobian(const Eigen::VectorXd& q) const {
+  return jacobian_of(impl_->chain_tip, impl_->to_jnt(q, "joint position vector"));
+}
+
+Eigen::Matrix<double, 6, Eigen::Dynamic> RobotModel::bucket_jacobian(const Eigen::VectorXd& q) const {
+  return jacobian_of(impl_->chain_bucket, impl_->to_jnt(q, "joint position vector"));
+}
+
+Eigen::VectorXd RobotModel::joint_torques(const Eigen::VectorXd& q, const Vec3& force_world,
+                                          const Vec3& torque_world) const {
+  if (!force_world.allFinite() || !torque_world.allFinite()) throw Error("bucket wrench is not finite");
+  // The bucket chain's Jacobian is taken at the bucket link origin, the point the torque is
+  // about, so the wrench maps without shifting its reference point. Fixed-size products only
+  // (see the top of the file).
+  const Eigen::Matrix<double, 6, Eigen::Dynamic> J = bucket_jacobian(q);
+  Eigen::VectorXd tau(num_joints());
+  for (Eigen::Index c = 0; c < tau.size(); ++c) {
+    const Eigen::Matrix<double, 6, 1> col = J.col(c);
+    tau[c] = col.head<3>().dot(force_world) + col.tail<3>().dot(torque_world);
+  }
+  return tau;
 }
 
 Eigen::Matrix<double, 3, Eigen::Dynamic> RobotModel::tip_planar_jacobian(const Eigen::VectorXd& q) const {

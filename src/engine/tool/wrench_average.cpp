@@ -14,6 +14,17 @@ void WrenchAverager::add(const Vec3& force_world, const Vec3& torque_world, cons
   ++samples_;
 }
 
+void WrenchAverager::add(const Vec3& force_world, const Vec3& torque_world, const Eigen::Isometry3d& T_world_body,
+                         double dt, const Eigen::VectorXd& joint_torques) {
+  if (!(dt > 0)) return;
+  if (joint_torques_.size() == 0) joint_torques_ = Eigen::VectorXd::Zero(joint_torques.size());
+  if (joint_torques_.size() != joint_torques.size())
+    throw Error("wrench average: " + std::to_string(joint_torques.size()) + " joint torques after " +
+                std::to_string(joint_torques_.size()));
+  joint_torques_ += joint_torques * dt;
+  add(force_world, torque_world, T_world_body, dt);
+}
+
 void WrenchAverager::reset() { *this = WrenchAverager(); }
 
 }  // namespace soil_dem::tool
