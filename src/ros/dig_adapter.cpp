@@ -119,6 +119,13 @@ void DigNode::on_command(const trajectory_msgs::JointTrajectory::ConstPtr& msg) 
   try {
     const std::size_t dropped = session_->command(to_engine(*msg), start);
     ++commands_ok_;
+    if (msg->points.empty()) {
+      const tool::JointState s = session_->joint_state();
+      std::string q;
+      for (Eigen::Index j = 0; j < s.position.size(); ++j) q += (j ? ", " : "") + fmt(s.position[j], 6);
+      ROS_INFO("soil_dem_node: empty trajectory at t = %.4f s: stopped, holding [%s] rad", now, q.c_str());
+      return;
+    }
     ROS_INFO("soil_dem_node: trajectory with %zu waypoints accepted at t = %.4f s, starting at %.4f s%s",
              msg->points.size(), now, std::max(start, now),
              dropped ? (", " + std::to_string(dropped) + " waypoint(s) in the past dropped").c_str() : "");

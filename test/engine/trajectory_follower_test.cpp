@@ -2,7 +2,7 @@
 // hold before any command, a command in the future waits for its start time, a replacement
 // mid-motion takes over at its start time from the state reached then (continuous position and
 // velocity), past waypoints are dropped, an all-past command and invalid commands are rejected
-// and leave the motion unchanged, and the arm holds after the end.
+// and leave the motion unchanged, the arm holds after the end, and an empty trajectory stops it.
 #include "soil_dem/tool/trajectory_follower.h"
 
 #include <gmock/gmock.h>
@@ -146,6 +146,33 @@ TEST(TrajectoryFollower, InvalidCommandsAreRejectedAndTheMotionIsKept) {
   EXPECT_EQ(f.sample(1.0).position, mid.position);
   EXPECT_DOUBLE_EQ(f.sample(2.0).position[0], 1.0);
   EXPECT_EQ(f.accepted(), 1);
+}
+
+TEST(TrajectoryFollower, EmptyTrajectoryStopsAndHoldsThePositionReachedNow) {
+  TrajectoryFollower f(two_joints(), q2(0.0, 0.0));
+  f.command(linear_to(1.0, 1.0, 2.0), 0.0, 0.0);
+  f.command(linear_to(-1.0, 0.0, 1.0), 1.5, 0.5);  // pending: would take over at 1.5 s
+  JointTrajectory stop;
+  stop.joint_names = {"boom", "stick"};
+  // Stamped in the past; a stop acts now regardless.
+  EXPECT_EQ(f.command(stop, 0.0, 1.0), 0u);
+  // Linear 0 -> 1 over 2 s is at 0.5 at 1 s: there the arm stays, the pending command is gone.
+  for (double t : {1.0, 1.5, 2.0, 10.0}) {
+    const JointState s = f.sample(t);
+    EXPECT_NEAR(s.position[0], 0.5, 1e-12) << "t = " << t;
+    EXPECT_NEAR(s.position[1], 0.5, 1e-12) << "t = " << t;
+    EXPECT_EQ(s.velocity.norm(), 0.0) << "t = " << t;
+    EXPECT_EQ(s.acceleration.norm(), 0.0) << "t = " << t;
+  }
+  EXPECT_EQ(f.end_time(), -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(f.accepted(), 3);
+  // Without joint names too (the controller does not look at them), also while holding.
+  EXPECT_EQ(f.command(JointTrajectory{}, 0.0, 3.0), 0u);
+  EXPECT_EQ(f.accepted(), 4);
+  // The next command starts from the held position: linear to stick 1.5 from 4 s to 5 s.
+  f.command(linear_to(0.5, 1.5, 1.0), 4.0, 4.0);
+  EXPECT_NEAR(f.sample(4.5).position[1], 1.0, 1e-12);
+  EXPECT_NEAR(f.sample(4.5).position[0], 0.5, 1e-12);
 }
 
 TEST(TrajectoryFollower, HoldDropsCommandsAndInitialPositionIsChecked) {

@@ -349,6 +349,36 @@ TEST_F(DigNodeTest, ReplacementTakesOverAtItsStartTime) {
   EXPECT_LT((q - start_q).norm(), 1e-9);
 }
 
+TEST_F(DigNodeTest, EmptyTrajectoryStopsTheArm) {
+  ASSERT_TRUE(trigger("reset"));
+  ros::spinOnce();
+  const double t0 = rec->clock + 0.2;
+  soil_dem::tool::TrajectoryFollower ref(model->joints(), start_q);
+  ref.command(dig, t0, t0 - 0.2);
+  command.publish(to_msg(dig, t0));
+  ASSERT_TRUE(wait_for([&] { return rec->clock > t0 + 1.5; }, 240.0));
+  const double sent = rec->clock;
+  command.publish(trajectory_msgs::JointTrajectory());  // no joints, no points, zero stamp
+  ASSERT_TRUE(wait_for([&] { return last_joint_time() > sent + 1.0; }, 240.0));
+  ros::spinOnce();
+  // The last 0.5 s of joint states: one position, at rest, while the dig would still be moving
+  // (it runs for several seconds from t0).
+  const sensor_msgs::JointState& last = rec->joints.back();
+  const Eigen::VectorXd held = model->joint_vector(last.name, last.position);
+  int checked = 0;
+  for (const auto& js : rec->joints) {
+    const double t = js.header.stamp.toSec();
+    if (t < last.header.stamp.toSec() - 0.5) continue;
+    EXPECT_LT((model->joint_vector(js.name, js.position) - held).norm(), 1e-12) << "t = " << t;
+    EXPECT_LT(model->joint_vector(js.name, js.velocity).norm(), 1e-12) << "t = " << t;
+    EXPECT_GT((ref.sample(t).position - held).norm(), 1e-3) << "t = " << t;
+    ++checked;
+  }
+  EXPECT_GT(checked, 10);
+  // Stopped after the stop was sent, somewhere along the dig.
+  EXPECT_GT((held - start_q).norm(), 1e-3);
+}
+
 TEST_F(DigNodeTest, PauseStepResume) {
   ASSERT_TRUE(trigger("pause"));
   ros::WallDuration(0.2).sleep();

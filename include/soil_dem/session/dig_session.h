@@ -76,8 +76,9 @@ class DigSession {
   long steps() const { return steps_; }  // engine steps over the whole session
 
   // Accepts a joint trajectory stamped at absolute session time start_time (the caller maps a
-  // zero stamp to time()). Returns the number of past waypoints dropped. Throws Error (naming the
-  // joint or waypoint) and keeps the current motion when it is invalid.
+  // zero stamp to time()). Returns the number of past waypoints dropped. An empty trajectory stops
+  // the arm where it is now (TrajectoryFollower). Throws Error (naming the joint or waypoint) and
+  // keeps the current motion when it is invalid.
   std::size_t command(const tool::JointTrajectory& trajectory, double start_time);
 
   // Re-prepares the bed (the particle state right after the first preparation; contact history

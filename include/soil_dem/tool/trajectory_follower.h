@@ -9,6 +9,9 @@
 //    from then on the arm moves from its state at that instant (position, velocity, acceleration)
 //    to the first kept waypoint, then along the waypoints (Trajectory gives the segment orders).
 //  - After the last waypoint the arm holds its position.
+//  - An empty trajectory (no waypoints) means "stop": every command, pending ones included, is
+//    dropped and the arm holds the position it has now, at once (the controller's hold with a
+//    zero stop_trajectory_duration); its stamp and joint names are not looked at.
 //  - A command that fails validation (unknown or repeated joint, non-finite value, times not
 //    strictly increasing, limits violated, ...) throws Error and leaves the motion unchanged.
 #pragma once
@@ -27,8 +30,9 @@ class TrajectoryFollower {
   TrajectoryFollower(std::vector<JointInfo> joints, const Eigen::VectorXd& initial_position);
 
   // Accepts `trajectory` (waypoint times relative to start_time, s) at time `now` (s). Returns
-  // the number of waypoints dropped because they lie in the past. Throws Error (naming the
-  // joint / waypoint) when the command is invalid; the current motion is then kept.
+  // the number of waypoints dropped because they lie in the past (0 for an empty trajectory,
+  // which stops the arm where it is at `now`). Throws Error (naming the joint / waypoint) when the
+  // command is invalid; the current motion is then kept.
   std::size_t command(const JointTrajectory& trajectory, double start_time, double now);
 
   // Joint state at absolute time t. Commands must be sampled forward in time relative to the

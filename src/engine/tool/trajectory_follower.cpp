@@ -39,8 +39,16 @@ TrajectoryFollower::TrajectoryFollower(std::vector<JointInfo> joints, const Eige
 }
 
 std::size_t TrajectoryFollower::command(const JointTrajectory& trajectory, double start_time, double now) {
-  if (!std::isfinite(start_time)) throw Error("trajectory: start time is not finite");
   if (!std::isfinite(now)) throw Error("trajectory follower: current time is not finite");
+  if (trajectory.points.empty()) {
+    // joint_trajectory_controller checks nothing else of an empty trajectory: it is a stop.
+    const Eigen::VectorXd here = sample(now).position;
+    active_.clear();
+    hold_ = still(here);
+    ++accepted_;
+    return 0;
+  }
+  if (!std::isfinite(start_time)) throw Error("trajectory: start time is not finite");
   const double activation = std::max(start_time, now);
   const JointState current = sample(activation);
   // The whole message is validated (a bad waypoint in the past still rejects it, as the
