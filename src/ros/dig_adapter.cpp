@@ -36,6 +36,18 @@ std::string fmt(double v, int precision = 4) {
   return os.str();
 }
 
+constexpr double kRejectionLogPeriod = 1.0;  // s of wall time, per cause
+constexpr std::size_t kMaxRejectionCauses = 64;
+
+// The kind of a rejection: its message without digits, so that the same fault in successive
+// commands (whose times and values differ) is one cause, while another joint or check is another.
+std::string rejection_cause(const std::string& why) {
+  std::string key;
+  for (char c : why)
+    if (c < '0' || c > '9') key += c;
+  return key;
+}
+
 }  // namespace
 
 DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
@@ -113,26 +125,52 @@ DigNode::~DigNode() {
   }
 }
 
+// Controllers stream commands at their own rate: acceptance is ROS_DEBUG (counted in
+// /diagnostics), a stop that ends a motion is ROS_INFO, rejections are ROS_ERROR per cause.
 void DigNode::on_command(const trajectory_msgs::JointTrajectory::ConstPtr& msg) {
   const double now = session_->time();
   const double start = msg->header.stamp.isZero() ? now : to_seconds(msg->header.stamp);
+  const bool was_moving = session_->follower().end_time() > now;
   try {
     const std::size_t dropped = session_->command(to_engine(*msg), start);
     ++commands_ok_;
     if (msg->points.empty()) {
+      ++commands_stop_;
       const tool::JointState s = session_->joint_state();
       std::string q;
       for (Eigen::Index j = 0; j < s.position.size(); ++j) q += (j ? ", " : "") + fmt(s.position[j], 6);
-      ROS_INFO("soil_dem_node: empty trajectory at t = %.4f s: stopped, holding [%s] rad", now, q.c_str());
+      if (was_moving)
+        ROS_INFO("soil_dem_node: empty trajectory at t = %.4f s: stopped, holding [%s] rad", now, q.c_str());
+      else
+        ROS_DEBUG("soil_dem_node: empty trajectory at t = %.4f s: holding [%s] rad", now, q.c_str());
       return;
     }
-    ROS_INFO("soil_dem_node: trajectory with %zu waypoints accepted at t = %.4f s, starting at %.4f s%s",
-             msg->points.size(), now, std::max(start, now),
-             dropped ? (", " + std::to_string(dropped) + " waypoint(s) in the past dropped").c_str() : "");
+    ROS_DEBUG("soil_dem_node: trajectory with %zu waypoints accepted at t = %.4f s, starting at %.4f s%s",
+              msg->points.size(), now, std::max(start, now),
+              dropped ? (", " + std::to_string(dropped) + " waypoint(s) in the past dropped").c_str() : "");
   } catch (const Error& e) {
     ++commands_rejected_;
-    ROS_ERROR("soil_dem_node: trajectory rejected (the arm keeps its current motion): %s", e.what());
+    last_rejection_ = e.what();
+    log_rejection(e.what());
   }
+}
+
+void DigNode::log_rejection(const std::string& why) {
+  const ros::WallTime now = ros::WallTime::now();
+  const std::string key = rejection_cause(why);
+  auto it = rejection_causes_.find(key);
+  if (it == rejection_causes_.end()) {
+    if (rejection_causes_.size() >= kMaxRejectionCauses) rejection_causes_.clear();  // bounded memory
+    it = rejection_causes_.emplace(key, RejectionCause{}).first;
+  } else if ((now - it->second.last_logged).toSec() < kRejectionLogPeriod) {
+    ++it->second.unlogged;
+    return;
+  }
+  const long unlogged = it->second.unlogged;
+  it->second = RejectionCause{now, 0};
+  ROS_ERROR("soil_dem_node: trajectory rejected (the arm keeps its current motion): %s%s", why.c_str(),
+            unlogged ? (" (" + std::to_string(unlogged) + " more of this kind since its last report, not logged)").c_str()
+                     : "");
 }
 
 double DigNode::running_wall_seconds() const {
@@ -357,6 +395,8 @@ void DigNode::publish_diagnostics() {
   kv("time step (s)", fmt(session_->dt()));
   kv("trajectories accepted", std::to_string(commands_ok_));
   kv("trajectories rejected", std::to_string(commands_rejected_));
+  kv("stops (empty trajectories, counted as accepted)", std::to_string(commands_stop_));
+  kv("last rejection", last_rejection_.empty() ? "none" : last_rejection_);
   arr.status.push_back(st);
   diag_pub_.publish(arr);
   diag_wall_ = now;

@@ -7,6 +7,7 @@
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
 
+#include <map>
 #include <memory>
 #include <string>
 
@@ -39,6 +40,10 @@ class DigNode {
   };
 
   void on_command(const trajectory_msgs::JointTrajectory::ConstPtr& msg);
+  // ROS_ERROR for a rejected command, at most once per cause per kRejectionLogPeriod of wall time
+  // (a controller at hundreds of Hz repeating a bad command would flood /rosout otherwise); the
+  // next report of a cause says how many were left out.
+  void log_rejection(const std::string& why);
   bool on_pause(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
   bool on_resume(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
   bool on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
@@ -89,7 +94,13 @@ class DigNode {
   double diag_sim_ = 0;
   long diag_steps_ = 0;
   double step_seconds_ = 0;  // wall time inside engine steps
-  long commands_ok_ = 0, commands_rejected_ = 0;
+  long commands_ok_ = 0, commands_rejected_ = 0, commands_stop_ = 0;
+  std::string last_rejection_;
+  struct RejectionCause {
+    ros::WallTime last_logged;
+    long unlogged = 0;  // rejections of this cause since it was last logged
+  };
+  std::map<std::string, RejectionCause> rejection_causes_;  // by the message without its numbers
 };
 
 }  // namespace soil_dem::ros_node

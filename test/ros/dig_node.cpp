@@ -19,6 +19,7 @@
 #include <tf2_ros/transform_listener.h>
 #include <trajectory_msgs/JointTrajectory.h>
 #include <XmlRpcClient.h>
+#include <diagnostic_msgs/DiagnosticArray.h>
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -30,6 +31,7 @@
 #include <deque>
 #include <functional>
 #include <limits>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -53,6 +55,8 @@ struct Recorder {
   std::vector<soil_dem::BucketFill> fill;
   std::vector<soil_dem::DigEnergy> energy;
   std::vector<rosgraph_msgs::Log> errors;
+  long info_acceptances = 0;  // INFO or louder lines of the node about accepted commands
+  std::map<std::string, std::string> diagnostics;  // the node's last status, key -> value
   sensor_msgs::PointCloud2 last_cloud;
   long clouds = 0;
   double clock = -1;
@@ -78,6 +82,15 @@ class DigNodeTest : public ::testing::Test {
     }));
     subs.push_back(subscribe<rosgraph_msgs::Log>("/rosout", 1000, [](const auto& m) {
       if (m->level >= rosgraph_msgs::Log::ERROR && m->name == "/soil_dem") rec->errors.push_back(*m);
+      if (m->level >= rosgraph_msgs::Log::INFO && m->name == "/soil_dem" && m->msg.find("accepted") != std::string::npos)
+        ++rec->info_acceptances;
+    }));
+    subs.push_back(subscribe<diagnostic_msgs::DiagnosticArray>("/diagnostics", 100, [](const auto& m) {
+      for (const auto& st : m->status) {
+        if (st.name != "soil_dem_node: simulation") continue;
+        rec->diagnostics.clear();
+        for (const auto& kv : st.values) rec->diagnostics[kv.key] = kv.value;
+      }
     }));
     command = nh->advertise<trajectory_msgs::JointTrajectory>("bucket_controller/command", 10);
     tf_buffer = std::make_unique<tf2_ros::Buffer>(ros::Duration(60.0));
@@ -156,6 +169,10 @@ class DigNodeTest : public ::testing::Test {
     return f;
   }
   static double last_joint_time() { return rec->joints.empty() ? -1 : rec->joints.back().header.stamp.toSec(); }
+  static std::string diagnostic(const std::string& key) {
+    const auto it = rec->diagnostics.find(key);
+    return it == rec->diagnostics.end() ? std::string("(none)") : it->second;
+  }
 
   static std::unique_ptr<ros::NodeHandle> nh;
   static std::unique_ptr<Recorder> rec;
@@ -253,6 +270,17 @@ TEST_F(DigNodeTest, BadTrajectoriesAreRejectedAndTheNodeKeepsRunning) {
   EXPECT_NE(rec->errors[before].msg.find("no_such_joint"), std::string::npos) << rec->errors[before].msg;
   EXPECT_NE(rec->errors[before + 1].msg.find("rejected"), std::string::npos) << rec->errors[before + 1].msg;
   EXPECT_NE(rec->errors[before + 2].msg.find("increas"), std::string::npos) << rec->errors[before + 2].msg;
+  // The same fault again at a controller's rate: counted, logged once per cause and second.
+  for (int k = 0; k < 5; ++k) command.publish(to_msg(unknown, 0.0));
+  ASSERT_TRUE(wait_for([] { return diagnostic("trajectories rejected") == "8"; }, 30.0))
+      << "rejections in /diagnostics: " << diagnostic("trajectories rejected");
+  EXPECT_EQ(diagnostic("trajectories accepted"), "0");
+  EXPECT_NE(diagnostic("last rejection").find("no_such_joint"), std::string::npos) << diagnostic("last rejection");
+  // The five arrive within milliseconds: at most the first of them is logged (when the first
+  // unknown-joint report is over a second old).
+  ros::WallDuration(0.5).sleep();
+  ros::spinOnce();
+  EXPECT_LE(rec->errors.size(), before + 4) << rec->errors.back().msg;
   // Still running, still holding the start position.
   const double c = rec->clock;
   ASSERT_TRUE(wait_for([&] { return rec->clock > c + 0.05; }, 60.0));
@@ -377,6 +405,13 @@ TEST_F(DigNodeTest, EmptyTrajectoryStopsTheArm) {
   EXPECT_GT(checked, 10);
   // Stopped after the stop was sent, somewhere along the dig.
   EXPECT_GT((held - start_q).norm(), 1e-3);
+  // Every command so far in /diagnostics (the dig once; the dig and its replacement; the dig and
+  // this stop), none of the accepted ones logged at INFO.
+  ASSERT_TRUE(wait_for([] { return diagnostic("trajectories accepted") == "5"; }, 30.0))
+      << "acceptances in /diagnostics: " << diagnostic("trajectories accepted");
+  EXPECT_EQ(diagnostic("trajectories rejected"), "8");
+  EXPECT_EQ(diagnostic("stops (empty trajectories, counted as accepted)"), "1");
+  EXPECT_EQ(rec->info_acceptances, 0);
 }
 
 TEST_F(DigNodeTest, PauseStepResume) {
