@@ -7,6 +7,7 @@ As a module:
     log = soil_dem_log.read("out/demo/dig.h5")
     log.series["bucket"]["force_world"]     # N x 3 numpy array, N (interval means)
     log.series["joint_states"]["position"]  # N x J, rad; log.joint_names
+    log.series["joint_states"]["effort"]    # N x J, N m: the soil load's joint torques (J^T w)
     log.frame(10)["position"]               # particles of frame 10 (dict of arrays, and "time_s")
     log.attrs["param:wrench_rate"]          # node parameters and run summary (strings)
 
