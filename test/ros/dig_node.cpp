@@ -19,6 +19,7 @@
 #include <tf2_ros/transform_listener.h>
 #include <trajectory_msgs/JointTrajectory.h>
 #include <XmlRpcClient.h>
+#include <diagnostic_msgs/DiagnosticArray.h>
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -30,6 +31,7 @@
 #include <deque>
 #include <functional>
 #include <limits>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -53,6 +55,8 @@ struct Recorder {
   std::vector<soil_dem::BucketFill> fill;
   std::vector<soil_dem::DigEnergy> energy;
   std::vector<rosgraph_msgs::Log> errors;
+  long info_acceptances = 0;  // INFO or louder lines of the node about accepted commands
+  std::map<std::string, std::string> diagnostics;  // the node's last status, key -> value
   sensor_msgs::PointCloud2 last_cloud;
   long clouds = 0;
   double clock = -1;
@@ -78,6 +82,15 @@ class DigNodeTest : public ::testing::Test {
     }));
     subs.push_back(subscribe<rosgraph_msgs::Log>("/rosout", 1000, [](const auto& m) {
       if (m->level >= rosgraph_msgs::Log::ERROR && m->name == "/soil_dem") rec->errors.push_back(*m);
+      if (m->level >= rosgraph_msgs::Log::INFO && m->name == "/soil_dem" && m->msg.find("accepted") != std::string::npos)
+        ++rec->info_acceptances;
+    }));
+    subs.push_back(subscribe<diagnostic_msgs::DiagnosticArray>("/diagnostics", 100, [](const auto& m) {
+      for (const auto& st : m->status) {
+        if (st.name != "soil_dem_node: simulation") continue;
+        rec->diagnostics.clear();
+        for (const auto& kv : st.values) rec->diagnostics[kv.key] = kv.value;
+      }
     }));
     command = nh->advertise<trajectory_msgs::JointTrajectory>("bucket_controller/command", 10);
     tf_buffer = std::make_unique<tf2_ros::Buffer>(ros::Duration(60.0));
@@ -156,6 +169,10 @@ class DigNodeTest : public ::testing::Test {
     return f;
   }
   static double last_joint_time() { return rec->joints.empty() ? -1 : rec->joints.back().header.stamp.toSec(); }
+  static std::string diagnostic(const std::string& key) {
+    const auto it = rec->diagnostics.find(key);
+    return it == rec->diagnostics.end() ? std::string("(none)") : it->second;
+  }
 
   static std::unique_ptr<ros::NodeHandle> nh;
   static std::unique_ptr<Recorder> rec;
@@ -253,6 +270,17 @@ TEST_F(DigNodeTest, BadTrajectoriesAreRejectedAndTheNodeKeepsRunning) {
   EXPECT_NE(rec->errors[before].msg.find("no_such_joint"), std::string::npos) << rec->errors[before].msg;
   EXPECT_NE(rec->errors[before + 1].msg.find("rejected"), std::string::npos) << rec->errors[before + 1].msg;
   EXPECT_NE(rec->errors[before + 2].msg.find("increas"), std::string::npos) << rec->errors[before + 2].msg;
+  // The same fault again at a controller's rate: counted, logged once per cause and second.
+  for (int k = 0; k < 5; ++k) command.publish(to_msg(unknown, 0.0));
+  ASSERT_TRUE(wait_for([] { return diagnostic("trajectories rejected") == "8"; }, 30.0))
+      << "rejections in /diagnostics: " << diagnostic("trajectories rejected");
+  EXPECT_EQ(diagnostic("trajectories accepted"), "0");
+  EXPECT_NE(diagnostic("last rejection").find("no_such_joint"), std::string::npos) << diagnostic("last rejection");
+  // The five arrive within milliseconds: at most the first of them is logged (when the first
+  // unknown-joint report is over a second old).
+  ros::WallDuration(0.5).sleep();
+  ros::spinOnce();
+  EXPECT_LE(rec->errors.size(), before + 4) << rec->errors.back().msg;
   // Still running, still holding the start position.
   const double c = rec->clock;
   ASSERT_TRUE(wait_for([&] { return rec->clock > c + 0.05; }, 60.0));
@@ -301,6 +329,19 @@ TEST_F(DigNodeTest, DigThroughTheCommandTopic) {
   EXPECT_LT(max_force(stamp - 0.3, stamp + 0.5), 1.0);
   const double in_soil = max_force(stamp + 1.0, stamp + 4.5);
   EXPECT_GT(in_soil, 50.0);
+  // Joint efforts (the soil load's torques) likewise: every message has one per joint, zero in the
+  // air, and in the soil of the order of the force times the arm's lever of metres.
+  double effort_air = 0, effort_soil = 0;
+  for (const auto& js : rec->joints) {
+    ASSERT_EQ(js.effort.size(), js.name.size());
+    const double t = js.header.stamp.toSec();
+    double e = 0;
+    for (double v : js.effort) e = std::max(e, std::abs(v));
+    if (t >= stamp - 0.3 && t <= stamp + 0.5) effort_air = std::max(effort_air, e);
+    if (t >= stamp + 1.0 && t <= stamp + 4.5) effort_soil = std::max(effort_soil, e);
+  }
+  EXPECT_LT(effort_air, 1.0);
+  EXPECT_GT(effort_soil, 50.0);
   // Fill grows and stays after lift-out.
   ASSERT_FALSE(rec->fill.empty());
   EXPECT_EQ(rec->fill.front().particle_count, 0);
@@ -334,6 +375,43 @@ TEST_F(DigNodeTest, ReplacementTakesOverAtItsStartTime) {
   // Before t1 the dig trajectory, after it the lift: the arm ends at the start position.
   const Eigen::VectorXd q = model->joint_vector(rec->joints.back().name, rec->joints.back().position);
   EXPECT_LT((q - start_q).norm(), 1e-9);
+}
+
+TEST_F(DigNodeTest, EmptyTrajectoryStopsTheArm) {
+  ASSERT_TRUE(trigger("reset"));
+  ros::spinOnce();
+  const double t0 = rec->clock + 0.2;
+  soil_dem::tool::TrajectoryFollower ref(model->joints(), start_q);
+  ref.command(dig, t0, t0 - 0.2);
+  command.publish(to_msg(dig, t0));
+  ASSERT_TRUE(wait_for([&] { return rec->clock > t0 + 1.5; }, 240.0));
+  const double sent = rec->clock;
+  command.publish(trajectory_msgs::JointTrajectory());  // no joints, no points, zero stamp
+  ASSERT_TRUE(wait_for([&] { return last_joint_time() > sent + 1.0; }, 240.0));
+  ros::spinOnce();
+  // The last 0.5 s of joint states: one position, at rest, while the dig would still be moving
+  // (it runs for several seconds from t0).
+  const sensor_msgs::JointState& last = rec->joints.back();
+  const Eigen::VectorXd held = model->joint_vector(last.name, last.position);
+  int checked = 0;
+  for (const auto& js : rec->joints) {
+    const double t = js.header.stamp.toSec();
+    if (t < last.header.stamp.toSec() - 0.5) continue;
+    EXPECT_LT((model->joint_vector(js.name, js.position) - held).norm(), 1e-12) << "t = " << t;
+    EXPECT_LT(model->joint_vector(js.name, js.velocity).norm(), 1e-12) << "t = " << t;
+    EXPECT_GT((ref.sample(t).position - held).norm(), 1e-3) << "t = " << t;
+    ++checked;
+  }
+  EXPECT_GT(checked, 10);
+  // Stopped after the stop was sent, somewhere along the dig.
+  EXPECT_GT((held - start_q).norm(), 1e-3);
+  // Every command so far in /diagnostics (the dig once; the dig and its replacement; the dig and
+  // this stop), none of the accepted ones logged at INFO.
+  ASSERT_TRUE(wait_for([] { return diagnostic("trajectories accepted") == "5"; }, 30.0))
+      << "acceptances in /diagnostics: " << diagnostic("trajectories accepted");
+  EXPECT_EQ(diagnostic("trajectories rejected"), "8");
+  EXPECT_EQ(diagnostic("stops (empty trajectories, counted as accepted)"), "1");
+  EXPECT_EQ(rec->info_acceptances, 0);
 }
 
 TEST_F(DigNodeTest, PauseStepResume) {
@@ -421,6 +499,46 @@ TEST_F(DigNodeTest, SigintLeavesACompleteLog) {
   EXPECT_EQ(dims[1], 3u);
   H5Sclose(space);
   H5Dclose(force);
+  // The logged joint efforts are J^T of the logged bucket wrench (world frame, about the bucket
+  // origin) at the logged joints. The row is the mean of each step's J^T w over 10 ms, in which
+  // the arm moves millimetres against its ~10 m reach, so it differs from the mean wrench mapped at
+  // the row's joints by a fraction of a per cent of the load times that reach even with spiky
+  // steps (2 % allowed); a wrong sign, or a torque taken about the tip 1.5 m off, would be 200 %
+  // or about 15 % off.
+  const auto read = [&](const char* name, std::size_t cols) {
+    std::vector<double> v;
+    const hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
+    EXPECT_GE(d, 0) << name;
+    if (d < 0) return v;
+    const hid_t sp = H5Dget_space(d);
+    hsize_t n[2] = {0, 0};
+    H5Sget_simple_extent_dims(sp, n, nullptr);
+    EXPECT_EQ(n[1], cols) << name;
+    v.resize(n[0] * cols);
+    EXPECT_GE(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), 0) << name;
+    H5Sclose(sp);
+    H5Dclose(d);
+    return v;
+  };
+  const std::vector<double> q_rows = read("/series/joint_states/position", 3);
+  const std::vector<double> e_rows = read("/series/joint_states/effort", 3);
+  const std::vector<double> f_rows = read("/series/bucket/force_world", 3);
+  const std::vector<double> m_rows = read("/series/bucket/torque_world", 3);
+  ASSERT_EQ(e_rows.size(), q_rows.size());
+  ASSERT_EQ(f_rows.size(), q_rows.size());
+  ASSERT_EQ(m_rows.size(), q_rows.size());
+  int loaded = 0;
+  for (std::size_t r = 0; r < q_rows.size() / 3; ++r) {
+    const Eigen::Vector3d q = Eigen::Map<const Eigen::Vector3d>(&q_rows[3 * r]);
+    const Eigen::Vector3d e = Eigen::Map<const Eigen::Vector3d>(&e_rows[3 * r]);
+    const soil_dem::Vec3 F = Eigen::Map<const Eigen::Vector3d>(&f_rows[3 * r]);
+    const soil_dem::Vec3 M = Eigen::Map<const Eigen::Vector3d>(&m_rows[3 * r]);
+    const Eigen::VectorXd tau = model->joint_torques(q, F, M);
+    EXPECT_LT((e - tau).norm(), 0.02 * (10.0 * F.norm() + M.norm()) + 1.0) << "row " << r << ": " << e.transpose()
+                                                                             << " vs " << tau.transpose();
+    loaded += F.norm() > 50.0;
+  }
+  EXPECT_GT(loaded, 50);
   H5Gclose(frames);
   H5Fclose(f);
 
