@@ -277,8 +277,9 @@ SOIL_DEM_INLINE void twist_with_pair(Vec3& xi, const Vec3& n, double angle) {
 // Mindlin's k_t grows with the overlap. A spring kept as a displacement in the total form
 // f_t = -k_t(delta) xi gains 0.5 (k_t,new - k_t,old) |xi|^2 at fixed xi whenever the overlap grows,
 // with no work done (docs/contact-models.md, measured). The incremental form with rescale on
-// unloading (LAMMPS granular `mindlin_rescale`) instead keeps the force while loading, f_new =
-// f_old - k_t,new v_t dt, and scales it by k_t,new / k_t,old while unloading: in the stored
+// unloading (LAMMPS granular `mindlin_rescale/force`, which bench/oblique_peer reproduces to 2-3
+// digits; its `mindlin_rescale` keeps a displacement) instead keeps the force while loading,
+// f_new = f_old - k_t,new v_t dt, and scales it by k_t,new / k_t,old while unloading: in the stored
 // displacement xi = -f / k_t both are xi *= min(k_t,old / k_t,new, 1). Either way the spring
 // energy can only fall; the J it loses is returned (booked as dissipation by the kernels).
 // kt_ratio = k_t,old / k_t,new; 1 for the linear laws.
