@@ -186,6 +186,26 @@ TEST(DigSession, ResetRestoresTheBondsOfACementedBed) {
   }
 }
 
+TEST(DigSession, TimeStepCountsTheFastestBucketPointTheUrdfLimitsAllow) {
+  // The bucket follows live commands: the time step is chosen for the fastest any of its points
+  // can move within the URDF velocity limits, as for a moving wall of that speed.
+  DigSession s(tiny_dig());
+  const double reach = 1.0 + 0.01;  // m, the bucket mesh spans under 1 m about its origin
+  EXPECT_GT(s.tool_speed_bound(), s.robot().max_point_speed(0.0));
+  EXPECT_LT(s.tool_speed_bound(), s.robot().max_point_speed(reach) * 1.5);
+  EXPECT_GE(s.simulation().time_step().velocity_scale, s.tool_speed_bound());
+  // With the Hertz law the impact speed sets the step: a bucket able to move faster needs a
+  // smaller one than the same bed with a still bucket.
+  scene::SceneConfig hertz = tiny_dig();
+  for (auto& ic : hertz.interactions) ic.normal = scene::NormalLaw::hertz;
+  DigSession h(hertz);
+  scene::SceneConfig still = hertz;
+  still.tools.clear();
+  const Simulation alone(still);
+  EXPECT_LT(h.simulation().time_step().critical, alone.time_step().critical);
+  EXPECT_NE(h.simulation().time_step().critical_source.find("impact speed"), std::string::npos);
+}
+
 TEST(DigSession, SceneWithoutRobotToolIsRejected) {
   scene::SceneConfig cfg = tiny_dig();
   cfg.tools.clear();

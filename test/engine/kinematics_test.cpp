@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <random>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -209,6 +210,37 @@ TEST(RobotModel, JointTorquesAreTheJacobianTransposeOfTheBucketWrench) {
   EXPECT_NEAR(tau0[2], 1106.09057, 1e-4);
   EXPECT_THROW(model.joint_torques(Eigen::Vector2d::Zero(), force, torque_tip), Error);
   EXPECT_THROW(model.joint_torques(Eigen::Vector3d::Zero(), Vec3(NAN, 0, 0), torque_tip), Error);
+}
+
+TEST(RobotModel, MaxPointSpeedBoundsEveryMotionWithinTheVelocityLimits) {
+  // Random poses within the joint ranges and joint speeds at +-their URDF limits: the speed of a
+  // point within `reach` of the bucket origin never exceeds the bound, which is also not loose.
+  const RobotModel model = RobotModel::from_file(kPlainUrdf);
+  const double reach = 1.2;  // m
+  const double bound = model.max_point_speed(reach);
+  ASSERT_TRUE(std::isfinite(bound));
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  const std::size_t n = model.num_joints();
+  double fastest = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    Eigen::VectorXd q(n), qd(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const JointInfo& j = model.joints()[k];
+      q[k] = j.lower + (j.upper - j.lower) * u(rng);
+      qd[k] = (u(rng) < 0.5 ? -1 : 1) * j.velocity_limit;
+    }
+    const Twist tw = model.bucket_twist(q, qd);
+    // The fastest point at distance `reach` moves at |v + w x r| <= |v| + |w| reach; take the
+    // point where w x r lines up with v when it can.
+    const Eigen::Vector3d along = tw.angular.cross(tw.linear).normalized();
+    const Eigen::Vector3d r = tw.linear.norm() > 0 && tw.angular.norm() > 0 ? Eigen::Vector3d(reach * along) : Eigen::Vector3d::Zero();
+    const double v = (tw.linear + tw.angular.cross(r)).norm();
+    ASSERT_LE(v, bound) << "q " << q.transpose() << " qdot " << qd.transpose();
+    fastest = std::max(fastest, v);
+  }
+  EXPECT_GT(fastest, 0.5 * bound);  // the bound is of the size the arm reaches (measured 0.58)
+  EXPECT_LT(model.max_point_speed(0.0), bound);
 }
 
 TEST(RobotModel, InverseKinematicsRoundTrip) {

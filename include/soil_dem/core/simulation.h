@@ -81,6 +81,10 @@ struct ContactRecord {
 struct RunOptions {
   bool track_dissipation = true;  // per-contact energy terms each step (small cost)
   int threads = 0;                // 0 = scene value, then OpenMP default
+  // m/s, a bound on the speed of any point of the tools that add_tool() will add with live
+  // drivers (the node's bucket follows commands not known at construction): it enters the
+  // critical step as a moving wall's speed does. 0: none known.
+  double tool_speed_bound = 0;
 };
 
 class Simulation {

@@ -114,6 +114,8 @@ class DigSession {
   metrics::DigFigures dig_figures() const { return metrics_.figures(work(), fill()); }
 
   const tool::TrajectoryFollower& follower() const { return follower_; }
+  // m/s, the bound on the bucket's point speed the time step was chosen for (0: none known).
+  double tool_speed_bound() const { return tool_speed_bound_; }
   const Eigen::VectorXd& initial_position() const { return initial_q_; }
 
  private:
@@ -132,6 +134,9 @@ class DigSession {
   // to a private temporary HDF5 bed file that reset() reloads; removed with the session.
   std::string prepared_bed_file_;
   double time_offset_ = 0;   // s, session time at the start of the current engine run
+  // m/s, the fastest a bucket point can move within the URDF velocity limits (0 when a joint has
+  // none): the critical step counts it as a moving wall's speed.
+  double tool_speed_bound_ = 0;
   double deposition_time_ = 0;
   std::string preparation_summary_;
   long steps_ = 0;

@@ -108,6 +108,11 @@ class RobotModel {
   Eigen::Matrix<double, 6, Eigen::Dynamic> tip_jacobian(const Eigen::VectorXd& q) const;
   // The same for the bucket link origin.
   Eigen::Matrix<double, 6, Eigen::Dynamic> bucket_jacobian(const Eigen::VectorXd& q) const;
+  // m/s, the largest speed a point within `reach_m` of the bucket link origin can have while each
+  // joint moves at most at its URDF velocity limit: max over poses of sum_i w_i (|J_v,i| +
+  // |J_w,i| reach), with the poses sampled on a grid of the joint ranges (about 2000 poses; 5 %
+  // added for the poses between samples). +inf when a joint of the chain has no velocity limit.
+  double max_point_speed(double reach_m) const;
 
   // Joint torques (N m; N for prismatic joints) that a wrench applied to the bucket exerts on the
   // joints at q: tau = J^T w, with J the bucket link origin's Jacobian. `force_world` (N) and

@@ -226,7 +226,8 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
 
   // The fastest point of the scene's tools over the run: each driver sampled at 2001 instants,
   // each sample bounded as the neighbour list bounds a tool's motion (origin speed plus spin
-  // times the reach). Tools added later (add_tool: a live driver) are not known here.
+  // times the reach). Tools added later (add_tool: a live driver) count through
+  // RunOptions::tool_speed_bound.
   double tool_speed = 0;
   for (std::size_t k = 0; k < tools_.size(); ++k) {
     const double reach = tools_[k].bounding_centre().norm() + tools_[k].bounding_radius();
@@ -236,6 +237,7 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
       tool_speed = std::max(tool_speed, st.v_world.norm() + st.w_world.norm() * reach);
     }
   }
+  tool_speed = std::max(tool_speed, options_.tool_speed_bound);
   dt_report_ = compute_time_step(scene_, state_, pairs_, walls_, &clumps_, tool_speed);
   dt_ = dt_report_.dt;
   // A bed continues with the step it was integrated with while that step is below this scene's

@@ -59,6 +59,12 @@ DigSession::DigSession(scene::SceneConfig scene, DigSessionOptions options)
       initial_q_(start_position(tool_cfg_, *robot_, options_)),
       follower_(robot_->joints(), initial_q_) {
   scene_.tools.clear();
+  // The bucket follows live commands, so its speed is not known when the time step is chosen:
+  // bound it by the URDF joint velocity limits (every point of the dilated bucket mesh).
+  double reach = 0;
+  for (const Vec3& v : robot_->bucket_collision_mesh().vertices) reach = std::max(reach, v.norm());
+  const double bound = robot_->max_point_speed(reach + tool_cfg_.sphero_radius);
+  tool_speed_bound_ = std::isfinite(bound) ? bound : 0.0;
   build_run(true);
 }
 
@@ -94,6 +100,7 @@ void DigSession::build_run(bool prepare) {
   RunOptions ro;
   ro.threads = options_.threads;
   ro.track_dissipation = false;
+  ro.tool_speed_bound = tool_speed_bound_;
   if (prepared_bed_file_.empty()) {
     sim_ = std::make_unique<Simulation>(scene_, ro);
   } else {

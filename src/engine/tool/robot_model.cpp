@@ -580,4 +580,36 @@ Eigen::VectorXd RobotModel::solve_tip_ik(const PlanarPose& target, const Eigen::
   throw Error(os.str());
 }
 
+double RobotModel::max_point_speed(double reach_m) const {
+  const std::vector<JointInfo>& js = joints();
+  const std::size_t n = js.size();
+  for (const JointInfo& j : js)
+    if (!(j.velocity_limit > 0) || !std::isfinite(j.velocity_limit)) return std::numeric_limits<double>::infinity();
+  if (n == 0) return 0.0;
+  const int per_joint = std::max(2, static_cast<int>(std::floor(std::pow(2000.0, 1.0 / static_cast<double>(n)))));
+  Eigen::VectorXd q(static_cast<Eigen::Index>(n));
+  double best = 0;
+  std::vector<int> idx(n, 0);
+  for (bool more = true; more;) {
+    for (std::size_t k = 0; k < n; ++k) {
+      const bool bounded = !js[k].continuous && std::isfinite(js[k].lower) && std::isfinite(js[k].upper);
+      const double lo = bounded ? js[k].lower : -M_PI, hi = bounded ? js[k].upper : M_PI;
+      q[static_cast<Eigen::Index>(k)] = lo + (hi - lo) * idx[k] / (per_joint - 1);
+    }
+    const Eigen::Matrix<double, 6, Eigen::Dynamic> J = bucket_jacobian(q);
+    double v = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const Eigen::Index c = static_cast<Eigen::Index>(k);
+      v += js[k].velocity_limit * (J.block<3, 1>(0, c).norm() + J.block<3, 1>(3, c).norm() * reach_m);
+    }
+    best = std::max(best, v);
+    more = false;
+    for (std::size_t k = 0; k < n && !more; ++k) {
+      if (++idx[k] < per_joint) more = true;
+      else idx[k] = 0;
+    }
+  }
+  return 1.05 * best;
+}
+
 }  // namespace soil_dem::tool
