@@ -6,7 +6,7 @@
 
 #include "commands.h"
 #include "options.h"
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/scene/builtin_scenes.h"
 
 namespace soil_dem::cli {

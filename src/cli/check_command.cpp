@@ -4,7 +4,7 @@
 
 #include "commands.h"
 #include "options.h"
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/scene/scene_loader.h"
 
 namespace soil_dem::cli {

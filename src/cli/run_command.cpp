@@ -8,7 +8,7 @@
 #include "commands.h"
 #include "options.h"
 #include "progress.h"
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/generate/bed_preparation.h"
 #include "soil_dem/io/dig_summary.h"
 #include "soil_dem/io/output_set.h"

@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "soil_dem/contact/bonds.h"
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/io/bed_file.h"
 #include "soil_dem/scene/scene_loader.h"
 

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <string>
 
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/io/bed_file.h"
 #include "soil_dem/scene/scene_loader.h"
 

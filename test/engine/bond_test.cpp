@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "soil_dem/contact/bonds.h"
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/io/timeseries_writer.h"
 #include "test_scenes.h"
 

@@ -14,7 +14,7 @@
 #include <string>
 
 #include "soil_dem/contact/bonds.h"
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "test_scenes.h"
 
 namespace soil_dem {

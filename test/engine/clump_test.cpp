@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/generate/clump_template.h"
 #include "soil_dem/io/bed_file.h"
 #include "soil_dem/scene/scene_loader.h"

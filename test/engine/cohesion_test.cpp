@@ -11,7 +11,7 @@
 #include "soil_dem/contact/contact_law.h"
 #include "soil_dem/contact/pair_params.h"
 #include "soil_dem/core/rng.h"
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/neighbor/neighbor_list.h"
 #include "test_scenes.h"
 

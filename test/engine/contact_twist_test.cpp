@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "soil_dem/contact/contact_law.h"
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/tool/tool_body.h"
 #include "test_scenes.h"
 

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "soil_dem/core/rng.h"
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/generate/particle_generation.h"
 #include "soil_dem/tool/tool_body.h"
 #include "test_scenes.h"

@@ -10,7 +10,7 @@
 #include <limits>
 #include <string>
 
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 
 namespace soil_dem {
 namespace {

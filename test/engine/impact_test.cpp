@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "soil_dem/contact/pair_params.h"
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "test_scenes.h"
 
 namespace soil_dem {

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/state/particle_state.h"
 #include "test_scenes.h"
 

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/io/hdf5_writer.h"
 #include "soil_dem/io/output_set.h"
 #include "soil_dem/io/timeseries_writer.h"

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <string>
 
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/generate/sample_preparation.h"
 #include "soil_dem/scene/scene_loader.h"
 

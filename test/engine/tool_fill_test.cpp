@@ -4,7 +4,7 @@
 #include <cmath>
 #include <vector>
 
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/generate/clump_template.h"
 #include "soil_dem/scene/scene_loader.h"
 #include "soil_dem/tool/fill.h"

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <vector>
 
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/tool/tool_body.h"
 #include "test_scenes.h"
 

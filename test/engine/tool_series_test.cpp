@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/io/output_set.h"
 
 namespace soil_dem {

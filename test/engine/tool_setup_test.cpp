@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/io/timeseries_writer.h"
 #include "soil_dem/scene/scene_loader.h"
 #include "soil_dem/tool/robot_model.h"

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 
 namespace soil_dem {
 namespace {

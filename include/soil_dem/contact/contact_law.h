@@ -2,7 +2,7 @@
 // empty default, in the spirit of LAMMPS GRANULAR's roles and MercuryDPM's species but with no
 // virtual call and no shared blackboard: every role is a struct of static SOIL_DEM_INLINE functions and
 // declares how many history doubles it keeps per contact. A scene picks one composition once per
-// run (the LawVariant of src/engine/core/simulation.cpp), so the inner loop is monomorphic and a
+// run (the LawVariant of src/engine/sim/compiled_law.h), so the inner loop is monomorphic and a
 // scene without friction or rolling resistance carries neither their arithmetic nor their history.
 //
 // Roles: Normal (elastic normal force; may keep history, e.g. Luding's maximum overlap),
@@ -14,7 +14,7 @@
 //      the static functions its role needs (see the existing ones), each naming the paper and
 //      equation it implements;
 //   2. add its parameters to PairParams and its YAML keys to the scene loader and docs;
-//   3. add the composition to LawVariant in src/engine/core/simulation.cpp (only the
+//   3. add the composition to LawVariant in src/engine/sim/compiled_law.h (only the
 //      combinations scenes really use);
 //   4. add a test in test/engine/ against a closed-form solution.
 #pragma once

@@ -24,7 +24,7 @@
 // Forces, contact history and bonds are stored as they were after the last step, so a scene that
 // loads the bed with the same contact law and walls continues exactly where the saved run stopped.
 // A bed with /bonds brings them (none are made from gaps; the scene's bond parameters must match,
-// core/simulation.cpp); a bed without is bonded from the gaps as a generated sample is.
+// sim/simulation.cpp); a bed without is bonded from the gaps as a generated sample is.
 #pragma once
 
 #include <cstdint>
@@ -35,10 +35,6 @@
 #include "soil_dem/neighbor/neighbor_list.h"
 #include "soil_dem/state/clump_state.h"
 #include "soil_dem/state/particle_state.h"
-
-namespace soil_dem {
-class Simulation;
-}
 
 namespace soil_dem::io {
 
@@ -56,8 +52,22 @@ struct BedData {
   BondSet bonds;
 };
 
-// Writes the simulation's current state; throws soil_dem::Error naming the file on failure.
-void write_bed(const Simulation& sim, const std::string& path);
+// What write_bed() stores, by reference to the run's own state (a bed is written without a copy).
+struct BedView {
+  const std::string& scene_name;
+  double dt = 0;    // s
+  double time = 0;  // s
+  bool plane_strain = false;
+  const std::vector<std::string>& material_names;
+  const ParticleState& particles;
+  const NeighborList& neighbors;
+  const std::vector<std::string>& wall_names;
+  const ClumpState& clumps;
+  const BondSet& bonds;  // written when it holds bonds or broken ones
+};
+
+// Writes a state (Simulation::save_bed); throws soil_dem::Error naming the file on failure.
+void write_bed(const BedView& bed, const std::string& path);
 
 // Reads a bed; throws soil_dem::Error naming the file and what is missing or malformed.
 BedData read_bed(const std::string& path);

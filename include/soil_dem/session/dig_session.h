@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/metrics/dig_metrics.h"
 #include "soil_dem/scene/scene_config.h"
 #include "soil_dem/tool/robot_model.h"

@@ -3,7 +3,7 @@
 #include <cstdarg>
 #include <cstdio>
 
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/generate/sample_preparation.h"
 
 namespace soil_dem {

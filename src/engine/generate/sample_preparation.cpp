@@ -3,9 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "soil_dem/core/rng.h"
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/generate/clump_template.h"
 #include "soil_dem/generate/particle_generation.h"
 
@@ -236,19 +237,13 @@ PreparationReport prepare_sample(Simulation& sim, const scene::RadiusExpansionCo
   rep.region_max = hi;
   rep.initial_porosity = porosity_in_box(p, lo, hi, plane, share);
 
-  const Vec3 gravity = sim.gravity();
-  const double damping = sim.scene().simulation.global_damping;
-  PairTable& pairs = sim.mutable_pairs();
-  std::vector<double> friction;
-  for (MaterialId a = 0; a < pairs.materials(); ++a)
-    for (MaterialId b = 0; b < pairs.materials(); ++b) {
-      friction.push_back(pairs(a, b).friction);
-      pairs.at(a, b).friction = std::min(pairs(a, b).friction, cfg.friction);
-    }
-  sim.set_gravity(Vec3::Zero());
-  // Cundall damping takes the kinetic energy the growth injects out quickly; the scene's value
-  // returns for the settle.
-  sim.set_global_damping(std::max(damping, 0.3));
+  // The expansion runs without gravity and with the friction capped; Cundall damping takes the
+  // kinetic energy the growth injects out quickly. The scene's values return for the settle.
+  PhaseOverrides expansion = sim.phase().overrides();
+  expansion.friction_cap = cfg.friction;
+  expansion.gravity = Vec3::Zero();
+  expansion.global_damping = std::max(sim.phase().global_damping(), 0.3);
+  std::optional<ScopedPhase> phase(std::in_place, sim, expansion);
 
   // Expansion: a radius change towards the target, capped per stage, then a relaxation. The
   // change follows from the solid fraction: (1 - n) scales as s^3 (s^2 for disks).
@@ -269,11 +264,7 @@ PreparationReport prepare_sample(Simulation& sim, const scene::RadiusExpansionCo
   rep.expansion_time = sim.time() - t0;
   rep.expanded_porosity = n;
 
-  std::size_t k = 0;
-  for (MaterialId a = 0; a < pairs.materials(); ++a)
-    for (MaterialId b = 0; b < pairs.materials(); ++b) pairs.at(a, b).friction = friction[k++];
-  sim.set_gravity(gravity);
-  sim.set_global_damping(damping);
+  phase.reset();
   sim.particles_edited();
   rep.settle_time = sim.deposit(settle);
   rep.final_porosity = porosity_in_box(p, lo, hi, plane, share);

@@ -9,7 +9,7 @@
 #include <memory>
 #include <numeric>
 
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/generate/sample_preparation.h"
 #include "soil_dem/geometry/wall.h"
 

@@ -7,7 +7,6 @@
 #include <cstring>
 #include <utility>
 
-#include "soil_dem/core/simulation.h"
 
 namespace soil_dem::io {
 
@@ -329,7 +328,7 @@ BondSet read_bonds(const File& f, hid_t file, std::size_t n) {
 
 }  // namespace
 
-void write_bed(const Simulation& sim, const std::string& path) {
+void write_bed(const BedView& bed, const std::string& path) {
   File f{path};
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   Id fcpl(f.check(H5Pcreate(H5P_FILE_CREATE), "H5Pcreate"), H5Pclose);
@@ -337,20 +336,19 @@ void write_bed(const Simulation& sim, const std::string& path) {
   const hid_t raw = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
   if (raw < 0) f.fail("cannot create bed file");
   Id file(raw, H5Fclose);
-  const ParticleState& p = sim.particles();
-  const NeighborList& nl = sim.neighbors();
-  std::vector<std::string> materials, walls;
-  for (const auto& m : sim.scene().materials) materials.push_back(m.name);
-  for (const auto& w : sim.walls()) walls.push_back(w.name);
+  const ParticleState& p = bed.particles;
+  const NeighborList& nl = bed.neighbors;
+  const std::vector<std::string>& materials = bed.material_names;
+  const std::vector<std::string>& walls = bed.wall_names;
   {
     Id t(f.string_type(), H5Tclose);
     const char* fmt = kFormat;
     f.attr(file, "format", t, t, &fmt);
-    const char* name = sim.scene().name.c_str();
+    const char* name = bed.scene_name.c_str();
     f.attr(file, "scene_name", t, t, &name);
   }
-  const double dt = sim.dt(), time = sim.time();
-  const long long plane = sim.scene().simulation.plane_strain ? 1 : 0;
+  const double dt = bed.dt, time = bed.time;
+  const long long plane = bed.plane_strain ? 1 : 0;
   f.attr(file, "dt_s", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &dt);
   f.attr(file, "time_s", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &time);
   f.attr(file, "plane_strain", H5T_STD_I64LE, H5T_NATIVE_LLONG, &plane);
@@ -370,7 +368,7 @@ void write_bed(const Simulation& sim, const std::string& path) {
   f.ints(g, "flags", p.flags, H5T_STD_U8LE, H5T_NATIVE_UINT8);
   f.ints(g, "id", p.id, H5T_STD_I64LE, H5T_NATIVE_INT64);
   std::vector<std::int32_t> clump(p.size(), -1);
-  const ClumpState& cs = sim.clumps();
+  const ClumpState& cs = bed.clumps;
   for (std::size_t b = 0; b < cs.size(); ++b)
     for (std::uint32_t k = cs.member_start[b]; k < cs.member_start[b + 1]; ++k)
       clump[cs.member[k]] = static_cast<std::int32_t>(b);
@@ -404,7 +402,7 @@ void write_bed(const Simulation& sim, const std::string& path) {
     f.ints(b, "member", cs.member, H5T_STD_U32LE, H5T_NATIVE_UINT32);
     f.vec3s(b, "member_offset", cs.member_offset);
   }
-  if (!sim.bonds().empty() || sim.bonds().broken > 0) write_bonds(f, file, sim.bonds());
+  if (!bed.bonds.empty() || bed.bonds.broken > 0) write_bonds(f, file, bed.bonds);
   if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) f.fail("HDF5 H5Fflush failed");
 }
 

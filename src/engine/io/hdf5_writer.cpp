@@ -7,7 +7,7 @@
 #include <cstring>
 #include <vector>
 
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/io/xdmf_writer.h"
 
 namespace soil_dem::io {

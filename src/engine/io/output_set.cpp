@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <system_error>
 
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 #include "soil_dem/io/hdf5_writer.h"
 #include "soil_dem/io/ply_writer.h"
 #include "soil_dem/io/surface_writer.h"

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 
 namespace soil_dem::io {
 

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <type_traits>
 
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 
 namespace soil_dem::io {
 

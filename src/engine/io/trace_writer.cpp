@@ -4,7 +4,7 @@
 #include <cerrno>
 #include <cstring>
 
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/simulation.h"
 
 namespace soil_dem::io {
 

@@ -8,7 +8,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "soil_dem/core/simulation.h"
+#include "soil_dem/sim/time_step.h"
 
 namespace soil_dem {
 
