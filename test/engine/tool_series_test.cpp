@@ -87,10 +87,13 @@ std::vector<double> read_doubles(hid_t file, const std::string& name, std::vecto
   if (dims) *dims = dd;
   if (units && H5Aexists(d, "units") > 0) {
     const hid_t a = H5Aopen(d, "units", H5P_DEFAULT);
+    // Variable-length UTF-8, as every string the engine writes (src/engine/io/h5.h).
     const hid_t t = H5Aget_type(a);
-    std::string s(H5Tget_size(t), '\0');
-    H5Aread(a, t, s.data());
-    *units = s.c_str();
+    EXPECT_GT(H5Tis_variable_str(t), 0);
+    char* p = nullptr;
+    H5Aread(a, t, &p);
+    *units = p ? p : "";
+    if (p) H5free_memory(p);
     H5Tclose(t);
     H5Aclose(a);
   }

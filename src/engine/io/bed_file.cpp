@@ -2,6 +2,8 @@
 
 #include <hdf5.h>
 
+#include "h5.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -13,179 +15,59 @@ namespace soil_dem::io {
 namespace {
 
 constexpr const char* kFormat = "soil_dem bed 1";
+// Every history double is a length: Luding's maximum overlap, the tangential and rolling spring
+// displacements, history_stride per contact in the law's role order (contact/contact_law.h).
+constexpr const char* kHistoryUnits = "m (history_stride per contact, in the contact law's role order)";
 
-// One HDF5 identifier, closed with the matching H5?close.
-class Id {
- public:
-  using Closer = herr_t (*)(hid_t);
-  Id(hid_t id, Closer c) : id_(id), c_(c) {}
-  ~Id() {
-    if (id_ >= 0) c_(id_);
-  }
-  Id(const Id&) = delete;
-  Id& operator=(const Id&) = delete;
-  operator hid_t() const { return id_; }
-  bool valid() const { return id_ >= 0; }
+using h5::Id;
 
- private:
-  hid_t id_;
-  Closer c_;
-};
-
-struct File {
-  std::string path;
-  [[noreturn]] void fail(const std::string& what) const { throw Error(path + ": " + what); }
-  hid_t check(hid_t id, const std::string& what) const {
-    if (id < 0) fail("HDF5 " + what + " failed");
-    return id;
-  }
-
-  // ---- writing ----
-  void data(hid_t g, const char* name, hid_t ftype, hid_t mtype, hsize_t rows, hsize_t cols,
-            const void* p) const {
-    const hsize_t dims[2] = {rows, cols};
-    Id space(check(H5Screate_simple(cols ? 2 : 1, dims, nullptr), std::string("H5Screate ") + name), H5Sclose);
-    Id dcpl(check(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate"), H5Pclose);
-    H5Pset_obj_track_times(dcpl, false);
-    Id ds(check(H5Dcreate2(g, name, ftype, space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
-                std::string("H5Dcreate2 ") + name),
-          H5Dclose);
-    if (rows > 0 && H5Dwrite(ds, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, p) < 0)
-      fail(std::string("HDF5 H5Dwrite ") + name + " failed");
-  }
-  void doubles(hid_t g, const char* name, const std::vector<double>& v, hsize_t cols = 0) const {
-    data(g, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, cols ? v.size() / cols : v.size(), cols, v.data());
-  }
-  void vec3s(hid_t g, const char* name, const std::vector<Vec3>& v) const {
-    std::vector<double> flat;
-    flat.reserve(3 * v.size());
-    for (const Vec3& x : v) flat.insert(flat.end(), {x.x(), x.y(), x.z()});
-    data(g, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, v.size(), 3, flat.data());
-  }
+// A bed on the common HDF5 layer, plus the bed's one convention of its own: lists of names are
+// an attribute and its `<name>_count` (an empty list is a scalar "" with count 0).
+struct File : h5::File {
+  explicit File(const std::string& path) : h5::File(path, "bed file") {}
   template <class T>
-  void ints(hid_t g, const char* name, const std::vector<T>& v, hid_t ftype, hid_t mtype) const {
-    data(g, name, ftype, mtype, v.size(), 0, v.data());
-  }
-  void attr(hid_t loc, const char* name, hid_t ftype, hid_t mtype, const void* p, hsize_t n = 0) const {
-    Id space(check(n ? H5Screate_simple(1, &n, nullptr) : H5Screate(H5S_SCALAR), "H5Screate"), H5Sclose);
-    Id a(check(H5Acreate2(loc, name, ftype, space, H5P_DEFAULT, H5P_DEFAULT), std::string("H5Acreate2 ") + name),
-         H5Aclose);
-    if (H5Awrite(a, mtype, p) < 0) fail(std::string("HDF5 H5Awrite ") + name + " failed");
-  }
-  hid_t string_type() const {
-    const hid_t t = check(H5Tcopy(H5T_C_S1), "H5Tcopy");
-    H5Tset_size(t, H5T_VARIABLE);
-    H5Tset_cset(t, H5T_CSET_UTF8);
-    return t;
+  void ints(hid_t g, const char* name, const std::vector<T>& v, hid_t ftype, hid_t mtype,
+            const std::string& units = {}) const {
+    dataset(g, name, ftype, mtype, v.size(), 0, v.data(), units);
   }
   void strings(hid_t loc, const char* name, const std::vector<std::string>& v) const {
-    Id t(string_type(), H5Tclose);
-    std::vector<const char*> p;
-    for (const auto& s : v) p.push_back(s.c_str());
-    const char* none = "";
-    // An empty list is written as a scalar "" with count 0 (HDF5 has no empty simple space).
-    if (v.empty()) {
-      attr(loc, name, t, t, &none);
-      const long long zero = 0;
-      attr(loc, (std::string(name) + "_count").c_str(), H5T_STD_I64LE, H5T_NATIVE_LLONG, &zero);
-      return;
-    }
-    attr(loc, name, t, t, p.data(), v.size());
-    const long long count = static_cast<long long>(v.size());
-    attr(loc, (std::string(name) + "_count").c_str(), H5T_STD_I64LE, H5T_NATIVE_LLONG, &count);
+    if (v.empty()) attr(loc, name, std::string());
+    else attr(loc, name, v);
+    attr(loc, std::string(name) + "_count", static_cast<long long>(v.size()));
   }
-
-  void units(hid_t g, const char* dataset, const char* u) const {
-    Id ds(check(H5Dopen2(g, dataset, H5P_DEFAULT), std::string("H5Dopen2 ") + dataset), H5Dclose);
-    Id t(string_type(), H5Tclose);
-    attr(ds, "units", t, t, &u);
-  }
-
-  // ---- reading ----
-  hsize_t rows(hid_t g, const char* name, hsize_t want_cols) const {
-    if (H5Lexists(g, name, H5P_DEFAULT) <= 0) fail(std::string("not a complete bed file: dataset '") + name + "' is missing");
-    Id ds(check(H5Dopen2(g, name, H5P_DEFAULT), std::string("H5Dopen2 ") + name), H5Dclose);
-    Id space(check(H5Dget_space(ds), "H5Dget_space"), H5Sclose);
-    hsize_t dims[2] = {0, 0};
-    const int rank = H5Sget_simple_extent_ndims(space);
-    H5Sget_simple_extent_dims(space, dims, nullptr);
-    if (rank != (want_cols ? 2 : 1) || (want_cols && dims[1] != want_cols))
-      fail(std::string("dataset '") + name + "' has the wrong shape");
-    return dims[0];
-  }
-  void read(hid_t g, const char* name, hid_t mtype, void* p) const {
-    Id ds(check(H5Dopen2(g, name, H5P_DEFAULT), std::string("H5Dopen2 ") + name), H5Dclose);
-    if (H5Dread(ds, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, p) < 0) fail(std::string("HDF5 H5Dread ") + name + " failed");
-  }
-  std::vector<double> read_doubles(hid_t g, const char* name, hsize_t cols = 0) const {
-    const hsize_t n = rows(g, name, cols);
-    std::vector<double> v(n * (cols ? cols : 1));
-    if (n) read(g, name, H5T_NATIVE_DOUBLE, v.data());
-    return v;
-  }
-  std::vector<Vec3> read_vec3s(hid_t g, const char* name) const {
-    const auto flat = read_doubles(g, name, 3);
-    std::vector<Vec3> v(flat.size() / 3);
-    for (std::size_t i = 0; i < v.size(); ++i) v[i] = Vec3(flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]);
-    return v;
-  }
-  template <class T>
-  std::vector<T> read_ints(hid_t g, const char* name, hid_t mtype) const {
-    const hsize_t n = rows(g, name, 0);
-    std::vector<T> v(n);
-    if (n) read(g, name, mtype, v.data());
-    return v;
-  }
-  void read_attr(hid_t loc, const char* name, hid_t mtype, void* p) const {
-    if (H5Aexists(loc, name) <= 0) fail(std::string("not a bed file: attribute '") + name + "' is missing");
-    Id a(check(H5Aopen(loc, name, H5P_DEFAULT), std::string("H5Aopen ") + name), H5Aclose);
-    if (H5Aread(a, mtype, p) < 0) fail(std::string("HDF5 H5Aread ") + name + " failed");
-  }
-  std::string read_string(hid_t loc, const char* name) const {
-    Id t(string_type(), H5Tclose);
-    char* p = nullptr;
-    read_attr(loc, name, t, &p);
-    std::string s = p ? p : "";
-    if (p) H5free_memory(p);
-    return s;
-  }
-  std::vector<std::string> read_strings(hid_t loc, const char* name) const {
+  std::vector<std::string> counted_strings(hid_t loc, const char* name) const {
     long long count = 0;
-    read_attr(loc, (std::string(name) + "_count").c_str(), H5T_NATIVE_LLONG, &count);
+    read_attr(loc, std::string(name) + "_count", H5T_NATIVE_LLONG, &count);
     if (count == 0) return {};
-    Id t(string_type(), H5Tclose);
-    std::vector<char*> p(static_cast<std::size_t>(count), nullptr);
-    read_attr(loc, name, t, p.data());
-    std::vector<std::string> out;
-    for (char* s : p) {
-      out.emplace_back(s ? s : "");
-      if (s) H5free_memory(s);
-    }
-    return out;
+    auto v = read_strings(loc, name);
+    if (static_cast<long long>(v.size()) != count)
+      fail(std::string("attribute '") + name + "' holds " + std::to_string(v.size()) + " names, its _count says " +
+           std::to_string(count));
+    return v;
   }
 };
 
-hid_t open_bed(const File& f) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+Id open_bed(const File& f) {
   {
-    std::FILE* probe = std::fopen(f.path.c_str(), "rb");
+    std::FILE* probe = std::fopen(f.path().c_str(), "rb");
     if (!probe) f.fail(std::string("cannot open bed file: ") + std::strerror(errno));
     std::fclose(probe);
   }
-  if (H5Fis_hdf5(f.path.c_str()) <= 0) f.fail("not a bed file (not HDF5)");
-  const hid_t file = H5Fopen(f.path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (file < 0) f.fail("cannot open bed file as HDF5");
-  return file;
+  if (H5Fis_hdf5(f.path().c_str()) <= 0) {
+    h5::last_error();
+    f.fail("not a bed file (not HDF5)");
+  }
+  return f.open_read();
 }
 
 void check_format(const File& f, hid_t file) {
-  if (H5Aexists(file, "format") <= 0) f.fail("not a bed file (no 'format' attribute; expected '" + std::string(kFormat) + "')");
+  if (!f.has_attr(file, "format")) f.fail("not a bed file (no 'format' attribute; expected '" + std::string(kFormat) + "')");
   const std::string format = f.read_string(file, "format");
   if (format != kFormat) f.fail("not a bed file: format '" + format + "', expected '" + kFormat + "'");
 }
 
 void write_bonds(const File& f, hid_t file, const BondSet& bs) {
-  Id g(f.check(H5Gcreate2(file, "bonds", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2 bonds"), H5Gclose);
+  Id g = f.create_group(file, "bonds");
   std::vector<ParticleIndex> i, j;
   std::vector<double> radius, rest, kn, ks, sigma, tau, twist, fn;
   std::vector<Vec3> shear, bending, normal;
@@ -204,45 +86,30 @@ void write_bonds(const File& f, hid_t file, const BondSet& bs) {
     fn.push_back(b.normal_force);
     normal.push_back(b.normal);
   }
-  f.ints(g, "i", i, H5T_STD_U32LE, H5T_NATIVE_UINT32);
-  f.units(g, "i", "particle index");
-  f.ints(g, "j", j, H5T_STD_U32LE, H5T_NATIVE_UINT32);
-  f.units(g, "j", "particle index");
-  f.doubles(g, "radius", radius);
-  f.units(g, "radius", "m");
-  f.doubles(g, "rest_distance", rest);
-  f.units(g, "rest_distance", "m");
-  f.doubles(g, "kn", kn);
-  f.units(g, "kn", "Pa/m");
-  f.doubles(g, "ks", ks);
-  f.units(g, "ks", "Pa/m");
-  f.doubles(g, "tensile_strength", sigma);
-  f.units(g, "tensile_strength", "Pa");
-  f.doubles(g, "shear_strength", tau);
-  f.units(g, "shear_strength", "Pa");
-  f.vec3s(g, "shear_force", shear);
-  f.units(g, "shear_force", "N");
-  f.doubles(g, "twist_moment", twist);
-  f.units(g, "twist_moment", "N m");
-  f.vec3s(g, "bending_moment", bending);
-  f.units(g, "bending_moment", "N m");
-  f.doubles(g, "normal_force", fn);
-  f.units(g, "normal_force", "N");
-  f.vec3s(g, "normal", normal);
-  f.units(g, "normal", "1 (unit vector)");
+  f.ints(g, "i", i, H5T_STD_U32LE, H5T_NATIVE_UINT32, "particle index");
+  f.ints(g, "j", j, H5T_STD_U32LE, H5T_NATIVE_UINT32, "particle index");
+  f.doubles(g, "radius", radius, 0, "m");
+  f.doubles(g, "rest_distance", rest, 0, "m");
+  f.doubles(g, "kn", kn, 0, "Pa/m");
+  f.doubles(g, "ks", ks, 0, "Pa/m");
+  f.doubles(g, "tensile_strength", sigma, 0, "Pa");
+  f.doubles(g, "shear_strength", tau, 0, "Pa");
+  f.vec3s(g, "shear_force", shear, "N");
+  f.doubles(g, "twist_moment", twist, 0, "N m");
+  f.vec3s(g, "bending_moment", bending, "N m");
+  f.doubles(g, "normal_force", fn, 0, "N");
+  f.vec3s(g, "normal", normal, "1 (unit vector)");
   const long long created = bs.created, broken = bs.broken;
-  f.attr(g, "created", H5T_STD_I64LE, H5T_NATIVE_LLONG, &created);
-  f.attr(g, "broken", H5T_STD_I64LE, H5T_NATIVE_LLONG, &broken);
-  f.attr(g, "released_energy", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &bs.released_energy);
-  Id t(f.string_type(), H5Tclose);
-  const char* u = "created, broken: count; released_energy: J";
-  f.attr(g, "units", t, t, &u);
+  f.attr(g, "created", created);
+  f.attr(g, "broken", broken);
+  f.attr(g, "released_energy", bs.released_energy);
+  f.attr(g, "units", "created, broken: count; released_energy: J");
 }
 
 // Bonds of a bed with n particles; every value is checked, since a bond acts on two particles
 // for the rest of the run.
 BondSet read_bonds(const File& f, hid_t file, std::size_t n) {
-  Id g(f.check(H5Gopen2(file, "bonds", H5P_DEFAULT), "H5Gopen2 bonds"), H5Gclose);
+  Id g = f.open_group(file, "bonds");
   // Datasets by path from the file, so every message names the group.
   const auto i = f.read_ints<ParticleIndex>(file, "bonds/i", H5T_NATIVE_UINT32);
   const auto j = f.read_ints<ParticleIndex>(file, "bonds/j", H5T_NATIVE_UINT32);
@@ -329,41 +196,31 @@ BondSet read_bonds(const File& f, hid_t file, std::size_t n) {
 }  // namespace
 
 void write_bed(const BedView& bed, const std::string& path) {
-  File f{path};
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  Id fcpl(f.check(H5Pcreate(H5P_FILE_CREATE), "H5Pcreate"), H5Pclose);
-  H5Pset_obj_track_times(fcpl, false);
-  const hid_t raw = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
-  if (raw < 0) f.fail("cannot create bed file");
-  Id file(raw, H5Fclose);
+  const File f(path);
+  Id file = f.create();
   const ParticleState& p = bed.particles;
   const NeighborList& nl = bed.neighbors;
   const std::vector<std::string>& materials = bed.material_names;
   const std::vector<std::string>& walls = bed.wall_names;
-  {
-    Id t(f.string_type(), H5Tclose);
-    const char* fmt = kFormat;
-    f.attr(file, "format", t, t, &fmt);
-    const char* name = bed.scene_name.c_str();
-    f.attr(file, "scene_name", t, t, &name);
-  }
+  f.attr(file, "format", kFormat);
+  f.attr(file, "scene_name", bed.scene_name);
   const double dt = bed.dt, time = bed.time;
   const long long plane = bed.plane_strain ? 1 : 0;
-  f.attr(file, "dt_s", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &dt);
-  f.attr(file, "time_s", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &time);
-  f.attr(file, "plane_strain", H5T_STD_I64LE, H5T_NATIVE_LLONG, &plane);
+  f.attr(file, "dt_s", dt);
+  f.attr(file, "time_s", time);
+  f.attr(file, "plane_strain", plane);
   f.strings(file, "material_names", materials);
 
-  Id g(f.check(H5Gcreate2(file, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2"), H5Gclose);
-  f.vec3s(g, "position", p.position);
-  f.vec3s(g, "velocity", p.velocity);
-  f.vec3s(g, "angular_velocity", p.angular_velocity);
-  f.vec3s(g, "force", p.force);
-  f.vec3s(g, "torque", p.torque);
-  f.doubles(g, "radius", p.radius);
-  f.doubles(g, "mass", p.mass);
-  f.doubles(g, "inv_mass", p.inv_mass);
-  f.doubles(g, "inv_inertia", p.inv_inertia);
+  Id g = f.create_group(file, "particles");
+  f.vec3s(g, "position", p.position, "m");
+  f.vec3s(g, "velocity", p.velocity, "m/s");
+  f.vec3s(g, "angular_velocity", p.angular_velocity, "rad/s");
+  f.vec3s(g, "force", p.force, "N");
+  f.vec3s(g, "torque", p.torque, "N m");
+  f.doubles(g, "radius", p.radius, 0, "m");
+  f.doubles(g, "mass", p.mass, 0, "kg");
+  f.doubles(g, "inv_mass", p.inv_mass, 0, "1/kg");
+  f.doubles(g, "inv_inertia", p.inv_inertia, 0, "1/(kg m^2)");
   f.ints(g, "material", p.material, H5T_STD_U16LE, H5T_NATIVE_UINT16);
   f.ints(g, "flags", p.flags, H5T_STD_U8LE, H5T_NATIVE_UINT8);
   f.ints(g, "id", p.id, H5T_STD_I64LE, H5T_NATIVE_INT64);
@@ -374,45 +231,46 @@ void write_bed(const BedView& bed, const std::string& path) {
       clump[cs.member[k]] = static_cast<std::int32_t>(b);
   f.ints(g, "clump", clump, H5T_STD_I32LE, H5T_NATIVE_INT32);
 
-  Id c(f.check(H5Gcreate2(file, "contacts", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2"), H5Gclose);
+  Id c = f.create_group(file, "contacts");
   const long long stride = nl.history_stride;
-  f.attr(c, "history_stride", H5T_STD_I64LE, H5T_NATIVE_LLONG, &stride);
+  f.attr(c, "history_stride", stride);
   f.strings(c, "wall_names", walls);
   f.ints(c, "start", nl.start, H5T_STD_U32LE, H5T_NATIVE_UINT32);
   f.ints(c, "j", nl.j, H5T_STD_U32LE, H5T_NATIVE_UINT32);
-  f.doubles(c, "history", nl.history);
+  f.doubles(c, "history", nl.history, 0, kHistoryUnits);
   f.ints(c, "wall_start", nl.wall_start, H5T_STD_U32LE, H5T_NATIVE_UINT32);
   f.ints(c, "wall", nl.wall, H5T_STD_U16LE, H5T_NATIVE_UINT16);
-  f.doubles(c, "wall_history", nl.wall_history);
-  f.vec3s(c, "position_at_build", nl.position_at_build);
+  f.doubles(c, "wall_history", nl.wall_history, 0, kHistoryUnits);
+  f.vec3s(c, "position_at_build", nl.position_at_build, "m");
 
   if (cs.size() > 0) {
-    Id b(f.check(H5Gcreate2(file, "clumps", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2"), H5Gclose);
-    f.vec3s(b, "position", cs.position);
-    f.vec3s(b, "velocity", cs.velocity);
-    f.vec3s(b, "angular_momentum", cs.angular_momentum);
-    f.vec3s(b, "force", cs.force);
-    f.vec3s(b, "torque", cs.torque);
+    Id b = f.create_group(file, "clumps");
+    f.vec3s(b, "position", cs.position, "m");
+    f.vec3s(b, "velocity", cs.velocity, "m/s");
+    f.vec3s(b, "angular_momentum", cs.angular_momentum, "kg m^2/s");
+    f.vec3s(b, "force", cs.force, "N");
+    f.vec3s(b, "torque", cs.torque, "N m");
     std::vector<double> q;
     for (const auto& o : cs.orientation) q.insert(q.end(), {o.w(), o.x(), o.y(), o.z()});
-    f.doubles(b, "orientation", q, 4);
-    f.doubles(b, "mass", cs.mass);
-    f.vec3s(b, "inertia", cs.inertia);
+    f.doubles(b, "orientation", q, 4, "1 (unit quaternion w x y z)");
+    f.doubles(b, "mass", cs.mass, 0, "kg");
+    f.vec3s(b, "inertia", cs.inertia, "kg m^2 (principal)");
     f.ints(b, "member_start", cs.member_start, H5T_STD_U32LE, H5T_NATIVE_UINT32);
     f.ints(b, "member", cs.member, H5T_STD_U32LE, H5T_NATIVE_UINT32);
-    f.vec3s(b, "member_offset", cs.member_offset);
+    f.vec3s(b, "member_offset", cs.member_offset, "m (body frame)");
   }
   if (!bed.bonds.empty() || bed.bonds.broken > 0) write_bonds(f, file, bed.bonds);
-  if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) f.fail("HDF5 H5Fflush failed");
+  f.ok(H5Fflush(file, H5F_SCOPE_GLOBAL), "H5Fflush");
+  f.ok(file.close(), "H5Fclose");
 }
 
 std::vector<std::string> bed_material_names(const std::string& path) {
-  File f{path};
-  Id file(open_bed(f), H5Fclose);
+  const File f(path);
+  Id file = open_bed(f);
   check_format(f, file);
-  const auto names = f.read_strings(file, "material_names");
-  if (H5Lexists(file, "particles", H5P_DEFAULT) <= 0) f.fail("not a complete bed file: group 'particles' is missing");
-  Id g(f.check(H5Gopen2(file, "particles", H5P_DEFAULT), "H5Gopen2 particles"), H5Gclose);
+  const auto names = f.counted_strings(file, "material_names");
+  if (!f.exists(file, "particles")) f.fail("not a complete bed file: group 'particles' is missing");
+  Id g = f.open_group(file, "particles");
   std::vector<bool> used(names.size(), false);
   for (MaterialId m : f.read_ints<MaterialId>(g, "material", H5T_NATIVE_UINT16)) {
     if (m >= names.size()) f.fail("particles/material: id " + std::to_string(m) + " has no name");
@@ -425,8 +283,8 @@ std::vector<std::string> bed_material_names(const std::string& path) {
 }
 
 BedData read_bed(const std::string& path) {
-  File f{path};
-  Id file(open_bed(f), H5Fclose);
+  const File f(path);
+  Id file = open_bed(f);
   check_format(f, file);
   BedData bed;
   bed.scene_name = f.read_string(file, "scene_name");
@@ -435,10 +293,10 @@ BedData read_bed(const std::string& path) {
   long long plane = 0;
   f.read_attr(file, "plane_strain", H5T_NATIVE_LLONG, &plane);
   bed.plane_strain = plane != 0;
-  bed.material_names = f.read_strings(file, "material_names");
-  if (H5Lexists(file, "particles", H5P_DEFAULT) <= 0) f.fail("not a complete bed file: group 'particles' is missing");
-  if (H5Lexists(file, "contacts", H5P_DEFAULT) <= 0) f.fail("not a complete bed file: group 'contacts' is missing");
-  Id g(f.check(H5Gopen2(file, "particles", H5P_DEFAULT), "H5Gopen2 particles"), H5Gclose);
+  bed.material_names = f.counted_strings(file, "material_names");
+  if (!f.exists(file, "particles")) f.fail("not a complete bed file: group 'particles' is missing");
+  if (!f.exists(file, "contacts")) f.fail("not a complete bed file: group 'contacts' is missing");
+  Id g = f.open_group(file, "particles");
   ParticleState& p = bed.particles;
   p.position = f.read_vec3s(g, "position");
   const std::size_t n = p.position.size();
@@ -461,12 +319,12 @@ BedData read_bed(const std::string& path) {
   for (MaterialId m : p.material)
     if (m >= bed.material_names.size()) f.fail("particles/material: id " + std::to_string(m) + " has no name");
 
-  Id c(f.check(H5Gopen2(file, "contacts", H5P_DEFAULT), "H5Gopen2 contacts"), H5Gclose);
+  Id c = f.open_group(file, "contacts");
   NeighborList& nl = bed.neighbors;
   long long stride = 0;
   f.read_attr(c, "history_stride", H5T_NATIVE_LLONG, &stride);
   nl.history_stride = static_cast<int>(stride);
-  bed.wall_names = f.read_strings(c, "wall_names");
+  bed.wall_names = f.counted_strings(c, "wall_names");
   nl.start = f.read_ints<std::uint32_t>(c, "start", H5T_NATIVE_UINT32);
   nl.j = f.read_ints<ParticleIndex>(c, "j", H5T_NATIVE_UINT32);
   nl.history = f.read_doubles(c, "history");
@@ -484,8 +342,8 @@ BedData read_bed(const std::string& path) {
   for (std::uint16_t w : nl.wall)
     if (w >= bed.wall_names.size()) f.fail("contacts/wall: wall index out of range");
 
-  if (H5Lexists(file, "clumps", H5P_DEFAULT) > 0) {
-    Id b(f.check(H5Gopen2(file, "clumps", H5P_DEFAULT), "H5Gopen2 clumps"), H5Gclose);
+  if (f.exists(file, "clumps")) {
+    Id b = f.open_group(file, "clumps");
     ClumpState& cs = bed.clumps;
     cs.position = f.read_vec3s(b, "position");
     cs.velocity = f.read_vec3s(b, "velocity");
@@ -508,7 +366,7 @@ BedData read_bed(const std::string& path) {
     for (ParticleIndex m : cs.member)
       if (m >= n) f.fail("clumps/member: particle index out of range");
   }
-  if (H5Lexists(file, "bonds", H5P_DEFAULT) > 0) {
+  if (f.exists(file, "bonds")) {
     bed.has_bonds = true;
     bed.bonds = read_bonds(f, file, n);
   }
