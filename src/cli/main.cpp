@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "soil_dem/core/openmp_policy.h"
 #include "commands.h"
 
 namespace {
@@ -20,6 +21,7 @@ void usage(FILE* out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  soil_dem::use_passive_openmp_wait(argv);
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "-h" || args[0] == "--help" || args[0] == "help") {
     usage(args.empty() ? stderr : stdout);
