@@ -1,6 +1,7 @@
 # soil_dem_node parameters (docs/ros-node.md). Rates are per second of simulated time except
 # viz_rate and diagnostics_period (wall-clock).
 command_topic: bucket_controller/command
+enforce_velocity_limits: true  # saturate the followed motion to the URDF joint velocity limits
 wrench_rate: 100.0          # Hz, ~bucket_wrench (averaged over each interval)
 publish_world_wrench: true  # also ~bucket_wrench_world (world frame)
 fill_rate: 10.0             # Hz, ~bucket_fill

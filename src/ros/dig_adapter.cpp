@@ -37,6 +37,7 @@ std::string fmt(double v, int precision = 4) {
 }
 
 constexpr double kRejectionLogPeriod = 1.0;  // s of wall time, per cause
+constexpr double kLimitReportPeriod = 2.0;   // s of wall time between velocity-limit warnings
 constexpr std::size_t kMaxRejectionCauses = 64;
 
 // The kind of a rejection: its message without digits, so that the same fault in successive
@@ -62,6 +63,7 @@ DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
   o.initial_joint_names = p_.initial_joint_names;
   o.initial_joint_positions = p_.initial_joint_positions;
   o.threads = p_.threads;
+  o.enforce_velocity_limits = p_.enforce_velocity_limits;
   ROS_INFO("soil_dem_node: preparing scene '%s' (%s)", scene.name.c_str(), p_.scene.c_str());
   const ros::WallTime t0 = ros::WallTime::now();
   session_ = std::make_unique<session::DigSession>(std::move(scene), o);
@@ -71,6 +73,11 @@ DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
            sim.particles().size(), sim.dt(), sim.time_step().critical, sim.time_step().critical_source.c_str(),
            sim.threads(), session_->deposition_time(), (ros::WallTime::now() - t0).toSec(),
            session_->world_frame().c_str(), session_->robot().bucket_link().c_str());
+  if (!p_.enforce_velocity_limits)
+    ROS_WARN("soil_dem_node: ~enforce_velocity_limits is false: commands are followed however fast, but the time step "
+             "was chosen for bucket point speeds up to %.3g m/s (the URDF joint velocity limits); a faster motion is "
+             "not covered by it (contacts may be missed or blow up)",
+             session_->tool_speed_bound());
   std::istringstream preparation(session_->preparation_summary());
   for (std::string line; std::getline(preparation, line);) ROS_INFO("soil_dem_node: %s", line.c_str());
   if (!p_.log_file.empty()) {
@@ -397,12 +404,34 @@ void DigNode::publish_diagnostics() {
   kv("trajectories rejected", std::to_string(commands_rejected_));
   kv("stops (empty trajectories, counted as accepted)", std::to_string(commands_stop_));
   kv("last rejection", last_rejection_.empty() ? "none" : last_rejection_);
+  kv("velocity limits", session_->velocity_limits_enforced() ? "enforced (URDF)" : "not enforced");
+  kv("joint steps at or above a velocity limit", std::to_string(limited_steps_));
+  kv("last velocity-limit report", last_limited_.empty() ? "none" : last_limited_);
   arr.status.push_back(st);
   diag_pub_.publish(arr);
   diag_wall_ = now;
   diag_sim_ = session_->time();
   diag_steps_ = 0;
   step_seconds_ = 0;
+}
+
+void DigNode::report_limits() {
+  for (const tool::JointLimitReport& r : session_->take_limit_report()) {
+    limited_steps_ += r.saturated_steps;
+    const double seconds = static_cast<double>(r.saturated_steps) * session_->dt();
+    std::ostringstream os;
+    os << "joint '" << r.joint << "' commanded at up to " << fmt(r.asked_speed) << " rad/s, URDF velocity limit "
+       << fmt(r.allowed_speed) << " rad/s";
+    if (session_->velocity_limits_enforced())
+      os << ": followed at the limit for " << fmt(seconds) << " s of simulated time since the last report (lagging "
+         << "the command by up to " << fmt(r.max_lag) << " rad)";
+    else
+      os << ": followed as commanded for " << fmt(seconds) << " s (~enforce_velocity_limits is false); the time "
+         << "step, chosen for bucket point speeds up to " << fmt(session_->tool_speed_bound())
+         << " m/s, does not cover this motion";
+    last_limited_ = os.str();
+    ROS_WARN("soil_dem_node: %s", last_limited_.c_str());
+  }
 }
 
 void DigNode::reanchor() {
@@ -430,7 +459,7 @@ int DigNode::run() {
   run_start_sim_ = session_->time();
   diag_wall_ = ros::WallTime::now();
   diag_sim_ = session_->time();
-  next_viz_ = next_diag_ = ros::WallTime::now();
+  next_viz_ = next_diag_ = next_limit_report_ = ros::WallTime::now();
   publish_due(true, true);
   ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
   int status = 0;
@@ -461,6 +490,10 @@ int DigNode::run() {
       if (p_.viz_rate > 0 && now >= next_viz_) {
         publish_particles();
         next_viz_ = now + ros::WallDuration(1.0 / p_.viz_rate);
+      }
+      if (now >= next_limit_report_) {
+        report_limits();
+        next_limit_report_ = now + ros::WallDuration(kLimitReportPeriod);
       }
       if (now >= next_diag_) {
         if (now > diag_wall_) publish_diagnostics();

@@ -60,6 +60,9 @@ class DigNode {
   void publish_energy();
   void publish_particles();
   void publish_diagnostics();
+  // ROS_WARN per joint that the URDF velocity limits saturated (or, not enforced, that was
+  // commanded above them) since the last call; called once per kLimitReportPeriod of wall time.
+  void report_limits();
   void pace();
   void reanchor();
   void restart_schedules();
@@ -82,7 +85,7 @@ class DigNode {
   // Pacing: wall time and simulated time at the anchor.
   ros::WallTime anchor_wall_;
   double anchor_sim_ = 0;
-  ros::WallTime next_viz_, next_diag_, next_paused_publish_;
+  ros::WallTime next_viz_, next_diag_, next_paused_publish_, next_limit_report_;
   ros::WallTime run_start_wall_;
   double run_start_sim_ = 0;
   // Wall time spent paused (the run's real-time factor counts running time only).
@@ -95,6 +98,8 @@ class DigNode {
   long diag_steps_ = 0;
   double step_seconds_ = 0;  // wall time inside engine steps
   long commands_ok_ = 0, commands_rejected_ = 0, commands_stop_ = 0;
+  long limited_steps_ = 0;  // joint steps saturated to (or commanded above) a velocity limit, all joints
+  std::string last_limited_;  // the last such report
   std::string last_rejection_;
   struct RejectionCause {
     ros::WallTime last_logged;

@@ -175,6 +175,7 @@ NodeParams load_node_params(const ros::NodeHandle& nh, const ros::NodeHandle& pn
   const double inf = std::numeric_limits<double>::infinity();
   p.command_topic = r.string("command_topic", p.command_topic);
   if (p.command_topic.empty()) throw ParamError(full(pnh, "command_topic") + ": must not be empty");
+  p.enforce_velocity_limits = r.boolean("enforce_velocity_limits", p.enforce_velocity_limits);
   p.wrench_rate = r.number("wrench_rate", p.wrench_rate, 0, 1e6, true);
   p.publish_world_wrench = r.boolean("publish_world_wrench", p.publish_world_wrench);
   p.fill_rate = r.number("fill_rate", p.fill_rate, 0, 1e6, true);

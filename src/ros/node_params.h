@@ -26,6 +26,9 @@ struct NodeParams {
   std::vector<std::string> initial_joint_names;  // ~initial_joint_positions: {joint: rad}
   std::vector<double> initial_joint_positions;
   std::string command_topic = "bucket_controller/command";  // ~command_topic
+  // ~enforce_velocity_limits: saturate the followed motion to the URDF joint velocity limits
+  // (false for studies: the time step then does not cover faster commands)
+  bool enforce_velocity_limits = true;
   double wrench_rate = 100;        // Hz of simulated time, ~wrench_rate
   bool publish_world_wrench = true;  // ~publish_world_wrench: also ~bucket_wrench_world
   double fill_rate = 10;           // Hz, ~fill_rate

@@ -61,6 +61,8 @@ TEST(DigSession, HoldsThenFollowsACommandedTrajectory) {
   // After the rejected command the motion is still the first one.
   s.advance_to(t0 + 1.2);
   EXPECT_NEAR((s.joint_state().position - ref.sample(s.time() - t0).position).norm(), 0.0, 1e-12);
+  // The scene's dig keeps within the URDF velocity limits: nothing was saturated.
+  EXPECT_TRUE(s.take_limit_report().empty());
 }
 
 TEST(DigSession, WrenchAverageIsTimeWeightedAndRestarts) {
@@ -204,6 +206,86 @@ TEST(DigSession, TimeStepCountsTheFastestBucketPointTheUrdfLimitsAllow) {
   const Simulation alone(still);
   EXPECT_LT(h.simulation().time_step().critical, alone.time_step().critical);
   EXPECT_NE(h.simulation().time_step().critical_source.find("impact speed"), std::string::npos);
+}
+
+// One waypoint 0.05 s ahead moving the boom by 0.3 rad: 6 rad/s asked where the URDF allows 0.6.
+struct FastBoom {
+  std::size_t boom = 0;
+  double vmax = 0;
+  Eigen::VectorXd q0, target;
+  tool::JointTrajectory jt;
+  explicit FastBoom(const DigSession& s) {
+    boom = s.robot().joint_index("boom_joint");
+    vmax = s.robot().joints()[boom].velocity_limit;
+    q0 = target = s.initial_position();
+    const Eigen::Index b = static_cast<Eigen::Index>(boom);
+    target[b] += q0[b] + 0.3 <= s.robot().joints()[boom].upper ? 0.3 : -0.3;
+    jt.joint_names = s.robot().joint_names();
+    jt.points.push_back({0.05, std::vector<double>(target.data(), target.data() + target.size()), {}, {}});
+  }
+};
+
+TEST(DigSession, CommandFasterThanTheUrdfLimitIsFollowedAtTheLimit) {
+  DigSession s(tiny_dig());
+  ASSERT_TRUE(s.velocity_limits_enforced());
+  const FastBoom c(s);
+  const Eigen::Index b = static_cast<Eigen::Index>(c.boom);
+  ASSERT_DOUBLE_EQ(c.vmax, 0.6);  // urdf/excavator_plain.urdf
+  s.command(c.jt, s.time());
+  const double t0 = s.time();
+  s.advance_to(t0 + 0.1);
+  const tool::JointState js = s.joint_state();
+  // The command reached its waypoint at 0.05 s; the boom moves at its limit towards it.
+  EXPECT_NEAR(s.commanded_joint_state().position[b], c.target[b], 1e-12);
+  EXPECT_NEAR(std::abs(js.position[b] - c.q0[b]), c.vmax * (s.time() - t0), 1e-9);
+  EXPECT_NEAR(std::abs(js.velocity[b]), c.vmax, 1e-9);
+  for (Eigen::Index j = 0; j < js.position.size(); ++j)
+    if (j != b) EXPECT_EQ(js.position[j], c.q0[j]) << j;
+  // The engine's bucket is where the followed (not the commanded) joints put it.
+  EXPECT_NEAR((s.bucket_pose().matrix() - s.robot().bucket_pose(js.position).matrix()).norm(), 0.0, 1e-12);
+  const std::vector<tool::JointLimitReport> r = s.take_limit_report();
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].joint, "boom_joint");
+  EXPECT_DOUBLE_EQ(r[0].allowed_speed, 0.6);
+  EXPECT_NEAR(r[0].asked_speed, 0.3 / 0.05, 1e-6);
+  EXPECT_GT(r[0].max_lag, 0.2);
+  EXPECT_GT(r[0].saturated_steps, 0);
+  EXPECT_TRUE(s.take_limit_report().empty());  // the report restarts
+  // It catches up, then holds the commanded position.
+  s.advance_to(t0 + 0.3 / c.vmax + 0.01);
+  EXPECT_NEAR(s.joint_state().position[b], c.target[b], 1e-12);
+  EXPECT_EQ(s.joint_state().velocity[b], 0.0);
+}
+
+TEST(DigSession, StopWhileSaturatedHoldsWhereTheArmIs) {
+  DigSession s(tiny_dig());
+  const FastBoom c(s);
+  const Eigen::Index b = static_cast<Eigen::Index>(c.boom);
+  s.command(c.jt, s.time());
+  s.advance_to(s.time() + 0.1);
+  const double here = s.joint_state().position[b];
+  ASSERT_GT(std::abs(here - c.target[b]), 0.1);
+  s.command(tool::JointTrajectory{}, s.time());
+  s.advance_to(s.time() + 0.1);
+  EXPECT_EQ(s.joint_state().position[b], here);
+  EXPECT_EQ(s.commanded_joint_state().position[b], here);
+}
+
+TEST(DigSession, VelocityLimitsCanBeSwitchedOffForStudies) {
+  DigSessionOptions o;
+  o.enforce_velocity_limits = false;
+  DigSession s(tiny_dig(), o);
+  EXPECT_FALSE(s.velocity_limits_enforced());
+  const FastBoom c(s);
+  const Eigen::Index b = static_cast<Eigen::Index>(c.boom);
+  s.command(c.jt, s.time());
+  s.advance_to(s.time() + 0.1);
+  EXPECT_NEAR(s.joint_state().position[b], c.target[b], 1e-12);  // followed exactly
+  // Still said: the time step does not cover such a motion.
+  const std::vector<tool::JointLimitReport> r = s.take_limit_report();
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].joint, "boom_joint");
+  EXPECT_NEAR(r[0].asked_speed, 6.0, 1e-6);
 }
 
 TEST(DigSession, SceneWithoutRobotToolIsRejected) {

@@ -17,6 +17,7 @@
 #include "soil_dem/core/simulation.h"
 #include "soil_dem/metrics/dig_metrics.h"
 #include "soil_dem/scene/scene_config.h"
+#include "soil_dem/tool/joint_limiter.h"
 #include "soil_dem/tool/robot_model.h"
 #include "soil_dem/tool/trajectory_follower.h"
 #include "soil_dem/tool/wrench_average.h"
@@ -36,6 +37,12 @@ struct DigSessionOptions {
   std::vector<std::string> initial_joint_names;
   std::vector<double> initial_joint_positions;
   int threads = 0;  // 0: the scene's value, then OpenMP's default
+  // Saturate the followed motion to the URDF joint velocity limits (tool/joint_limiter.h), as
+  // gazebo_ros_control's joint_limits_interface does. false (for studies): commands are followed
+  // exactly however fast, and the time step, chosen for bucket speeds within the limits
+  // (tool_speed_bound()), no longer covers the motion; commanded speeds above the limits are then
+  // still reported by take_limit_report().
+  bool enforce_velocity_limits = true;
 };
 
 // Mean wrench on the bucket over an interval, about the bucket link origin, and the joint torques
@@ -91,7 +98,15 @@ class DigSession {
   const ToolBody& bucket() const { return sim_->tools()[tool_index_]; }
   const std::string& world_frame() const { return robot_->base_link(); }
 
-  tool::JointState joint_state() const;  // at time()
+  // The followed joint state at time(): the commanded motion saturated to the URDF velocity limits
+  // (DigSessionOptions::enforce_velocity_limits), what the bucket in the engine does.
+  tool::JointState joint_state() const;
+  // The commanded joint state at time() (the follower's, before the velocity limits).
+  tool::JointState commanded_joint_state() const { return follower_.sample(time()); }
+  // Joints saturated to (or, not enforcing, commanded above) their URDF velocity limit since the
+  // last call: the front end warns with it (throttled by how often it asks).
+  std::vector<tool::JointLimitReport> take_limit_report() { return limiter_.take_report(); }
+  bool velocity_limits_enforced() const { return limiter_.enforced(); }
   Eigen::Isometry3d bucket_pose() const { return bucket().state().T_world_body; }
   // The current (last step's) wrench, and the mean since the last take_wrench_average() call,
   // which restarts the average.
@@ -120,7 +135,7 @@ class DigSession {
 
  private:
   void build_run(bool prepare);
-  ToolState tool_state(double engine_time) const;
+  ToolState tool_state(double engine_time);
 
   scene::SceneConfig scene_;          // without its tools (the session adds the bucket)
   scene::ToolConfig tool_cfg_;
@@ -128,6 +143,9 @@ class DigSession {
   std::unique_ptr<tool::RobotModel> robot_;
   Eigen::VectorXd initial_q_;
   tool::TrajectoryFollower follower_;
+  // Between the follower and the bucket: advanced by the engine's calls to the tool driver, once
+  // per step and forward in time.
+  tool::JointLimiter limiter_;
   std::unique_ptr<Simulation> sim_;
   std::size_t tool_index_ = 0;
   // The prepared bed (particles, clumps, bonds, contact history), saved once after preparation

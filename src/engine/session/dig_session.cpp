@@ -57,7 +57,8 @@ DigSession::DigSession(scene::SceneConfig scene, DigSessionOptions options)
       options_(std::move(options)),
       robot_(load_robot(tool_cfg_, options_)),
       initial_q_(start_position(tool_cfg_, *robot_, options_)),
-      follower_(robot_->joints(), initial_q_) {
+      follower_(robot_->joints(), initial_q_),
+      limiter_(robot_->joints(), options_.enforce_velocity_limits) {
   scene_.tools.clear();
   // The bucket follows live commands, so its speed is not known when the time step is chosen:
   // bound it by the URDF joint velocity limits (every point of the dilated bucket mesh).
@@ -72,8 +73,9 @@ DigSession::~DigSession() {
   if (!prepared_bed_file_.empty()) std::remove(prepared_bed_file_.c_str());
 }
 
-ToolState DigSession::tool_state(double engine_time) const {
-  const tool::JointState s = follower_.sample(time_offset_ + engine_time);
+ToolState DigSession::tool_state(double engine_time) {
+  const double t = time_offset_ + engine_time;
+  const tool::JointState& s = limiter_.update(follower_.sample(t), t);
   ToolState out;
   out.T_world_body = robot_->bucket_pose(s.position);
   const tool::Twist tw = robot_->bucket_twist(s.position, s.velocity);
@@ -97,6 +99,7 @@ std::string private_bed_path() {
 }  // namespace
 
 void DigSession::build_run(bool prepare) {
+  limiter_.reset(follower_.sample(time_offset_), time_offset_);
   RunOptions ro;
   ro.threads = options_.threads;
   ro.track_dissipation = false;
@@ -153,7 +156,11 @@ void DigSession::advance_to(double t) {
 double DigSession::time() const { return time_offset_ + sim_->time(); }
 
 std::size_t DigSession::command(const tool::JointTrajectory& trajectory, double start_time) {
-  return follower_.command(trajectory, start_time, time());
+  const std::size_t dropped = follower_.command(trajectory, start_time, time());
+  // A stop holds where the arm is (joint_trajectory_controller's hold takes the actual joint
+  // positions), which lags the command while a joint is saturated.
+  if (trajectory.points.empty()) follower_.hold(limiter_.state().position);
+  return dropped;
 }
 
 void DigSession::reset() {
@@ -163,7 +170,7 @@ void DigSession::reset() {
   build_run(false);
 }
 
-tool::JointState DigSession::joint_state() const { return follower_.sample(time()); }
+tool::JointState DigSession::joint_state() const { return limiter_.state(); }
 
 WrenchAverage DigSession::current_wrench() const {
   const ToolBody& b = bucket();
