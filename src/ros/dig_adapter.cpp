@@ -37,7 +37,9 @@ std::string fmt(double v, int precision = 4) {
 }
 
 constexpr double kRejectionLogPeriod = 1.0;  // s of wall time, per cause
-constexpr double kLimitReportPeriod = 2.0;   // s of wall time between velocity-limit warnings
+constexpr double kReportPeriod = 2.0;  // s of wall time between velocity-limit / lost-particle warnings
+
+std::string fmt_vec(const Vec3& v) { return "[" + fmt(v.x()) + ", " + fmt(v.y()) + ", " + fmt(v.z()) + "]"; }
 constexpr std::size_t kMaxRejectionCauses = 64;
 
 // The kind of a rejection: its message without digits, so that the same fault in successive
@@ -404,6 +406,8 @@ void DigNode::publish_diagnostics() {
   kv("trajectories rejected", std::to_string(commands_rejected_));
   kv("stops (empty trajectories, counted as accepted)", std::to_string(commands_stop_));
   kv("last rejection", last_rejection_.empty() ? "none" : last_rejection_);
+  kv("particles that left the domain", std::to_string(session_->particles_left()));
+  kv("last lost-particle report", last_exits_.empty() ? "none" : last_exits_);
   kv("velocity limits", session_->velocity_limits_enforced() ? "enforced (URDF)" : "not enforced");
   kv("joint steps at or above a velocity limit", std::to_string(limited_steps_));
   kv("last velocity-limit report", last_limited_.empty() ? "none" : last_limited_);
@@ -432,6 +436,26 @@ void DigNode::report_limits() {
     last_limited_ = os.str();
     ROS_WARN("soil_dem_node: %s", last_limited_.c_str());
   }
+}
+
+void DigNode::report_exits() {
+  const session::DomainExitReport r = session_->take_exit_report();
+  if (r.particles == 0) return;
+  std::ostringstream os;
+  os << r.particles << " particle(s)";
+  if (r.clumps > 0) os << " (" << r.clumps << " whole clump(s))";
+  os << " left the domain " << fmt_vec(session_->domain_min()) << " - " << fmt_vec(session_->domain_max())
+     << " m since the last report, through";
+  bool first = true;
+  for (std::size_t f = 0; f < r.through_face.size(); ++f) {
+    if (r.through_face[f] == 0) continue;
+    os << (first ? " " : ", ") << session::DomainExitReport::kFaceNames[f] << ": " << r.through_face[f];
+    first = false;
+  }
+  os << "; removed at centres within " << fmt_vec(r.min) << " - " << fmt_vec(r.max) << " m; "
+     << session_->particles_left() << " in all since start-up";
+  last_exits_ = os.str();
+  ROS_WARN("soil_dem_node: %s", last_exits_.c_str());
 }
 
 void DigNode::reanchor() {
@@ -493,7 +517,8 @@ int DigNode::run() {
       }
       if (now >= next_limit_report_) {
         report_limits();
-        next_limit_report_ = now + ros::WallDuration(kLimitReportPeriod);
+        report_exits();
+        next_limit_report_ = now + ros::WallDuration(kReportPeriod);
       }
       if (now >= next_diag_) {
         if (now > diag_wall_) publish_diagnostics();

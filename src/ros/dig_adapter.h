@@ -61,8 +61,11 @@ class DigNode {
   void publish_particles();
   void publish_diagnostics();
   // ROS_WARN per joint that the URDF velocity limits saturated (or, not enforced, that was
-  // commanded above them) since the last call; called once per kLimitReportPeriod of wall time.
+  // commanded above them) since the last call; called once per kReportPeriod (2 s) of wall time.
   void report_limits();
+  // ROS_WARN when particles left the domain since the last call (how many, through which face,
+  // where), at the same period.
+  void report_exits();
   void pace();
   void reanchor();
   void restart_schedules();
@@ -100,6 +103,7 @@ class DigNode {
   long commands_ok_ = 0, commands_rejected_ = 0, commands_stop_ = 0;
   long limited_steps_ = 0;  // joint steps saturated to (or commanded above) a velocity limit, all joints
   std::string last_limited_;  // the last such report
+  std::string last_exits_;    // the last report of particles leaving the domain
   std::string last_rejection_;
   struct RejectionCause {
     ros::WallTime last_logged;

@@ -288,6 +288,36 @@ TEST(DigSession, VelocityLimitsCanBeSwitchedOffForStudies) {
   EXPECT_NEAR(r[0].asked_speed, 6.0, 1e-6);
 }
 
+TEST(DigSession, ParticlesLeavingTheDomainAreCountedWithTheirFace) {
+  // A bin without a floor and no deposition: the grains fall out through the domain's bottom
+  // (z = -0.5 m) about 0.3 s in.
+  scene::SceneConfig cfg = scene::load_scene_file(
+      std::string(SOIL_DEM_SOURCE_DIR) + "/config/scenes/small_dig.yaml",
+      {"particles.0.random.count=200", "particles.0.random.region.box.min=[5.0,-0.3,-0.12]",
+       "particles.0.random.region.box.max=[6.2,0.3,0.2]", "walls.0.box.min=[5.0,-0.3,-0.12]",
+       "walls.0.box.max=[6.2,0.3,0.5]", "walls.0.box.faces=[xmin,xmax,ymin,ymax]", "deposition.enabled=false",
+       "simulation.threads=1"});
+  DigSession s(cfg);
+  s.advance_to(0.2);
+  DomainExitReport r = s.take_exit_report();
+  EXPECT_EQ(r.particles, 0);
+  s.advance_to(0.6);
+  r = s.take_exit_report();
+  const long removed = s.simulation().removed_particles();
+  EXPECT_GT(removed, 100);
+  EXPECT_EQ(r.particles, removed);
+  EXPECT_EQ(s.particles_left(), removed);
+  EXPECT_EQ(r.through_face[4], removed);  // z-
+  EXPECT_EQ(std::string(DomainExitReport::kFaceNames[4]), "z-");
+  EXPECT_LT(r.max.z(), -0.5);
+  EXPECT_GE(r.min.x(), 5.0);
+  EXPECT_LE(r.max.x(), 6.2);
+  EXPECT_EQ(r.clumps, 0);
+  // The report restarts; the total does not.
+  EXPECT_EQ(s.take_exit_report().particles, 0);
+  EXPECT_EQ(s.particles_left(), removed);
+}
+
 TEST(DigSession, SceneWithoutRobotToolIsRejected) {
   scene::SceneConfig cfg = tiny_dig();
   cfg.tools.clear();

@@ -8,6 +8,7 @@
 // node's /clock stays monotonic.
 #pragma once
 
+#include <array>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -56,6 +57,20 @@ struct WrenchAverage {
   // step's RobotModel::joint_torques (the torque the soil load exerts on the joint).
   Eigen::VectorXd joint_efforts;
   double duration = 0;               // s covered by the average (0: no step yet; then the current wrench)
+};
+
+// Particles that left the simulation domain (the engine removes them, generate/particle_generation
+// and core/simulation.h): how many, through which face, and where.
+struct DomainExitReport {
+  long particles = 0;  // spheres, a clump's members counted each
+  long clumps = 0;     // of them, whole clumps (a clump leaves whole)
+  // Per face of the domain box, in the order x-, x+, y-, y+, z-, z+ (kFaceNames): the face the
+  // particle centre was farthest beyond when it was removed.
+  std::array<long, 6> through_face{};
+  static constexpr std::array<const char*, 6> kFaceNames{"x-", "x+", "y-", "y+", "z-", "z+"};
+  // m, the box spanned by the particle centres where they were removed (empty: min > max).
+  Vec3 min = Vec3::Constant(std::numeric_limits<double>::infinity());
+  Vec3 max = Vec3::Constant(-std::numeric_limits<double>::infinity());
 };
 
 class DigSession {
@@ -128,6 +143,15 @@ class DigSession {
   // what the node logs at shutdown and scripts/soil_dem_log.py prints.
   metrics::DigFigures dig_figures() const { return metrics_.figures(work(), fill()); }
 
+  // Particles that left the domain during the steps since the last call (not those lost during
+  // the bed preparation), and restarts the report; the front end warns with it.
+  DomainExitReport take_exit_report();
+  // Particles that left the domain in the steps of the whole session (resets included).
+  long particles_left() const { return particles_left_; }
+  // m, the domain box (scene `domain`).
+  Vec3 domain_min() const;
+  Vec3 domain_max() const;
+
   const tool::TrajectoryFollower& follower() const { return follower_; }
   // m/s, the bound on the bucket's point speed the time step was chosen for (0: none known).
   double tool_speed_bound() const { return tool_speed_bound_; }
@@ -135,6 +159,7 @@ class DigSession {
 
  private:
   void build_run(bool prepare);
+  void note_exits();
   ToolState tool_state(double engine_time);
 
   scene::SceneConfig scene_;          // without its tools (the session adds the bucket)
@@ -161,6 +186,12 @@ class DigSession {
   tool::WrenchAverager average_;
   Eigen::VectorXd efforts_;  // N m or N, of the last step's wrench
   metrics::DigMetrics metrics_;
+  // Exits: which particles were already removed (by index), the engine's count then, the report.
+  std::vector<bool> removed_seen_;
+  long removed_count_seen_ = 0;
+  long clumps_removed_seen_ = 0;
+  long particles_left_ = 0;
+  DomainExitReport exits_;
   mutable long fill_step_ = -1;  // steps_ at which fill_ was measured
   mutable tool::FillResult fill_;
 };

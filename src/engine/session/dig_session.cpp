@@ -133,6 +133,13 @@ void DigSession::build_run(bool prepare) {
     sim_->save_bed(path);  // throws Error naming the file when it cannot be written
     prepared_bed_file_ = path;
   }
+  // Grains lost during the preparation are the preparation's business (its summary); from here on
+  // every exit is reported.
+  const ParticleState& ps = sim_->particles();
+  removed_seen_.assign(ps.size(), false);
+  for (std::size_t i = 0; i < ps.size(); ++i) removed_seen_[i] = !ps.active(i);
+  removed_count_seen_ = sim_->removed_particles();
+  clumps_removed_seen_ = sim_->removed_clumps();
   average_.reset();
   efforts_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(robot_->num_joints()));
   metrics_.reset();
@@ -142,12 +149,48 @@ void DigSession::build_run(bool prepare) {
 void DigSession::step() {
   sim_->step();
   ++steps_;
+  if (sim_->removed_particles() != removed_count_seen_) note_exits();
   const ToolBody& b = bucket();
   // The step moved the bucket to the pose at time() before computing the forces there.
   efforts_ = robot_->joint_torques(joint_state().position, b.force_world, b.torque_world);
   average_.add(b.force_world, b.torque_world, b.state().T_world_body, sim_->dt(), efforts_);
   metrics_.sample(time(), sim_->dt(), b.force_world, !b.contacts.empty());
 }
+
+void DigSession::note_exits() {
+  // Only on steps that removed particles: the scan is over the whole bed.
+  const ParticleState& ps = sim_->particles();
+  if (removed_seen_.size() < ps.size()) removed_seen_.resize(ps.size(), false);
+  const Vec3 lo = domain_min(), hi = domain_max();
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (ps.active(i) || removed_seen_[i]) continue;
+    removed_seen_[i] = true;
+    const Vec3& x = ps.position[i];
+    int face = 0;
+    double beyond = -std::numeric_limits<double>::infinity();
+    for (int a = 0; a < 3; ++a) {
+      if (lo[a] - x[a] > beyond) beyond = lo[a] - x[a], face = 2 * a;
+      if (x[a] - hi[a] > beyond) beyond = x[a] - hi[a], face = 2 * a + 1;
+    }
+    ++exits_.through_face[static_cast<std::size_t>(face)];
+    ++exits_.particles;
+    ++particles_left_;
+    exits_.min = exits_.min.cwiseMin(x);
+    exits_.max = exits_.max.cwiseMax(x);
+  }
+  exits_.clumps += sim_->removed_clumps() - clumps_removed_seen_;
+  clumps_removed_seen_ = sim_->removed_clumps();
+  removed_count_seen_ = sim_->removed_particles();
+}
+
+DomainExitReport DigSession::take_exit_report() {
+  DomainExitReport r = exits_;
+  exits_ = DomainExitReport{};
+  return r;
+}
+
+Vec3 DigSession::domain_min() const { return Vec3(scene_.domain.min.x, scene_.domain.min.y, scene_.domain.min.z); }
+Vec3 DigSession::domain_max() const { return Vec3(scene_.domain.max.x, scene_.domain.max.y, scene_.domain.max.z); }
 
 void DigSession::advance_to(double t) {
   while (time() + 0.5 * dt() < t) step();
