@@ -12,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 #include "msg_conversions.h"
 #include "soil_dem/BucketFill.h"
@@ -66,6 +67,7 @@ DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
   o.initial_joint_positions = p_.initial_joint_positions;
   o.threads = p_.threads;
   o.enforce_velocity_limits = p_.enforce_velocity_limits;
+  o.max_start_delay = p_.max_start_delay;
   ROS_INFO("soil_dem_node: preparing scene '%s' (%s)", scene.name.c_str(), p_.scene.c_str());
   const ros::WallTime t0 = ros::WallTime::now();
   session_ = std::make_unique<session::DigSession>(std::move(scene), o);
@@ -75,6 +77,16 @@ DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
            sim.particles().size(), sim.dt(), sim.time_step().critical, sim.time_step().critical_source.c_str(),
            sim.threads(), session_->deposition_time(), (ros::WallTime::now() - t0).toSec(),
            session_->world_frame().c_str(), session_->robot().bucket_link().c_str());
+  // The node stamps everything with the simulated time it publishes on /clock; a controller that
+  // is not on that clock stamps its commands with the wall clock (~1.7e9 s) and they never start.
+  if (!p_.use_sim_time)
+    ROS_WARN("soil_dem_node: /use_sim_time is not true: nodes started with it unset stamp with wall-clock time "
+             "(about %.3g s) while this node's time is the simulated /clock (from 0 s); commands stamped so %s "
+             "(send a zero stamp for \"now\", or set /use_sim_time true before starting the controllers)",
+             ros::WallTime::now().toSec(),
+             p_.max_start_delay > 0
+                 ? ("are rejected as starting more than ~max_start_delay = " + fmt(p_.max_start_delay) + " s ahead").c_str()
+                 : "wait for that time (~max_start_delay is 0: no bound)");
   if (!p_.enforce_velocity_limits)
     ROS_WARN("soil_dem_node: ~enforce_velocity_limits is false: commands are followed however fast, but the time step "
              "was chosen for bucket point speeds up to %.3g m/s (the URDF joint velocity limits); a faster motion is "
@@ -88,7 +100,8 @@ DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
              p_.log_interval, log_->xdmf_path().c_str());
   }
 
-  clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  // /clock is absolute: two simulators on one master would interleave their times.
+  if (p_.publish_clock) clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
   joint_pub_ = nh_.advertise<sensor_msgs::JointState>("joint_states", 10);
   wrench_pub_ = pnh_.advertise<geometry_msgs::WrenchStamped>("bucket_wrench", 10);
   if (p_.publish_world_wrench) wrench_world_pub_ = pnh_.advertise<geometry_msgs::WrenchStamped>("bucket_wrench_world", 10);
@@ -218,10 +231,10 @@ bool DigNode::on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response&
     res.success = true;
     res.message = "bed restored, arm at its initial position, t = " + fmt(session_->time(), 9) + " s";
     ROS_INFO("soil_dem_node: reset: %s", res.message.c_str());
-  } catch (const Error& e) {
+  } catch (const std::exception& e) {
     res.success = false;
-    res.message = e.what();
-    ROS_ERROR("soil_dem_node: reset failed: %s", e.what());
+    res.message = std::string("reset failed, the node stops: ") + e.what();
+    fail_from_handler("~reset");
   }
   return true;
 }
@@ -230,7 +243,10 @@ bool DigNode::on_step(soil_dem::StepSimulation::Request& req, soil_dem::StepSimu
   if (!paused_) {
     res.success = false;
     res.message = "the simulation is running: call ~pause first";
-  } else {
+    res.time = session_->time();
+    return true;
+  }
+  try {
     const ros::WallTime begun = ros::WallTime::now();
     for (std::uint32_t k = 0; k < req.steps && ros::ok(); ++k) {
       step_once();
@@ -241,9 +257,22 @@ bool DigNode::on_step(soil_dem::StepSimulation::Request& req, soil_dem::StepSimu
     publish_due(true);
     res.success = true;
     res.message = "advanced " + std::to_string(req.steps) + " steps";
+  } catch (const std::exception& e) {
+    res.success = false;
+    res.message = std::string("the simulation stopped, the node stops: ") + e.what();
+    fail_from_handler("~step");
   }
   res.time = session_->time();
   return true;
+}
+
+void DigNode::fail_from_handler(const std::string& what) {
+  ROS_ERROR("soil_dem_node: %s failed; stopping", what.c_str());
+  if (!handler_failure_) handler_failure_ = std::current_exception();
+}
+
+void DigNode::rethrow_handler_failure() {
+  if (handler_failure_) std::rethrow_exception(std::exchange(handler_failure_, nullptr));
 }
 
 void DigNode::step_once() {
@@ -283,6 +312,7 @@ void DigNode::publish_due(bool force_all, bool force_log) {
 }
 
 void DigNode::publish_clock() {
+  if (!clock_pub_) return;
   rosgraph_msgs::Clock c;
   c.clock = to_ros_time(session_->time());
   clock_pub_.publish(c);
@@ -490,12 +520,14 @@ int DigNode::run() {
   try {
     while (ros::ok()) {
       queue->callAvailable();
+      rethrow_handler_failure();
       if (p_.max_sim_time > 0 && session_->time() + 0.5 * session_->dt() >= p_.max_sim_time) {
         ROS_INFO("soil_dem_node: reached ~max_sim_time = %.4g s", p_.max_sim_time);
         break;
       }
       if (paused_) {
         queue->callAvailable(ros::WallDuration(0.01));
+        rethrow_handler_failure();
         // A paused simulator still answers for its state: late subscribers (rviz,
         // robot_state_publisher) get the clock and the joints at a low wall-clock rate.
         const ros::WallTime w = ros::WallTime::now();
@@ -530,6 +562,9 @@ int DigNode::run() {
     ROS_FATAL("soil_dem_node: the simulation stopped: %s", e.what());
     status = 3;
   } catch (const Error& e) {
+    ROS_FATAL("soil_dem_node: %s", e.what());
+    status = 3;
+  } catch (const std::exception& e) {  // e.g. HDF5 or allocation failures inside a handler
     ROS_FATAL("soil_dem_node: %s", e.what());
     status = 3;
   }

@@ -7,6 +7,7 @@
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
 
+#include <exception>
 #include <map>
 #include <memory>
 #include <string>
@@ -50,6 +51,12 @@ class DigNode {
   bool on_step(soil_dem::StepSimulation::Request& req, soil_dem::StepSimulation::Response& res);
 
   void step_once();
+  // A service handler that hits an engine failure answers the call, keeps the exception here and
+  // the main loop rethrows it (roscpp would swallow it in the handler): the node stops as when
+  // the failure happens while running, with exit status 3.
+  void fail_from_handler(const std::string& what);
+  void rethrow_handler_failure();
+  std::exception_ptr handler_failure_;
   // Publishes what is due at the current time (force_all: every topic now; force_log: the log
   // rows and frame too).
   void publish_due(bool force_all, bool force_log = false);

@@ -176,12 +176,16 @@ NodeParams load_node_params(const ros::NodeHandle& nh, const ros::NodeHandle& pn
   p.command_topic = r.string("command_topic", p.command_topic);
   if (p.command_topic.empty()) throw ParamError(full(pnh, "command_topic") + ": must not be empty");
   p.enforce_velocity_limits = r.boolean("enforce_velocity_limits", p.enforce_velocity_limits);
+  p.max_start_delay = r.number("max_start_delay", p.max_start_delay, 0, inf);
+  p.use_sim_time = false;
+  nh.getParam("/use_sim_time", p.use_sim_time);
   p.wrench_rate = r.number("wrench_rate", p.wrench_rate, 0, 1e6, true);
   p.publish_world_wrench = r.boolean("publish_world_wrench", p.publish_world_wrench);
   p.fill_rate = r.number("fill_rate", p.fill_rate, 0, 1e6, true);
   p.energy_rate = r.number("energy_rate", p.energy_rate, 0, 1e6, true);
   p.joint_state_rate = r.number("joint_state_rate", p.joint_state_rate, 0, 1e6, true);
   p.clock_rate = r.number("clock_rate", p.clock_rate, 0, 1e6, true);
+  p.publish_clock = r.boolean("publish_clock", p.publish_clock);
   p.viz_rate = r.number("viz_rate", p.viz_rate, 0, 1000);
   p.viz_mode = r.string("viz_mode", p.viz_mode);
   if (p.viz_mode != "cloud" && p.viz_mode != "markers" && p.viz_mode != "both")

@@ -29,12 +29,15 @@ struct NodeParams {
   // ~enforce_velocity_limits: saturate the followed motion to the URDF joint velocity limits
   // (false for studies: the time step then does not cover faster commands)
   bool enforce_velocity_limits = true;
+  double max_start_delay = 60;     // s of simulated time, ~max_start_delay (0: no bound)
+  bool use_sim_time = false;       // /use_sim_time as found at start-up (not a private parameter)
   double wrench_rate = 100;        // Hz of simulated time, ~wrench_rate
   bool publish_world_wrench = true;  // ~publish_world_wrench: also ~bucket_wrench_world
   double fill_rate = 10;           // Hz, ~fill_rate
   double energy_rate = 10;         // Hz, ~energy_rate
   double joint_state_rate = 50;    // Hz, ~joint_state_rate
   double clock_rate = 200;         // Hz, ~clock_rate: /clock publications per simulated second
+  bool publish_clock = true;       // ~publish_clock: false for a second simulator on the same master
   double viz_rate = 10;            // Hz of wall-clock time, ~viz_rate (0: off)
   std::string viz_mode = "cloud";  // ~viz_mode: cloud | markers | both
   double viz_max_speed = 1.0;      // m/s, ~viz_max_speed: top of the marker colour scale

@@ -1,6 +1,7 @@
 // soil_dem_node: the DEM dig as a ROS node (docs/ros-node.md). Exit status: 0 after a clean
 // shutdown (Ctrl-C, rosnode kill, ~max_sim_time), 1 for a bad parameter or scene, 3 when a
-// simulation guard stopped the run (the log keeps everything written before).
+// simulation guard stopped the run or the engine failed in a service handler (the log keeps
+// everything written before), 4 when the log could not be closed.
 #include <ros/ros.h>
 
 #include "dig_adapter.h"

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <string>
 
@@ -316,6 +317,35 @@ TEST(DigSession, ParticlesLeavingTheDomainAreCountedWithTheirFace) {
   // The report restarts; the total does not.
   EXPECT_EQ(s.take_exit_report().particles, 0);
   EXPECT_EQ(s.particles_left(), removed);
+}
+
+TEST(DigSession, StartTimeFarAheadIsRejectedNamingBothTimes) {
+  DigSessionOptions o;
+  o.max_start_delay = 10.0;
+  DigSession s(tiny_dig(), o);
+  const FastBoom c(s);
+  s.advance_to(0.05);
+  // A controller not on sim time stamps with the wall clock.
+  const double wall = 1.7e9;
+  try {
+    s.command(c.jt, wall);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("1700000000.000000 s"));
+    char now[64];
+    std::snprintf(now, sizeof now, "now, %.6f s", s.time());
+    EXPECT_THAT(e.what(), HasSubstr(now));
+    EXPECT_THAT(e.what(), HasSubstr("max_start_delay = 10 s"));
+  }
+  EXPECT_EQ(s.follower().accepted(), 0);
+  // Within the bound it waits for its start; a stop is never refused for its stamp.
+  EXPECT_NO_THROW(s.command(c.jt, s.time() + 9.0));
+  EXPECT_NO_THROW(s.command(tool::JointTrajectory{}, wall));
+  EXPECT_EQ(s.follower().accepted(), 2);
+  // 0: no bound.
+  o.max_start_delay = 0;
+  DigSession unbounded(tiny_dig(), o);
+  EXPECT_NO_THROW(unbounded.command(c.jt, wall));
 }
 
 TEST(DigSession, SceneWithoutRobotToolIsRejected) {

@@ -1,6 +1,7 @@
 // rostest of soil_dem_node (test/ros/dig_node.test): a real master, robot_state_publisher and the
 // node on a 500-sphere version of the small dig, started paused. The cases run in order on the
-// one node (after a check that bad parameters stop a second node with a message naming them):
+// one node (after checks that bad parameters stop a second node with a message naming them and
+// that an engine failure inside the ~step or ~reset handler of a second node stops it with status 3):
 // bed visible while paused, bad commands rejected, the dig through the command topic
 // (wrench, fill, joint_states and tf against the commanded trajectory, /clock), a replacement
 // trajectory taking over at its start time, pause/step/resume, reset restoring the bed, and
@@ -28,6 +29,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <deque>
 #include <functional>
 #include <limits>
@@ -221,6 +223,60 @@ std::string run_node(const std::string& args, int* status) {
   return out;
 }
 
+// A second node in its own namespace (no /clock, so that it does not disturb the node under
+// test) on a 200-sphere bed without deposition, started paused; `overrides` are added to the
+// scene overrides. Returns its pid (its output goes to `out_file`).
+pid_t spawn_node(const std::string& ns, const std::string& scene, const std::vector<std::string>& overrides,
+                 const std::string& out_file) {
+  const std::string p = ns + "/sim/";
+  XmlRpc::XmlRpcValue list;
+  std::vector<std::string> all = {"particles.0.random.count=200",
+                                  "particles.0.random.region.box.min=[5.0,-0.3,-0.12]",
+                                  "particles.0.random.region.box.max=[6.2,0.3,0.2]",
+                                  "walls.0.box.min=[5.0,-0.3,-0.12]",
+                                  "walls.0.box.max=[6.2,0.3,0.5]",
+                                  "deposition.enabled=false"};
+  all.insert(all.end(), overrides.begin(), overrides.end());
+  for (std::size_t k = 0; k < all.size(); ++k) list[static_cast<int>(k)] = all[k];
+  ros::param::set(p + "scene", scene);
+  ros::param::set(p + "scene_overrides", list);
+  ros::param::set(p + "start_paused", true);
+  ros::param::set(p + "publish_clock", false);
+  ros::param::set(p + "viz_rate", 0.0);
+  ros::param::set(p + "real_time_factor", 0.0);
+  ros::param::set(p + "threads", 1);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string cmd = "exec " + node_executable() + " __ns:=" + ns + " __name:=sim > " + out_file + " 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+// Waits (wall time) for `pid` to exit; its exit status, or -1 when it did not exit in time.
+int wait_exit(pid_t pid, double seconds) {
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+  int st = 0;
+  while (ros::WallTime::now() < end) {
+    const pid_t r = waitpid(pid, &st, WNOHANG);
+    if (r == pid) return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    ros::WallDuration(0.02).sleep();
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, &st, 0);
+  return -1;
+}
+
+std::string read_all(const std::string& path) {
+  std::string out;
+  FILE* f = std::fopen(path.c_str(), "r");
+  char buf[4096];
+  for (std::size_t n; f && (n = std::fread(buf, 1, sizeof buf, f)) > 0;) out.append(buf, n);
+  if (f) std::fclose(f);
+  return out;
+}
+
 TEST_F(DigNodeTest, BadParametersAreFatalAndNamed) {
   int status = 0;
   std::string out = run_node("_scene:=" + scene_file + " _wrench_rate:=-5", &status);
@@ -236,6 +292,44 @@ TEST_F(DigNodeTest, BadParametersAreFatalAndNamed) {
   EXPECT_EQ(status, 1) << out;
   EXPECT_NE(out.find("/no/such/scene.yaml"), std::string::npos) << out;
   ros::param::del("/bad_parameters");
+}
+
+// An engine failure inside the ~step handler stops the node (exit status 3), as it does while
+// running, instead of being swallowed by roscpp: a time step 20 times the critical one blows up
+// within a few steps.
+TEST_F(DigNodeTest, EngineFailureInStepServiceStopsTheNode) {
+  const std::string out = "/tmp/soil_dem_rostest_step_failure_" + std::to_string(getpid()) + ".txt";
+  const pid_t pid =
+      spawn_node("/step_failure", scene_file, {"simulation.time_step={dt: 0.01, allow_unstable: true}"}, out);
+  ASSERT_GT(pid, 0);
+  ASSERT_TRUE(ros::service::waitForService("/step_failure/sim/step", ros::Duration(120.0))) << read_all(out);
+  soil_dem::StepSimulation s;
+  s.request.steps = 50;
+  ASSERT_TRUE(ros::service::call("/step_failure/sim/step", s));
+  EXPECT_FALSE(s.response.success);
+  EXPECT_NE(s.response.message.find("blow-up"), std::string::npos) << s.response.message;
+  EXPECT_EQ(wait_exit(pid, 60.0), 3) << read_all(out);
+  EXPECT_NE(read_all(out).find("the simulation stopped"), std::string::npos) << read_all(out);
+  std::remove(out.c_str());
+  ros::param::del("/step_failure");
+}
+
+// The same for ~reset: the private bed file it reloads is removed behind the node's back.
+TEST_F(DigNodeTest, EngineFailureInResetServiceStopsTheNode) {
+  const std::string out = "/tmp/soil_dem_rostest_reset_failure_" + std::to_string(getpid()) + ".txt";
+  const pid_t pid = spawn_node("/reset_failure", scene_file, {}, out);
+  ASSERT_GT(pid, 0);
+  ASSERT_TRUE(ros::service::waitForService("/reset_failure/sim/reset", ros::Duration(120.0))) << read_all(out);
+  const std::string bed = (std::filesystem::temp_directory_path() /
+                           ("soil_dem_reset_bed_" + std::to_string(pid) + "_0.h5")).string();
+  ASSERT_EQ(std::remove(bed.c_str()), 0) << bed;
+  std_srvs::Trigger t;
+  ASSERT_TRUE(ros::service::call("/reset_failure/sim/reset", t));
+  EXPECT_FALSE(t.response.success);
+  EXPECT_NE(t.response.message.find(bed), std::string::npos) << t.response.message;
+  EXPECT_EQ(wait_exit(pid, 60.0), 3) << read_all(out);
+  std::remove(out.c_str());
+  ros::param::del("/reset_failure");
 }
 
 TEST_F(DigNodeTest, PausedAtStartWithTheBedVisible) {

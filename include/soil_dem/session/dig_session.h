@@ -44,6 +44,9 @@ struct DigSessionOptions {
   // (tool_speed_bound()), no longer covers the motion; commanded speeds above the limits are then
   // still reported by take_limit_report().
   bool enforce_velocity_limits = true;
+  // s: a trajectory whose start time lies more than this after the session time is rejected (a
+  // sender stamping with wall-clock time, ~1.7e9 s, would otherwise wait forever). 0: no bound.
+  double max_start_delay = 60.0;
 };
 
 // Mean wrench on the bucket over an interval, about the bucket link origin, and the joint torques
@@ -99,8 +102,9 @@ class DigSession {
 
   // Accepts a joint trajectory stamped at absolute session time start_time (the caller maps a
   // zero stamp to time()). Returns the number of past waypoints dropped. An empty trajectory stops
-  // the arm where it is now (TrajectoryFollower). Throws Error (naming the joint or waypoint) and
-  // keeps the current motion when it is invalid.
+  // the arm where it is now (TrajectoryFollower). Throws Error (naming the joint or waypoint, or
+  // both times for a start more than max_start_delay ahead) and keeps the current motion when it
+  // is invalid.
   std::size_t command(const tool::JointTrajectory& trajectory, double start_time);
 
   // Re-prepares the bed (the particle state right after the first preparation; contact history

@@ -104,8 +104,11 @@ void DigSession::build_run(bool prepare) {
   ro.threads = options_.threads;
   ro.track_dissipation = false;
   ro.tool_speed_bound = tool_speed_bound_;
+  // Built aside and swapped in at the end: a reset that fails leaves the previous run intact, so
+  // that the front end can still report on it while it stops.
+  std::unique_ptr<Simulation> sim;
   if (prepared_bed_file_.empty()) {
-    sim_ = std::make_unique<Simulation>(scene_, ro);
+    sim = std::make_unique<Simulation>(scene_, ro);
   } else {
     // The saved bed replaces the particle sources, with its clumps, bonds and contact history.
     scene::SceneConfig again = scene_;
@@ -113,7 +116,7 @@ void DigSession::build_run(bool prepare) {
     again.bed_file = prepared_bed_file_;
     again.deposition.enabled = false;
     again.preparation = {};
-    sim_ = std::make_unique<Simulation>(again, ro);
+    sim = std::make_unique<Simulation>(again, ro);
   }
   MaterialId material = 0;
   while (material < scene_.materials.size() && scene_.materials[material].name != tool_cfg_.material) ++material;
@@ -121,18 +124,21 @@ void DigSession::build_run(bool prepare) {
     throw Error(scene_.source + ": tool '" + tool_cfg_.name + "': unknown material '" + tool_cfg_.material + "'");
   tool::BuiltTool built =
       tool::build_robot_tool(tool_cfg_, *robot_, material, [this](double t) { return tool_state(t); });
-  tool_index_ = sim_->add_tool(std::move(built.body), std::move(built.driver), std::move(built.cavity));
-  deposition_time_ = 0;
+  const std::size_t tool_index = sim->add_tool(std::move(built.body), std::move(built.driver), std::move(built.cavity));
+  double deposition_time = 0;
   if (prepare) {
-    const BedPreparationResult prep = prepare_bed(*sim_, scene_);
-    deposition_time_ = prep.simulated_time;
+    const BedPreparationResult prep = prepare_bed(*sim, scene_);
+    deposition_time = prep.simulated_time;
     preparation_summary_ = prep.summary;
   }
   if (prepared_bed_file_.empty()) {
     const std::string path = private_bed_path();
-    sim_->save_bed(path);  // throws Error naming the file when it cannot be written
+    sim->save_bed(path);  // throws Error naming the file when it cannot be written
     prepared_bed_file_ = path;
   }
+  sim_ = std::move(sim);
+  tool_index_ = tool_index;
+  deposition_time_ = deposition_time;
   // Grains lost during the preparation are the preparation's business (its summary); from here on
   // every exit is reported.
   const ParticleState& ps = sim_->particles();
@@ -199,7 +205,17 @@ void DigSession::advance_to(double t) {
 double DigSession::time() const { return time_offset_ + sim_->time(); }
 
 std::size_t DigSession::command(const tool::JointTrajectory& trajectory, double start_time) {
-  const std::size_t dropped = follower_.command(trajectory, start_time, time());
+  const double now = time();
+  if (!trajectory.points.empty() && options_.max_start_delay > 0 && start_time - now > options_.max_start_delay) {
+    char msg[512];
+    std::snprintf(msg, sizeof msg,
+                  "trajectory: start time %.6f s lies %.6g s after the simulated time now, %.6f s (more than "
+                  "max_start_delay = %.6g s): is the sender stamping with wall-clock time instead of the "
+                  "simulated /clock (use_sim_time)?",
+                  start_time, start_time - now, now, options_.max_start_delay);
+    throw Error(msg);
+  }
+  const std::size_t dropped = follower_.command(trajectory, start_time, now);
   // A stop holds where the arm is (joint_trajectory_controller's hold takes the actual joint
   // positions), which lags the command while a joint is saturated.
   if (trajectory.points.empty()) follower_.hold(limiter_.state().position);
@@ -208,9 +224,18 @@ std::size_t DigSession::command(const tool::JointTrajectory& trajectory, double 
 
 void DigSession::reset() {
   const double now = time();
+  const double old_offset = time_offset_;
+  const tool::JointLimiter old_limiter = limiter_;
   follower_.hold(initial_q_);
   time_offset_ = now;
-  build_run(false);
+  try {
+    build_run(false);
+  } catch (...) {
+    // The previous run stays (build_run swaps only at its end), with its clock; its command is gone.
+    time_offset_ = old_offset;
+    limiter_ = old_limiter;
+    throw;
+  }
 }
 
 tool::JointState DigSession::joint_state() const { return limiter_.state(); }
