@@ -49,4 +49,38 @@ void Progress::draw(double sim_time, long steps, bool final) {
   std::fflush(out_);
 }
 
+PhasePrinter::PhasePrinter(FILE* out) : out_(out), tty_(isatty(fileno(out)) != 0) {}
+
+bool PhasePrinter::operator()(const PhaseProgress& p) {
+  const auto now = std::chrono::steady_clock::now();
+  if (p.phase != phase_) {
+    if (open_line_) std::fputc('\n', out_);
+    open_line_ = false;
+    phase_ = p.phase;
+    phase_start_ = now;
+    last_ = now - std::chrono::hours(1);  // the first report of a phase is shown at once
+  }
+  if (std::chrono::duration<double>(now - last_).count() >= (tty_ ? 0.2 : 5.0)) {
+    last_ = now;
+    draw(p);
+  }
+  return true;
+}
+
+void PhasePrinter::draw(const PhaseProgress& p) {
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - phase_start_).count();
+  const std::string line = format_progress(p, wall);
+  // A shorter line than the last must blank the rest of it on a terminal.
+  if (tty_) std::fprintf(out_, "\r%-100s", line.c_str());
+  else std::fprintf(out_, "%s\n", line.c_str());
+  open_line_ = tty_;
+  std::fflush(out_);
+}
+
+void PhasePrinter::done() {
+  if (open_line_) std::fputc('\n', out_);
+  open_line_ = false;
+  std::fflush(out_);
+}
+
 }  // namespace soil_dem::cli

@@ -96,11 +96,16 @@ int run_command(const std::vector<std::string>& raw) {
     RunOptions opt;
     opt.threads = static_cast<int>(args.integer("threads", 0, 0));
     opt.track_dissipation = needs_dissipation(cfg.outputs);
+    // The preparation runs for minutes on large beds: show it (stderr, as the main progress bar).
+    auto phases = std::make_shared<PhasePrinter>(stderr);
+    opt.progress = [phases](const PhaseProgress& p) { return (*phases)(p); };
     sim = std::make_unique<Simulation>(cfg, opt);
     std::printf("scene %s: %zu particles, %zu walls, %zu tools, dt %.4g s (critical %.4g s: %s), %d threads\n",
                 cfg.name.c_str(), sim->particles().size(), sim->walls().size(), sim->tools().size(), sim->dt(),
                 sim->time_step().critical, sim->time_step().critical_source.c_str(), sim->threads());
-    std::fputs(prepare_bed(*sim, cfg).summary.c_str(), stdout);
+    const BedPreparationResult prepared = prepare_bed(*sim, cfg);
+    phases->done();
+    std::fputs(prepared.summary.c_str(), stdout);
     const std::string out_dir = args.value("out", "out/" + (cfg.name.empty() ? "run" : cfg.name));
     outputs = std::make_unique<io::OutputSet>(cfg.outputs, out_dir, *sim);
     outputs->on_step(*sim);

@@ -9,6 +9,7 @@
 #include <visualization_msgs/Marker.h>
 
 #include <cmath>
+#include <csignal>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -38,6 +39,7 @@ std::string fmt(double v, int precision = 4) {
 }
 
 constexpr double kRejectionLogPeriod = 1.0;  // s of wall time, per cause
+constexpr double kPreparationLogPeriod = 5.0;  // s of wall time between bed preparation reports
 constexpr double kReportPeriod = 2.0;  // s of wall time between velocity-limit / lost-particle warnings
 
 std::string fmt_vec(const Vec3& v) { return "[" + fmt(v.x()) + ", " + fmt(v.y()) + ", " + fmt(v.z()) + "]"; }
@@ -54,6 +56,13 @@ std::string rejection_cause(const std::string& why) {
 
 }  // namespace
 
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+}  // namespace
+
+void request_stop() { g_stop = 1; }
+bool stop_requested() { return g_stop != 0; }
+
 DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
     : nh_(nh), pnh_(pnh), p_(std::move(params)) {
   scene::SceneConfig scene = scene::load_scene_file(p_.scene, p_.scene_overrides);
@@ -68,6 +77,28 @@ DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
   o.threads = p_.threads;
   o.enforce_velocity_limits = p_.enforce_velocity_limits;
   o.max_start_delay = p_.max_start_delay;
+  // The bed preparation takes minutes on large beds: say how far it is, every few seconds, and
+  // stop it when the node is asked to (Ctrl-C, SIGTERM, rosnode kill): it checks at every
+  // deposition check interval.
+  struct PreparationLog {
+    std::string phase;
+    ros::WallTime phase_start, last;
+  };
+  auto prep = std::make_shared<PreparationLog>();
+  o.progress = [prep](const PhaseProgress& pr) {
+    const ros::WallTime now = ros::WallTime::now();
+    if (pr.phase != prep->phase) {
+      prep->phase = pr.phase;
+      prep->phase_start = now;
+      prep->last = ros::WallTime();  // the first report of a phase at once
+    }
+    if ((now - prep->last).toSec() >= kPreparationLogPeriod) {
+      prep->last = now;
+      ROS_INFO("soil_dem_node: preparing the bed: %s",
+               format_progress(pr, (now - prep->phase_start).toSec()).c_str());
+    }
+    return keep_running();
+  };
   ROS_INFO("soil_dem_node: preparing scene '%s' (%s)", scene.name.c_str(), p_.scene.c_str());
   const ros::WallTime t0 = ros::WallTime::now();
   session_ = std::make_unique<session::DigSession>(std::move(scene), o);
@@ -248,7 +279,7 @@ bool DigNode::on_step(soil_dem::StepSimulation::Request& req, soil_dem::StepSimu
   }
   try {
     const ros::WallTime begun = ros::WallTime::now();
-    for (std::uint32_t k = 0; k < req.steps && ros::ok(); ++k) {
+    for (std::uint32_t k = 0; k < req.steps && keep_running(); ++k) {
       step_once();
       publish_due(false);
     }
@@ -518,7 +549,7 @@ int DigNode::run() {
   ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
   int status = 0;
   try {
-    while (ros::ok()) {
+    while (keep_running()) {
       queue->callAvailable();
       rethrow_handler_failure();
       if (p_.max_sim_time > 0 && session_->time() + 0.5 * session_->dt() >= p_.max_sim_time) {
@@ -557,6 +588,7 @@ int DigNode::run() {
         next_diag_ = now + ros::WallDuration(p_.diagnostics_period);
       }
     }
+    if (stop_requested()) ROS_INFO("soil_dem_node: SIGINT or SIGTERM at t = %.4f s: stopping", session_->time());
     publish_due(true, true);
   } catch (const SimulationError& e) {
     ROS_FATAL("soil_dem_node: the simulation stopped: %s", e.what());

@@ -20,13 +20,20 @@
 
 namespace soil_dem::ros_node {
 
+// Set from the SIGINT / SIGTERM handler of soil_dem_node (async-signal-safe): the bed preparation
+// and the main loop end as for ros::ok() turning false, but with rosconsole still up, so that the
+// run's summary and the log's close are reported; ros::shutdown() comes after.
+void request_stop();
+bool stop_requested();
+inline bool keep_running() { return ros::ok() && !stop_requested(); }
+
 class DigNode {
  public:
   // Builds the session (prepares the bed) and opens the log. Throws Error / ParamError.
   DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params);
   ~DigNode();
 
-  // Runs until ros::ok() turns false or ~max_sim_time is reached; closes the log. Returns the
+  // Runs until keep_running() turns false or ~max_sim_time is reached; closes the log. Returns the
   // process exit status (0, or 3 when a simulation guard stopped the run).
   int run();
 

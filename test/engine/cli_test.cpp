@@ -194,6 +194,17 @@ TEST_F(Cli, RunWritesOutputsAndPrintsASummary) {
   expect_complete_csv(out / "traces.csv", 6);
 }
 
+TEST_F(Cli, RunShowsTheDepositionsProgress) {
+  Scene s;
+  s.outputs = "deposition: {kinetic_energy_per_particle: 1.0e-30, max_time: 0.02, check_interval: 0.005}\n";
+  const std::string path = write("deposit.yaml", s.str());
+  const CliResult r = run_cli("run '" + path + "' --out '" + (dir_ / "out").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  // Shown as the phase starts (then every 5 s off a terminal): the limits it runs against.
+  EXPECT_THAT(r.output, HasSubstr("deposition: t = 0/0.02 s (max_time)")) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("ends when KE < 1e-30 J/particle")) << r.output;
+}
+
 struct BadCase {
   const char* label;
   std::string yaml;

@@ -348,6 +348,29 @@ TEST(DigSession, StartTimeFarAheadIsRejectedNamingBothTimes) {
   EXPECT_NO_THROW(unbounded.command(c.jt, wall));
 }
 
+TEST(DigSession, BedPreparationReportsItsProgressAndCanBeCancelled) {
+  std::vector<PhaseProgress> seen;
+  DigSessionOptions o;
+  o.progress = [&](const PhaseProgress& p) {
+    seen.push_back(p);
+    return true;
+  };
+  { DigSession s(tiny_dig(), o); }
+  ASSERT_GT(seen.size(), 3u);
+  EXPECT_EQ(seen.front().phase, "deposition");
+  EXPECT_EQ(seen.front().simulated, 0.0);
+  EXPECT_EQ(seen.front().max_time, 0.5);  // tiny_dig's deposition.max_time
+  EXPECT_EQ(seen.back().kinetic_threshold, 1.0e-4);
+  EXPECT_GT(seen.back().simulated, seen[1].simulated);
+  EXPECT_TRUE(std::isfinite(seen.back().kinetic_energy));
+  EXPECT_THAT(format_progress(seen.back(), 2.0), HasSubstr("deposition: t = "));
+  // A hook that says stop (Ctrl-C) ends the preparation at its next check.
+  int calls = 0;
+  o.progress = [&](const PhaseProgress&) { return ++calls < 3; };
+  EXPECT_THROW(DigSession(tiny_dig(), o), Cancelled);
+  EXPECT_EQ(calls, 3);
+}
+
 TEST(DigSession, SceneWithoutRobotToolIsRejected) {
   scene::SceneConfig cfg = tiny_dig();
   cfg.tools.clear();

@@ -1,7 +1,9 @@
 // rostest of soil_dem_node (test/ros/dig_node.test): a real master, robot_state_publisher and the
 // node on a 500-sphere version of the small dig, started paused. The cases run in order on the
 // one node (after checks that bad parameters stop a second node with a message naming them and
-// that an engine failure inside the ~step or ~reset handler of a second node stops it with status 3):
+// that an engine failure inside the ~step or ~reset handler of a second node stops it with status 3,
+// that SIGTERM closes a second node's log and removes its reset bed, and that Ctrl-C stops one
+// during its bed preparation):
 // bed visible while paused, bad commands rejected, the dig through the command topic
 // (wrench, fill, joint_states and tf against the commanded trajectory, /clock), a replacement
 // trajectory taking over at its start time, pause/step/resume, reset restoring the bed, and
@@ -57,6 +59,7 @@ struct Recorder {
   std::vector<soil_dem::BucketFill> fill;
   std::vector<soil_dem::DigEnergy> energy;
   std::vector<rosgraph_msgs::Log> errors;
+  std::vector<rosgraph_msgs::Log> second_nodes;  // /rosout of the nodes spawn_node() starts
   long info_acceptances = 0;  // INFO or louder lines of the node about accepted commands
   std::map<std::string, std::string> diagnostics;  // the node's last status, key -> value
   sensor_msgs::PointCloud2 last_cloud;
@@ -84,6 +87,7 @@ class DigNodeTest : public ::testing::Test {
     }));
     subs.push_back(subscribe<rosgraph_msgs::Log>("/rosout", 1000, [](const auto& m) {
       if (m->level >= rosgraph_msgs::Log::ERROR && m->name == "/soil_dem") rec->errors.push_back(*m);
+      if (m->name.size() > 4 && m->name.compare(m->name.size() - 4, 4, "/sim") == 0) rec->second_nodes.push_back(*m);
       if (m->level >= rosgraph_msgs::Log::INFO && m->name == "/soil_dem" && m->msg.find("accepted") != std::string::npos)
         ++rec->info_acceptances;
     }));
@@ -247,6 +251,12 @@ pid_t spawn_node(const std::string& ns, const std::string& scene, const std::vec
   ros::param::set(p + "threads", 1);
   const pid_t pid = fork();
   if (pid == 0) {
+    // As from a shell: this test process's signal mask and dispositions are not the node's.
+    sigset_t none;
+    sigemptyset(&none);
+    sigprocmask(SIG_SETMASK, &none, nullptr);
+    signal(SIGINT, SIG_DFL);
+    signal(SIGTERM, SIG_DFL);
     const std::string cmd = "exec " + node_executable() + " __ns:=" + ns + " __name:=sim > " + out_file + " 2>&1";
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     _exit(127);
@@ -330,6 +340,63 @@ TEST_F(DigNodeTest, EngineFailureInResetServiceStopsTheNode) {
   EXPECT_EQ(wait_exit(pid, 60.0), 3) << read_all(out);
   std::remove(out.c_str());
   ros::param::del("/reset_failure");
+}
+
+// SIGTERM (roslaunch's escalation, docker, systemd) ends the node as Ctrl-C does: exit status 0,
+// the log closed (its run attributes are written at the close) and the private reset bed removed.
+TEST_F(DigNodeTest, SigtermClosesTheLogAndRemovesTheResetBed) {
+  const std::string out = "/tmp/soil_dem_rostest_sigterm_" + std::to_string(getpid()) + ".txt";
+  const std::string log = "/tmp/soil_dem_rostest_sigterm_" + std::to_string(getpid()) + ".h5";
+  ros::param::set("/sigterm/sim/log_file", log);
+  const pid_t pid = spawn_node("/sigterm", scene_file, {}, out);
+  ASSERT_GT(pid, 0);
+  ASSERT_TRUE(ros::service::waitForService("/sigterm/sim/step", ros::Duration(120.0))) << read_all(out);
+  soil_dem::StepSimulation s;
+  s.request.steps = 20;
+  ASSERT_TRUE(ros::service::call("/sigterm/sim/step", s));
+  const std::string bed = (std::filesystem::temp_directory_path() /
+                           ("soil_dem_reset_bed_" + std::to_string(pid) + "_0.h5")).string();
+  EXPECT_TRUE(std::filesystem::exists(bed)) << bed;
+  ASSERT_EQ(kill(pid, SIGTERM), 0);
+  EXPECT_EQ(wait_exit(pid, 60.0), 0) << read_all(out);
+  EXPECT_FALSE(std::filesystem::exists(bed)) << bed;
+  const hid_t f = H5Fopen(log.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0) << log;
+  EXPECT_GT(H5Aexists_by_name(f, "/log", "run_wall_time_s", H5P_DEFAULT), 0);
+  H5Fclose(f);
+  std::remove(log.c_str());
+  std::remove((log.substr(0, log.size() - 3) + ".xmf").c_str());
+  std::remove(out.c_str());
+  ros::param::del("/sigterm");
+}
+
+// Ctrl-C while the bed is being prepared (a deposition that would run for a simulated minute)
+// stops the node within seconds, with exit status 0.
+TEST_F(DigNodeTest, SigintDuringBedPreparationStopsPromptly) {
+  const std::string out = "/tmp/soil_dem_rostest_prep_sigint_" + std::to_string(getpid()) + ".txt";
+  const pid_t pid = spawn_node(
+      "/prep_sigint", scene_file,
+      {"deposition.enabled=true", "deposition.max_time=60", "deposition.kinetic_energy_per_particle=1e-30"}, out);
+  ASSERT_GT(pid, 0);
+  // The node reports the deposition as it starts (on /rosout: its stdout is a buffered file).
+  const bool started = wait_for(
+      [] {
+        for (const auto& m : rec->second_nodes)
+          if (m.name == "/prep_sigint/sim" && m.msg.find("preparing the bed: deposition") != std::string::npos)
+            return true;
+        return false;
+      },
+      60.0);
+  ASSERT_TRUE(started) << read_all(out);
+  ros::WallDuration(0.5).sleep();
+  const std::string signals = read_all("/proc/" + std::to_string(pid) + "/status");  // for a failure
+  const ros::WallTime sent = ros::WallTime::now();
+  ASSERT_EQ(kill(pid, SIGINT), 0);
+  EXPECT_EQ(wait_exit(pid, 20.0), 0) << read_all(out) << signals;
+  EXPECT_LT((ros::WallTime::now() - sent).toSec(), 10.0);
+  EXPECT_NE(read_all(out).find("shut down during the bed preparation"), std::string::npos) << read_all(out);
+  std::remove(out.c_str());
+  ros::param::del("/prep_sigint");
 }
 
 TEST_F(DigNodeTest, PausedAtStartWithTheBedVisible) {

@@ -13,6 +13,7 @@
 
 #include "soil_dem/contact/bonds.h"
 #include "soil_dem/contact/pair_params.h"
+#include "soil_dem/core/progress.h"
 #include "soil_dem/core/types.h"
 #include "soil_dem/geometry/wall.h"
 #include "soil_dem/neighbor/neighbor_list.h"
@@ -85,6 +86,9 @@ struct RunOptions {
   // drivers (the node's bucket follows commands not known at construction): it enters the
   // critical step as a moving wall's speed does. 0: none known.
   double tool_speed_bound = 0;
+  // Called at the checks of the long preparation phases (deposit(), generate/bed_preparation.h);
+  // returning false cancels the phase (core/progress.h). Empty: no reports.
+  ProgressHook progress;
 };
 
 class Simulation {
@@ -100,7 +104,10 @@ class Simulation {
   // Gravity deposition: runs until the mean kinetic energy per moving particle falls below the
   // threshold or max_time passes; then resets time, step count and dissipation counters.
   // Returns the settling time, s.
-  double deposit(const scene::DepositionConfig& cfg);
+  // `phase` names it in progress reports (RunOptions::progress).
+  double deposit(const scene::DepositionConfig& cfg, const std::string& phase = "deposition");
+  // Hands `p` to RunOptions::progress; throws Cancelled when the hook asks to stop.
+  void report_progress(const PhaseProgress& p) const;
 
   double time() const { return time_; }
   long step_count() const { return steps_; }

@@ -47,6 +47,9 @@ struct DigSessionOptions {
   // s: a trajectory whose start time lies more than this after the session time is rejected (a
   // sender stamping with wall-clock time, ~1.7e9 s, would otherwise wait forever). 0: no bound.
   double max_start_delay = 60.0;
+  // Reports the bed preparation's phases (core/progress.h); returning false cancels it: the
+  // constructor then throws Cancelled (nothing is left behind). Empty: no reports.
+  ProgressHook progress;
 };
 
 // Mean wrench on the bucket over an interval, about the bucket link origin, and the joint torques

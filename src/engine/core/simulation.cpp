@@ -767,7 +767,11 @@ void Simulation::run_until(double t) {
   while (time_ < t - 0.5 * dt_) step();
 }
 
-double Simulation::deposit(const scene::DepositionConfig& cfg) {
+void Simulation::report_progress(const PhaseProgress& p) const {
+  if (options_.progress && !options_.progress(p)) throw Cancelled(p.phase + ": cancelled");
+}
+
+double Simulation::deposit(const scene::DepositionConfig& cfg, const std::string& phase) {
   long moving = 0;
   for (std::size_t i = 0; i < state_.size(); ++i) moving += state_.moving(i) ? 1 : 0;
   const double t0 = time_;
@@ -794,12 +798,25 @@ double Simulation::deposit(const scene::DepositionConfig& cfg) {
     for (MaterialId a = 0; a < pairs_.materials(); ++a)
       for (MaterialId b = 0; b < pairs_.materials(); ++b) pairs_.at(a, b).friction = *cfg.friction;
   }
+  PhaseProgress start;  // at once, so that a front end times the phase from its beginning
+  start.phase = phase;
+  start.max_time = cfg.max_time;
+  start.kinetic_threshold = cfg.kinetic_energy_per_particle;
+  report_progress(start);
   while (time_ - t0 < cfg.max_time) {
     run_until(time_ + cfg.check_interval);
     long now_moving = 0;
     for (std::size_t i = 0; i < state_.size(); ++i) now_moving += state_.moving(i) ? 1 : 0;
     moving = std::max(now_moving, 1L);
-    if (energies().kinetic() / moving < cfg.kinetic_energy_per_particle) break;
+    const double per_particle = energies().kinetic() / moving;
+    if (per_particle < cfg.kinetic_energy_per_particle) break;
+    PhaseProgress p;
+    p.phase = phase;
+    p.simulated = time_ - t0;
+    p.max_time = cfg.max_time;
+    p.kinetic_energy = per_particle;
+    p.kinetic_threshold = cfg.kinetic_energy_per_particle;
+    report_progress(p);
   }
   const double settled = time_ - t0;
   hold_tools_ = false;

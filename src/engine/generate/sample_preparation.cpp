@@ -255,6 +255,10 @@ PreparationReport prepare_sample(Simulation& sim, const scene::RadiusExpansionCo
   const double t0 = sim.time();
   const double power = plane ? 0.5 : 1.0 / 3.0;
   double n = rep.initial_porosity;
+  PhaseProgress start;
+  start.phase = "radius expansion";
+  start.max_time = cfg.max_time;
+  sim.report_progress(start);
   while (sim.time() - t0 < cfg.max_time) {
     if (std::abs(n - cfg.target_porosity) <= 0.25 * cfg.tolerance) break;
     double s = std::pow((1.0 - cfg.target_porosity) / (1.0 - n), power);
@@ -265,6 +269,12 @@ PreparationReport prepare_sample(Simulation& sim, const scene::RadiusExpansionCo
     for (long k = 0; k < cfg.stage_steps; ++k) sim.step();
     n = porosity_in_box(p, lo, hi, plane, share);
     ++rep.stages;
+    PhaseProgress pr;
+    pr.phase = "radius expansion";
+    pr.simulated = sim.time() - t0;
+    pr.max_time = cfg.max_time;
+    pr.stage = rep.stages;
+    sim.report_progress(pr);
   }
   rep.expansion_time = sim.time() - t0;
   rep.expanded_porosity = n;
@@ -275,7 +285,7 @@ PreparationReport prepare_sample(Simulation& sim, const scene::RadiusExpansionCo
   sim.set_gravity(gravity);
   sim.set_global_damping(damping);
   sim.particles_edited();
-  rep.settle_time = sim.deposit(settle);
+  rep.settle_time = sim.deposit(settle, "settle");
   rep.final_porosity = porosity_in_box(p, lo, hi, plane, share);
   if (std::abs(rep.final_porosity - cfg.target_porosity) > cfg.tolerance)
     throw Error(where + ".target_porosity: the prepared sample holds porosity " + fmt(rep.final_porosity) +

@@ -210,9 +210,20 @@ UndercompactionReport prepare_undercompaction(Simulation& sim, const scene::Unde
     drive->speed = cfg.piston_speed;
     const double tc = sim.time();
     const long max_steps = static_cast<long>(2 * (piston_z() - L.target_top) / cfg.piston_speed / sim.dt()) + 100;
+    const std::string phase = "undercompaction layer " + std::to_string(k + 1) + "/" + std::to_string(n_layers);
+    auto report = [&](double ke) {
+      PhaseProgress pr;
+      pr.phase = phase;
+      pr.simulated = sim.time() - t0;
+      pr.kinetic_energy = ke;
+      pr.kinetic_threshold = std::isnan(ke) ? NAN : settle.kinetic_energy_per_particle;
+      sim.report_progress(pr);
+    };
+    report(NAN);
     for (long s = 0; piston_z() > L.target_top + eps; ++s) {
       if (s > max_steps) throw Error(where + ": the piston did not reach its stroke (internal error)");
       sim.step();
+      if (s % 1000 == 999) report(NAN);
     }
     L.compression_time = sim.time() - tc;
 
@@ -224,7 +235,9 @@ UndercompactionReport prepare_undercompaction(Simulation& sim, const scene::Unde
       sim.run_until(sim.time() + settle.check_interval);
       long moving = 0;
       for (std::size_t i = 0; i < p.size(); ++i) moving += p.moving(i) ? 1 : 0;
-      if (sim.energies().kinetic() / static_cast<double>(moving) < settle.kinetic_energy_per_particle) break;
+      const double ke = sim.energies().kinetic() / static_cast<double>(moving);
+      if (ke < settle.kinetic_energy_per_particle) break;
+      report(ke);
     }
     L.hold_time = sim.time() - th;
 
@@ -247,7 +260,7 @@ UndercompactionReport prepare_undercompaction(Simulation& sim, const scene::Unde
   jump_to(park);
   rep.preparation_time = sim.time() - t0;
   sim.set_wall_controller(piston, nullptr);
-  rep.settle_time = sim.deposit(settle);
+  rep.settle_time = sim.deposit(settle, "settle");
 
   const auto [box_lo, box_hi] = default_measurement_box(p, plane);
   rep.region_min = box_lo;

@@ -104,6 +104,7 @@ void DigSession::build_run(bool prepare) {
   ro.threads = options_.threads;
   ro.track_dissipation = false;
   ro.tool_speed_bound = tool_speed_bound_;
+  ro.progress = options_.progress;
   // Built aside and swapped in at the end: a reset that fails leaves the previous run intact, so
   // that the front end can still report on it while it stops.
   std::unique_ptr<Simulation> sim;
