@@ -9,9 +9,11 @@
 #include <visualization_msgs/Marker.h>
 
 #include <cmath>
+#include <csignal>
 #include <fstream>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 #include "msg_conversions.h"
 #include "soil_dem/BucketFill.h"
@@ -37,6 +39,10 @@ std::string fmt(double v, int precision = 4) {
 }
 
 constexpr double kRejectionLogPeriod = 1.0;  // s of wall time, per cause
+constexpr double kPreparationLogPeriod = 5.0;  // s of wall time between bed preparation reports
+constexpr double kReportPeriod = 2.0;  // s of wall time between velocity-limit / lost-particle warnings
+
+std::string fmt_vec(const Vec3& v) { return "[" + fmt(v.x()) + ", " + fmt(v.y()) + ", " + fmt(v.z()) + "]"; }
 constexpr std::size_t kMaxRejectionCauses = 64;
 
 // The kind of a rejection: its message without digits, so that the same fault in successive
@@ -50,6 +56,13 @@ std::string rejection_cause(const std::string& why) {
 
 }  // namespace
 
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+}  // namespace
+
+void request_stop() { g_stop = 1; }
+bool stop_requested() { return g_stop != 0; }
+
 DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
     : nh_(nh), pnh_(pnh), p_(std::move(params)) {
   scene::SceneConfig scene = scene::load_scene_file(p_.scene, p_.scene_overrides);
@@ -62,6 +75,30 @@ DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
   o.initial_joint_names = p_.initial_joint_names;
   o.initial_joint_positions = p_.initial_joint_positions;
   o.threads = p_.threads;
+  o.enforce_velocity_limits = p_.enforce_velocity_limits;
+  o.max_start_delay = p_.max_start_delay;
+  // The bed preparation takes minutes on large beds: say how far it is, every few seconds, and
+  // stop it when the node is asked to (Ctrl-C, SIGTERM, rosnode kill): it checks at every
+  // deposition check interval.
+  struct PreparationLog {
+    std::string phase;
+    ros::WallTime phase_start, last;
+  };
+  auto prep = std::make_shared<PreparationLog>();
+  o.progress = [prep](const PhaseProgress& pr) {
+    const ros::WallTime now = ros::WallTime::now();
+    if (pr.phase != prep->phase) {
+      prep->phase = pr.phase;
+      prep->phase_start = now;
+      prep->last = ros::WallTime();  // the first report of a phase at once
+    }
+    if ((now - prep->last).toSec() >= kPreparationLogPeriod) {
+      prep->last = now;
+      ROS_INFO("soil_dem_node: preparing the bed: %s",
+               format_progress(pr, (now - prep->phase_start).toSec()).c_str());
+    }
+    return keep_running();
+  };
   ROS_INFO("soil_dem_node: preparing scene '%s' (%s)", scene.name.c_str(), p_.scene.c_str());
   const ros::WallTime t0 = ros::WallTime::now();
   session_ = std::make_unique<session::DigSession>(std::move(scene), o);
@@ -71,6 +108,21 @@ DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
            sim.particles().size(), sim.dt(), sim.time_step().critical, sim.time_step().critical_source.c_str(),
            sim.threads(), session_->deposition_time(), (ros::WallTime::now() - t0).toSec(),
            session_->world_frame().c_str(), session_->robot().bucket_link().c_str());
+  // The node stamps everything with the simulated time it publishes on /clock; a controller that
+  // is not on that clock stamps its commands with the wall clock (~1.7e9 s) and they never start.
+  if (!p_.use_sim_time)
+    ROS_WARN("soil_dem_node: /use_sim_time is not true: nodes started with it unset stamp with wall-clock time "
+             "(about %.3g s) while this node's time is the simulated /clock (from 0 s); commands stamped so %s "
+             "(send a zero stamp for \"now\", or set /use_sim_time true before starting the controllers)",
+             ros::WallTime::now().toSec(),
+             p_.max_start_delay > 0
+                 ? ("are rejected as starting more than ~max_start_delay = " + fmt(p_.max_start_delay) + " s ahead").c_str()
+                 : "wait for that time (~max_start_delay is 0: no bound)");
+  if (!p_.enforce_velocity_limits)
+    ROS_WARN("soil_dem_node: ~enforce_velocity_limits is false: commands are followed however fast, but the time step "
+             "was chosen for bucket point speeds up to %.3g m/s (the URDF joint velocity limits); a faster motion is "
+             "not covered by it (contacts may be missed or blow up)",
+             session_->tool_speed_bound());
   std::istringstream preparation(session_->preparation_summary());
   for (std::string line; std::getline(preparation, line);) ROS_INFO("soil_dem_node: %s", line.c_str());
   if (!p_.log_file.empty()) {
@@ -79,7 +131,8 @@ DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
              p_.log_interval, log_->xdmf_path().c_str());
   }
 
-  clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  // /clock is absolute: two simulators on one master would interleave their times.
+  if (p_.publish_clock) clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
   joint_pub_ = nh_.advertise<sensor_msgs::JointState>("joint_states", 10);
   wrench_pub_ = pnh_.advertise<geometry_msgs::WrenchStamped>("bucket_wrench", 10);
   if (p_.publish_world_wrench) wrench_world_pub_ = pnh_.advertise<geometry_msgs::WrenchStamped>("bucket_wrench_world", 10);
@@ -209,10 +262,10 @@ bool DigNode::on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response&
     res.success = true;
     res.message = "bed restored, arm at its initial position, t = " + fmt(session_->time(), 9) + " s";
     ROS_INFO("soil_dem_node: reset: %s", res.message.c_str());
-  } catch (const Error& e) {
+  } catch (const std::exception& e) {
     res.success = false;
-    res.message = e.what();
-    ROS_ERROR("soil_dem_node: reset failed: %s", e.what());
+    res.message = std::string("reset failed, the node stops: ") + e.what();
+    fail_from_handler("~reset");
   }
   return true;
 }
@@ -221,9 +274,12 @@ bool DigNode::on_step(soil_dem::StepSimulation::Request& req, soil_dem::StepSimu
   if (!paused_) {
     res.success = false;
     res.message = "the simulation is running: call ~pause first";
-  } else {
+    res.time = session_->time();
+    return true;
+  }
+  try {
     const ros::WallTime begun = ros::WallTime::now();
-    for (std::uint32_t k = 0; k < req.steps && ros::ok(); ++k) {
+    for (std::uint32_t k = 0; k < req.steps && keep_running(); ++k) {
       step_once();
       publish_due(false);
     }
@@ -232,9 +288,22 @@ bool DigNode::on_step(soil_dem::StepSimulation::Request& req, soil_dem::StepSimu
     publish_due(true);
     res.success = true;
     res.message = "advanced " + std::to_string(req.steps) + " steps";
+  } catch (const std::exception& e) {
+    res.success = false;
+    res.message = std::string("the simulation stopped, the node stops: ") + e.what();
+    fail_from_handler("~step");
   }
   res.time = session_->time();
   return true;
+}
+
+void DigNode::fail_from_handler(const std::string& what) {
+  ROS_ERROR("soil_dem_node: %s failed; stopping", what.c_str());
+  if (!handler_failure_) handler_failure_ = std::current_exception();
+}
+
+void DigNode::rethrow_handler_failure() {
+  if (handler_failure_) std::rethrow_exception(std::exchange(handler_failure_, nullptr));
 }
 
 void DigNode::step_once() {
@@ -274,6 +343,7 @@ void DigNode::publish_due(bool force_all, bool force_log) {
 }
 
 void DigNode::publish_clock() {
+  if (!clock_pub_) return;
   rosgraph_msgs::Clock c;
   c.clock = to_ros_time(session_->time());
   clock_pub_.publish(c);
@@ -397,12 +467,56 @@ void DigNode::publish_diagnostics() {
   kv("trajectories rejected", std::to_string(commands_rejected_));
   kv("stops (empty trajectories, counted as accepted)", std::to_string(commands_stop_));
   kv("last rejection", last_rejection_.empty() ? "none" : last_rejection_);
+  kv("particles that left the domain", std::to_string(session_->particles_left()));
+  kv("last lost-particle report", last_exits_.empty() ? "none" : last_exits_);
+  kv("velocity limits", session_->velocity_limits_enforced() ? "enforced (URDF)" : "not enforced");
+  kv("joint steps at or above a velocity limit", std::to_string(limited_steps_));
+  kv("last velocity-limit report", last_limited_.empty() ? "none" : last_limited_);
   arr.status.push_back(st);
   diag_pub_.publish(arr);
   diag_wall_ = now;
   diag_sim_ = session_->time();
   diag_steps_ = 0;
   step_seconds_ = 0;
+}
+
+void DigNode::report_limits() {
+  for (const tool::JointLimitReport& r : session_->take_limit_report()) {
+    limited_steps_ += r.saturated_steps;
+    const double seconds = static_cast<double>(r.saturated_steps) * session_->dt();
+    std::ostringstream os;
+    os << "joint '" << r.joint << "' commanded at up to " << fmt(r.asked_speed) << " rad/s, URDF velocity limit "
+       << fmt(r.allowed_speed) << " rad/s";
+    if (session_->velocity_limits_enforced())
+      os << ": followed at the limit for " << fmt(seconds) << " s of simulated time since the last report (lagging "
+         << "the command by up to " << fmt(r.max_lag) << " rad)";
+    else
+      os << ": followed as commanded for " << fmt(seconds) << " s (~enforce_velocity_limits is false); the time "
+         << "step, chosen for bucket point speeds up to " << fmt(session_->tool_speed_bound())
+         << " m/s, does not cover this motion";
+    last_limited_ = os.str();
+    ROS_WARN("soil_dem_node: %s", last_limited_.c_str());
+  }
+}
+
+void DigNode::report_exits() {
+  const session::DomainExitReport r = session_->take_exit_report();
+  if (r.particles == 0) return;
+  std::ostringstream os;
+  os << r.particles << " particle(s)";
+  if (r.clumps > 0) os << " (" << r.clumps << " whole clump(s))";
+  os << " left the domain " << fmt_vec(session_->domain_min()) << " - " << fmt_vec(session_->domain_max())
+     << " m since the last report, through";
+  bool first = true;
+  for (std::size_t f = 0; f < r.through_face.size(); ++f) {
+    if (r.through_face[f] == 0) continue;
+    os << (first ? " " : ", ") << session::DomainExitReport::kFaceNames[f] << ": " << r.through_face[f];
+    first = false;
+  }
+  os << "; removed at centres within " << fmt_vec(r.min) << " - " << fmt_vec(r.max) << " m; "
+     << session_->particles_left() << " in all since start-up";
+  last_exits_ = os.str();
+  ROS_WARN("soil_dem_node: %s", last_exits_.c_str());
 }
 
 void DigNode::reanchor() {
@@ -430,19 +544,21 @@ int DigNode::run() {
   run_start_sim_ = session_->time();
   diag_wall_ = ros::WallTime::now();
   diag_sim_ = session_->time();
-  next_viz_ = next_diag_ = ros::WallTime::now();
+  next_viz_ = next_diag_ = next_limit_report_ = ros::WallTime::now();
   publish_due(true, true);
   ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
   int status = 0;
   try {
-    while (ros::ok()) {
+    while (keep_running()) {
       queue->callAvailable();
+      rethrow_handler_failure();
       if (p_.max_sim_time > 0 && session_->time() + 0.5 * session_->dt() >= p_.max_sim_time) {
         ROS_INFO("soil_dem_node: reached ~max_sim_time = %.4g s", p_.max_sim_time);
         break;
       }
       if (paused_) {
         queue->callAvailable(ros::WallDuration(0.01));
+        rethrow_handler_failure();
         // A paused simulator still answers for its state: late subscribers (rviz,
         // robot_state_publisher) get the clock and the joints at a low wall-clock rate.
         const ros::WallTime w = ros::WallTime::now();
@@ -462,16 +578,25 @@ int DigNode::run() {
         publish_particles();
         next_viz_ = now + ros::WallDuration(1.0 / p_.viz_rate);
       }
+      if (now >= next_limit_report_) {
+        report_limits();
+        report_exits();
+        next_limit_report_ = now + ros::WallDuration(kReportPeriod);
+      }
       if (now >= next_diag_) {
         if (now > diag_wall_) publish_diagnostics();
         next_diag_ = now + ros::WallDuration(p_.diagnostics_period);
       }
     }
+    if (stop_requested()) ROS_INFO("soil_dem_node: SIGINT or SIGTERM at t = %.4f s: stopping", session_->time());
     publish_due(true, true);
   } catch (const SimulationError& e) {
     ROS_FATAL("soil_dem_node: the simulation stopped: %s", e.what());
     status = 3;
   } catch (const Error& e) {
+    ROS_FATAL("soil_dem_node: %s", e.what());
+    status = 3;
+  } catch (const std::exception& e) {  // e.g. HDF5 or allocation failures inside a handler
     ROS_FATAL("soil_dem_node: %s", e.what());
     status = 3;
   }

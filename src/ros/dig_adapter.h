@@ -7,6 +7,7 @@
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
 
+#include <exception>
 #include <map>
 #include <memory>
 #include <string>
@@ -19,13 +20,20 @@
 
 namespace soil_dem::ros_node {
 
+// Set from the SIGINT / SIGTERM handler of soil_dem_node (async-signal-safe): the bed preparation
+// and the main loop end as for ros::ok() turning false, but with rosconsole still up, so that the
+// run's summary and the log's close are reported; ros::shutdown() comes after.
+void request_stop();
+bool stop_requested();
+inline bool keep_running() { return ros::ok() && !stop_requested(); }
+
 class DigNode {
  public:
   // Builds the session (prepares the bed) and opens the log. Throws Error / ParamError.
   DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params);
   ~DigNode();
 
-  // Runs until ros::ok() turns false or ~max_sim_time is reached; closes the log. Returns the
+  // Runs until keep_running() turns false or ~max_sim_time is reached; closes the log. Returns the
   // process exit status (0, or 3 when a simulation guard stopped the run).
   int run();
 
@@ -50,6 +58,12 @@ class DigNode {
   bool on_step(soil_dem::StepSimulation::Request& req, soil_dem::StepSimulation::Response& res);
 
   void step_once();
+  // A service handler that hits an engine failure answers the call, keeps the exception here and
+  // the main loop rethrows it (roscpp would swallow it in the handler): the node stops as when
+  // the failure happens while running, with exit status 3.
+  void fail_from_handler(const std::string& what);
+  void rethrow_handler_failure();
+  std::exception_ptr handler_failure_;
   // Publishes what is due at the current time (force_all: every topic now; force_log: the log
   // rows and frame too).
   void publish_due(bool force_all, bool force_log = false);
@@ -60,6 +74,12 @@ class DigNode {
   void publish_energy();
   void publish_particles();
   void publish_diagnostics();
+  // ROS_WARN per joint that the URDF velocity limits saturated (or, not enforced, that was
+  // commanded above them) since the last call; called once per kReportPeriod (2 s) of wall time.
+  void report_limits();
+  // ROS_WARN when particles left the domain since the last call (how many, through which face,
+  // where), at the same period.
+  void report_exits();
   void pace();
   void reanchor();
   void restart_schedules();
@@ -82,7 +102,7 @@ class DigNode {
   // Pacing: wall time and simulated time at the anchor.
   ros::WallTime anchor_wall_;
   double anchor_sim_ = 0;
-  ros::WallTime next_viz_, next_diag_, next_paused_publish_;
+  ros::WallTime next_viz_, next_diag_, next_paused_publish_, next_limit_report_;
   ros::WallTime run_start_wall_;
   double run_start_sim_ = 0;
   // Wall time spent paused (the run's real-time factor counts running time only).
@@ -95,6 +115,9 @@ class DigNode {
   long diag_steps_ = 0;
   double step_seconds_ = 0;  // wall time inside engine steps
   long commands_ok_ = 0, commands_rejected_ = 0, commands_stop_ = 0;
+  long limited_steps_ = 0;  // joint steps saturated to (or commanded above) a velocity limit, all joints
+  std::string last_limited_;  // the last such report
+  std::string last_exits_;    // the last report of particles leaving the domain
   std::string last_rejection_;
   struct RejectionCause {
     ros::WallTime last_logged;

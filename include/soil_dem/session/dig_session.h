@@ -8,6 +8,7 @@
 // node's /clock stays monotonic.
 #pragma once
 
+#include <array>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -17,6 +18,7 @@
 #include "soil_dem/sim/simulation.h"
 #include "soil_dem/metrics/dig_metrics.h"
 #include "soil_dem/scene/scene_config.h"
+#include "soil_dem/tool/joint_limiter.h"
 #include "soil_dem/tool/robot_model.h"
 #include "soil_dem/tool/trajectory_follower.h"
 #include "soil_dem/tool/wrench_average.h"
@@ -36,6 +38,18 @@ struct DigSessionOptions {
   std::vector<std::string> initial_joint_names;
   std::vector<double> initial_joint_positions;
   int threads = 0;  // 0: the scene's value, then OpenMP's default
+  // Saturate the followed motion to the URDF joint velocity limits (tool/joint_limiter.h), as
+  // gazebo_ros_control's joint_limits_interface does. false (for studies): commands are followed
+  // exactly however fast, and the time step, chosen for bucket speeds within the limits
+  // (tool_speed_bound()), no longer covers the motion; commanded speeds above the limits are then
+  // still reported by take_limit_report().
+  bool enforce_velocity_limits = true;
+  // s: a trajectory whose start time lies more than this after the session time is rejected (a
+  // sender stamping with wall-clock time, ~1.7e9 s, would otherwise wait forever). 0: no bound.
+  double max_start_delay = 60.0;
+  // Reports the bed preparation's phases (core/progress.h); returning false cancels it: the
+  // constructor then throws Cancelled (nothing is left behind). Empty: no reports.
+  ProgressHook progress;
 };
 
 // Mean wrench on the bucket over an interval, about the bucket link origin, and the joint torques
@@ -49,6 +63,20 @@ struct WrenchAverage {
   // step's RobotModel::joint_torques (the torque the soil load exerts on the joint).
   Eigen::VectorXd joint_efforts;
   double duration = 0;               // s covered by the average (0: no step yet; then the current wrench)
+};
+
+// Particles that left the simulation domain (the engine removes them, generate/particle_generation
+// and sim/simulation.h): how many, through which face, and where.
+struct DomainExitReport {
+  long particles = 0;  // spheres, a clump's members counted each
+  long clumps = 0;     // of them, whole clumps (a clump leaves whole)
+  // Per face of the domain box, in the order x-, x+, y-, y+, z-, z+ (kFaceNames): the face the
+  // particle centre was farthest beyond when it was removed.
+  std::array<long, 6> through_face{};
+  static constexpr std::array<const char*, 6> kFaceNames{"x-", "x+", "y-", "y+", "z-", "z+"};
+  // m, the box spanned by the particle centres where they were removed (empty: min > max).
+  Vec3 min = Vec3::Constant(std::numeric_limits<double>::infinity());
+  Vec3 max = Vec3::Constant(-std::numeric_limits<double>::infinity());
 };
 
 class DigSession {
@@ -77,8 +105,9 @@ class DigSession {
 
   // Accepts a joint trajectory stamped at absolute session time start_time (the caller maps a
   // zero stamp to time()). Returns the number of past waypoints dropped. An empty trajectory stops
-  // the arm where it is now (TrajectoryFollower). Throws Error (naming the joint or waypoint) and
-  // keeps the current motion when it is invalid.
+  // the arm where it is now (TrajectoryFollower). Throws Error (naming the joint or waypoint, or
+  // both times for a start more than max_start_delay ahead) and keeps the current motion when it
+  // is invalid.
   std::size_t command(const tool::JointTrajectory& trajectory, double start_time);
 
   // Re-prepares the bed (the particle state right after the first preparation; contact history
@@ -91,7 +120,15 @@ class DigSession {
   const ToolBody& bucket() const { return sim_->tools()[tool_index_]; }
   const std::string& world_frame() const { return robot_->base_link(); }
 
-  tool::JointState joint_state() const;  // at time()
+  // The followed joint state at time(): the commanded motion saturated to the URDF velocity limits
+  // (DigSessionOptions::enforce_velocity_limits), what the bucket in the engine does.
+  tool::JointState joint_state() const;
+  // The commanded joint state at time() (the follower's, before the velocity limits).
+  tool::JointState commanded_joint_state() const { return follower_.sample(time()); }
+  // Joints saturated to (or, not enforcing, commanded above) their URDF velocity limit since the
+  // last call: the front end warns with it (throttled by how often it asks).
+  std::vector<tool::JointLimitReport> take_limit_report() { return limiter_.take_report(); }
+  bool velocity_limits_enforced() const { return limiter_.enforced(); }
   Eigen::Isometry3d bucket_pose() const { return bucket().state().T_world_body; }
   // The current (last step's) wrench, and the mean since the last take_wrench_average() call,
   // which restarts the average.
@@ -113,6 +150,15 @@ class DigSession {
   // what the node logs at shutdown and scripts/soil_dem_log.py prints.
   metrics::DigFigures dig_figures() const { return metrics_.figures(work(), fill()); }
 
+  // Particles that left the domain during the steps since the last call (not those lost during
+  // the bed preparation), and restarts the report; the front end warns with it.
+  DomainExitReport take_exit_report();
+  // Particles that left the domain in the steps of the whole session (resets included).
+  long particles_left() const { return particles_left_; }
+  // m, the domain box (scene `domain`).
+  Vec3 domain_min() const;
+  Vec3 domain_max() const;
+
   const tool::TrajectoryFollower& follower() const { return follower_; }
   // m/s, the bound on the bucket's point speed the time step was chosen for (0: none known).
   double tool_speed_bound() const { return tool_speed_bound_; }
@@ -120,7 +166,8 @@ class DigSession {
 
  private:
   void build_run(bool prepare);
-  ToolState tool_state(double engine_time) const;
+  void note_exits();
+  ToolState tool_state(double engine_time);
 
   scene::SceneConfig scene_;          // without its tools (the session adds the bucket)
   scene::ToolConfig tool_cfg_;
@@ -128,6 +175,9 @@ class DigSession {
   std::unique_ptr<tool::RobotModel> robot_;
   Eigen::VectorXd initial_q_;
   tool::TrajectoryFollower follower_;
+  // Between the follower and the bucket: advanced by the engine's calls to the tool driver, once
+  // per step and forward in time.
+  tool::JointLimiter limiter_;
   std::unique_ptr<Simulation> sim_;
   std::size_t tool_index_ = 0;
   // The prepared bed (particles, clumps, bonds, contact history), saved once after preparation
@@ -143,6 +193,12 @@ class DigSession {
   tool::WrenchAverager average_;
   Eigen::VectorXd efforts_;  // N m or N, of the last step's wrench
   metrics::DigMetrics metrics_;
+  // Exits: which particles were already removed (by index), the engine's count then, the report.
+  std::vector<bool> removed_seen_;
+  long removed_count_seen_ = 0;
+  long clumps_removed_seen_ = 0;
+  long particles_left_ = 0;
+  DomainExitReport exits_;
   mutable long fill_step_ = -1;  // steps_ at which fill_ was measured
   mutable tool::FillResult fill_;
 };

@@ -6,6 +6,7 @@
 #include <limits>
 #include <string>
 
+#include "soil_dem/core/progress.h"
 #include "soil_dem/core/types.h"
 
 namespace soil_dem {
@@ -71,6 +72,9 @@ struct RunOptions {
   // drivers (the node's bucket follows commands not known at construction): it enters the
   // critical step as a moving wall's speed does. 0: none known.
   double tool_speed_bound = 0;
+  // Called at the checks of the long preparation phases (deposit(), generate/bed_preparation.h);
+  // returning false cancels the phase (core/progress.h). Empty: no reports.
+  ProgressHook progress;
 };
 
 }  // namespace soil_dem

@@ -40,8 +40,10 @@ class Simulation {
   void run_until(double t);
   // Gravity deposition: runs until the mean kinetic energy per moving particle falls below the
   // threshold or max_time passes; then resets time, step count and dissipation counters.
-  // Returns the settling time, s.
-  double deposit(const scene::DepositionConfig& cfg);
+  // Returns the settling time, s. `phase` names it in progress reports (RunOptions::progress).
+  double deposit(const scene::DepositionConfig& cfg, const std::string& phase = "deposition");
+  // Hands `p` to RunOptions::progress; throws Cancelled when the hook asks to stop.
+  void report_progress(const PhaseProgress& p) const;
 
   const SceneModel& model() const { return *model_; }
   const SimulationState& state() const { return state_; }

@@ -57,7 +57,8 @@ DigSession::DigSession(scene::SceneConfig scene, DigSessionOptions options)
       options_(std::move(options)),
       robot_(load_robot(tool_cfg_, options_)),
       initial_q_(start_position(tool_cfg_, *robot_, options_)),
-      follower_(robot_->joints(), initial_q_) {
+      follower_(robot_->joints(), initial_q_),
+      limiter_(robot_->joints(), options_.enforce_velocity_limits) {
   scene_.tools.clear();
   // The bucket follows live commands, so its speed is not known when the time step is chosen:
   // bound it by the URDF joint velocity limits (every point of the dilated bucket mesh).
@@ -72,8 +73,9 @@ DigSession::~DigSession() {
   if (!prepared_bed_file_.empty()) std::remove(prepared_bed_file_.c_str());
 }
 
-ToolState DigSession::tool_state(double engine_time) const {
-  const tool::JointState s = follower_.sample(time_offset_ + engine_time);
+ToolState DigSession::tool_state(double engine_time) {
+  const double t = time_offset_ + engine_time;
+  const tool::JointState& s = limiter_.update(follower_.sample(t), t);
   ToolState out;
   out.T_world_body = robot_->bucket_pose(s.position);
   const tool::Twist tw = robot_->bucket_twist(s.position, s.velocity);
@@ -97,12 +99,17 @@ std::string private_bed_path() {
 }  // namespace
 
 void DigSession::build_run(bool prepare) {
+  limiter_.reset(follower_.sample(time_offset_), time_offset_);
   RunOptions ro;
   ro.threads = options_.threads;
   ro.track_dissipation = false;
   ro.tool_speed_bound = tool_speed_bound_;
+  ro.progress = options_.progress;
+  // Built aside and swapped in at the end: a reset that fails leaves the previous run intact, so
+  // that the front end can still report on it while it stops.
+  std::unique_ptr<Simulation> sim;
   if (prepared_bed_file_.empty()) {
-    sim_ = std::make_unique<Simulation>(scene_, ro);
+    sim = std::make_unique<Simulation>(scene_, ro);
   } else {
     // The saved bed replaces the particle sources, with its clumps, bonds and contact history.
     scene::SceneConfig again = scene_;
@@ -110,7 +117,7 @@ void DigSession::build_run(bool prepare) {
     again.bed_file = prepared_bed_file_;
     again.deposition.enabled = false;
     again.preparation = {};
-    sim_ = std::make_unique<Simulation>(again, ro);
+    sim = std::make_unique<Simulation>(again, ro);
   }
   MaterialId material = 0;
   while (material < scene_.materials.size() && scene_.materials[material].name != tool_cfg_.material) ++material;
@@ -118,18 +125,28 @@ void DigSession::build_run(bool prepare) {
     throw Error(scene_.source + ": tool '" + tool_cfg_.name + "': unknown material '" + tool_cfg_.material + "'");
   tool::BuiltTool built =
       tool::build_robot_tool(tool_cfg_, *robot_, material, [this](double t) { return tool_state(t); });
-  tool_index_ = sim_->add_tool(std::move(built.body), std::move(built.driver), std::move(built.cavity));
-  deposition_time_ = 0;
+  const std::size_t tool_index = sim->add_tool(std::move(built.body), std::move(built.driver), std::move(built.cavity));
+  double deposition_time = 0;
   if (prepare) {
-    const BedPreparationResult prep = prepare_bed(*sim_, scene_);
-    deposition_time_ = prep.simulated_time;
+    const BedPreparationResult prep = prepare_bed(*sim, scene_);
+    deposition_time = prep.simulated_time;
     preparation_summary_ = prep.summary;
   }
   if (prepared_bed_file_.empty()) {
     const std::string path = private_bed_path();
-    sim_->save_bed(path);  // throws Error naming the file when it cannot be written
+    sim->save_bed(path);  // throws Error naming the file when it cannot be written
     prepared_bed_file_ = path;
   }
+  sim_ = std::move(sim);
+  tool_index_ = tool_index;
+  deposition_time_ = deposition_time;
+  // Grains lost during the preparation are the preparation's business (its summary); from here on
+  // every exit is reported.
+  const ParticleState& ps = sim_->particles();
+  removed_seen_.assign(ps.size(), false);
+  for (std::size_t i = 0; i < ps.size(); ++i) removed_seen_[i] = !ps.active(i);
+  removed_count_seen_ = sim_->removed_particles();
+  clumps_removed_seen_ = sim_->removed_clumps();
   average_.reset();
   efforts_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(robot_->num_joints()));
   metrics_.reset();
@@ -139,12 +156,48 @@ void DigSession::build_run(bool prepare) {
 void DigSession::step() {
   sim_->step();
   ++steps_;
+  if (sim_->removed_particles() != removed_count_seen_) note_exits();
   const ToolBody& b = bucket();
   // The step moved the bucket to the pose at time() before computing the forces there.
   efforts_ = robot_->joint_torques(joint_state().position, b.force_world, b.torque_world);
   average_.add(b.force_world, b.torque_world, b.state().T_world_body, sim_->dt(), efforts_);
   metrics_.sample(time(), sim_->dt(), b.force_world, !b.contacts.empty());
 }
+
+void DigSession::note_exits() {
+  // Only on steps that removed particles: the scan is over the whole bed.
+  const ParticleState& ps = sim_->particles();
+  if (removed_seen_.size() < ps.size()) removed_seen_.resize(ps.size(), false);
+  const Vec3 lo = domain_min(), hi = domain_max();
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (ps.active(i) || removed_seen_[i]) continue;
+    removed_seen_[i] = true;
+    const Vec3& x = ps.position[i];
+    int face = 0;
+    double beyond = -std::numeric_limits<double>::infinity();
+    for (int a = 0; a < 3; ++a) {
+      if (lo[a] - x[a] > beyond) beyond = lo[a] - x[a], face = 2 * a;
+      if (x[a] - hi[a] > beyond) beyond = x[a] - hi[a], face = 2 * a + 1;
+    }
+    ++exits_.through_face[static_cast<std::size_t>(face)];
+    ++exits_.particles;
+    ++particles_left_;
+    exits_.min = exits_.min.cwiseMin(x);
+    exits_.max = exits_.max.cwiseMax(x);
+  }
+  exits_.clumps += sim_->removed_clumps() - clumps_removed_seen_;
+  clumps_removed_seen_ = sim_->removed_clumps();
+  removed_count_seen_ = sim_->removed_particles();
+}
+
+DomainExitReport DigSession::take_exit_report() {
+  DomainExitReport r = exits_;
+  exits_ = DomainExitReport{};
+  return r;
+}
+
+Vec3 DigSession::domain_min() const { return Vec3(scene_.domain.min.x, scene_.domain.min.y, scene_.domain.min.z); }
+Vec3 DigSession::domain_max() const { return Vec3(scene_.domain.max.x, scene_.domain.max.y, scene_.domain.max.z); }
 
 void DigSession::advance_to(double t) {
   while (time() + 0.5 * dt() < t) step();
@@ -153,17 +206,40 @@ void DigSession::advance_to(double t) {
 double DigSession::time() const { return time_offset_ + sim_->time(); }
 
 std::size_t DigSession::command(const tool::JointTrajectory& trajectory, double start_time) {
-  return follower_.command(trajectory, start_time, time());
+  const double now = time();
+  if (!trajectory.points.empty() && options_.max_start_delay > 0 && start_time - now > options_.max_start_delay) {
+    char msg[512];
+    std::snprintf(msg, sizeof msg,
+                  "trajectory: start time %.6f s lies %.6g s after the simulated time now, %.6f s (more than "
+                  "max_start_delay = %.6g s): is the sender stamping with wall-clock time instead of the "
+                  "simulated /clock (use_sim_time)?",
+                  start_time, start_time - now, now, options_.max_start_delay);
+    throw Error(msg);
+  }
+  const std::size_t dropped = follower_.command(trajectory, start_time, now);
+  // A stop holds where the arm is (joint_trajectory_controller's hold takes the actual joint
+  // positions), which lags the command while a joint is saturated.
+  if (trajectory.points.empty()) follower_.hold(limiter_.state().position);
+  return dropped;
 }
 
 void DigSession::reset() {
   const double now = time();
+  const double old_offset = time_offset_;
+  const tool::JointLimiter old_limiter = limiter_;
   follower_.hold(initial_q_);
   time_offset_ = now;
-  build_run(false);
+  try {
+    build_run(false);
+  } catch (...) {
+    // The previous run stays (build_run swaps only at its end), with its clock; its command is gone.
+    time_offset_ = old_offset;
+    limiter_ = old_limiter;
+    throw;
+  }
 }
 
-tool::JointState DigSession::joint_state() const { return follower_.sample(time()); }
+tool::JointState DigSession::joint_state() const { return limiter_.state(); }
 
 WrenchAverage DigSession::current_wrench() const {
   const ToolBody& b = bucket();

@@ -7,7 +7,11 @@
 
 namespace soil_dem {
 
-double Simulation::deposit(const scene::DepositionConfig& cfg) {
+void Simulation::report_progress(const PhaseProgress& p) const {
+  if (model_->options.progress && !model_->options.progress(p)) throw Cancelled(p.phase + ": cancelled");
+}
+
+double Simulation::deposit(const scene::DepositionConfig& cfg, const std::string& phase) {
   const auto count_moving = [&] {
     long moving = 0;
     for (std::size_t i = 0; i < state_.particles.size(); ++i) moving += state_.particles.moving(i) ? 1 : 0;
@@ -20,10 +24,23 @@ double Simulation::deposit(const scene::DepositionConfig& cfg) {
     overrides.hold_tools = true;
     if (cfg.friction) overrides.friction = *cfg.friction;
     ScopedPhase deposition(*this, overrides);
+    PhaseProgress start;  // at once, so that a front end times the phase from its beginning
+    start.phase = phase;
+    start.max_time = cfg.max_time;
+    start.kinetic_threshold = cfg.kinetic_energy_per_particle;
+    report_progress(start);
     while (time() - t0 < cfg.max_time) {
       run_until(time() + cfg.check_interval);
       const long moving = std::max(count_moving(), 1L);
-      if (energies().kinetic() / moving < cfg.kinetic_energy_per_particle) break;
+      const double per_particle = energies().kinetic() / moving;
+      if (per_particle < cfg.kinetic_energy_per_particle) break;
+      PhaseProgress p;
+      p.phase = phase;
+      p.simulated = time() - t0;
+      p.max_time = cfg.max_time;
+      p.kinetic_energy = per_particle;
+      p.kinetic_threshold = cfg.kinetic_energy_per_particle;
+      report_progress(p);
     }
     settled = time() - t0;
     state_.time = 0;

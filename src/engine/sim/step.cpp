@@ -72,7 +72,7 @@ const std::vector<std::int32_t>& bodies_of(const SimulationState& state, StepWor
   return ws.clump_of;
 }
 
-void rebuild_neighbors(const SceneModel& model, const Phase& phase, SimulationState& state, StepWorkspace& ws) {
+void rebuild_neighbors(const SceneModel& /*model*/, const Phase& phase, SimulationState& state, StepWorkspace& ws) {
   ParticleState& ps = state.particles;
   state.neighbors.build(ps, state.walls);
   if (state.clumps.size() > 0) drop_intra_clump_pairs(state, ws);
