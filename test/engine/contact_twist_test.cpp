@@ -133,6 +133,7 @@ scene::SceneConfig held_scene(bool wall) {
   ts::set_dt(sc, 1e-6);
   // The held bodies' kinetic energy (1e12 kg) is not the scene's energy: keep the guard out.
   sc.simulation.blowup_factor = 1e300;
+  sc.simulation.energy_growth_factor = 1e300;
   return sc;
 }
 

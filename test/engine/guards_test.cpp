@@ -146,9 +146,11 @@ TEST(Guards, EnergyBlowUpStopsTheRunBeforeNanIsLeftSilently) {
       stopped = true;
       const std::string msg = e.what();
       SCOPED_TRACE(msg);
+      // The runaway-overlap guard may see the first unstable step before the energy does.
       const bool names_cause = msg.find("energy") != std::string::npos ||
                                msg.find("non-finite") != std::string::npos ||
-                               msg.find("NaN") != std::string::npos;
+                               msg.find("NaN") != std::string::npos ||
+                               msg.find("runaway overlap") != std::string::npos;
       EXPECT_TRUE(names_cause);
       EXPECT_THAT(msg, HasSubstr("step "));
       // If the state holds non-finite values now, the guard fired in the step that made them:

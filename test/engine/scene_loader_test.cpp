@@ -493,7 +493,7 @@ TEST(SceneKeys, UnknownKeyListsAllowedKeys) {
   t.simulation += "  gravty: [0, 0, -1]\n";
   EXPECT_EQ(error_of(t.str()),
             "scene.yaml: simulation.gravty: unknown key (allowed: gravity, time_step, duration, seed, skin,"
-            " global_damping, threads, blowup_factor, plane_strain)");
+            " global_damping, threads, blowup_factor, energy_growth_factor, overlap_limit, plane_strain)");
 }
 
 TEST(SceneKeys, UnknownNestedKey) {

@@ -211,6 +211,8 @@ class Simulation {
   double guard_energy_ = 0;      // J, total energy at the last guard check
   double last_kinetic_ = 0;      // J, after the last step
   double guard_wall_work_ = 0;
+  double growth_energy_ = 0;     // J, total energy when counting began (slow-growth guard)
+  double growth_work_ = 0;       // J, wall_work_ then
   std::unique_ptr<Impl> impl_;
 };
 

@@ -316,6 +316,12 @@ struct SimulationConfig {
   double global_damping = 0; // Cundall lambda, -, [0, 1)
   int threads = 0;           // 0 = OpenMP default
   double blowup_factor = 10; // stop if total energy grows by this factor in 100 steps, > 1
+  // Stop if the total energy exceeds this factor times what the run held when counting began
+  // plus the work of walls and tools since (slow growth the factor per 100 steps misses), > 1.
+  double energy_growth_factor = 2;
+  // Stop if a contact's overlap exceeds this fraction of the smaller radius while stepping (the
+  // spheres are passing through each other or through a wall), > 0.
+  double overlap_limit = 1.0;
   // Plane strain (2-D): spheres on the y = 0 plane move in x-z and spin about y only
   // (docs/particle-models.md). Generation places every centre at y = 0.
   bool plane_strain = false;

@@ -321,8 +321,8 @@ void Simulation::particles_edited() {
     state_.torque[i].setZero();
   }
   compute_forces(0.0);
-  guard_energy_ = energies().total();
-  guard_wall_work_ = wall_work_;
+  guard_energy_ = growth_energy_ = energies().total();
+  guard_wall_work_ = growth_work_ = wall_work_;
 }
 
 void Simulation::make_bonds(const BondSet* adopted) {
@@ -372,8 +372,8 @@ void Simulation::reset_energy_counters() {
   const auto stored = stored_energy();
   stored_reference_ = stored.normal + stored.tangential + stored.bond;
   fracture_reference_ = bonds_.released_energy;
-  guard_energy_ = energies().total();
-  guard_wall_work_ = 0;
+  guard_energy_ = growth_energy_ = energies().total();
+  guard_wall_work_ = growth_work_ = 0;
 }
 
 Simulation::~Simulation() = default;
@@ -411,8 +411,8 @@ std::size_t Simulation::add_tool(ToolBody tool, ToolDriver driver, std::optional
   if (steps_ == 0) {
     reset_energy_counters();
   } else {
-    guard_energy_ = energies().total();
-    guard_wall_work_ = wall_work_;
+    guard_energy_ = growth_energy_ = energies().total();
+    guard_wall_work_ = growth_work_ = wall_work_;
   }
   return tools_.size() - 1;
 }
@@ -509,6 +509,7 @@ void Simulation::compute_forces(double history_dt) {
   c.history_dt = history_dt;
   c.kick = history_dt > 0;
   c.threads = threads_;
+  c.overlap_limit = scene_.simulation.overlap_limit;
   for (auto& a : impl_->accumulators) a = {};
   for (auto& wf : impl_->wall_forces) std::fill(wf.begin(), wf.end(), Vec3::Zero());
   for (auto& ww : impl_->wall_works) std::fill(ww.begin(), ww.end(), 0.0);
@@ -540,7 +541,10 @@ void Simulation::compute_forces(double history_dt) {
         if (observe) {
           if (with_clumps) detail::pair_pass<Law, true, true>(c);
           else detail::pair_pass<Law, true>(c);
-          for (auto& tool : tools_) detail::tool_pass<Law, true>(c, tool, tool_work);
+          for (std::size_t k = 0; k < tools_.size(); ++k) {
+            c.tool_index = static_cast<long>(k);
+            detail::tool_pass<Law, true>(c, tools_[k], tool_work);
+          }
           if (!bonds_.empty()) bond_pass(state_, bonds_, history_dt, &broken_loads);
           if (plane && with_clumps) detail::particle_pass<Law, true, true, true>(c);
           else if (plane) detail::particle_pass<Law, true, true>(c);
@@ -549,7 +553,10 @@ void Simulation::compute_forces(double history_dt) {
         } else {
           if (with_clumps) detail::pair_pass<Law, false, true>(c);
           else detail::pair_pass<Law, false>(c);
-          for (auto& tool : tools_) detail::tool_pass<Law, false>(c, tool, tool_work);
+          for (std::size_t k = 0; k < tools_.size(); ++k) {
+            c.tool_index = static_cast<long>(k);
+            detail::tool_pass<Law, false>(c, tools_[k], tool_work);
+          }
           if (!bonds_.empty()) bond_pass(state_, bonds_, history_dt, &broken_loads);
           if (plane && with_clumps) detail::particle_pass<Law, false, true, true>(c);
           else if (plane) detail::particle_pass<Law, false, true>(c);
@@ -650,6 +657,44 @@ void Simulation::compute_forces(double history_dt) {
     msg << "; " << contact << ". Check the time step (dt = " << fmt(dt_) << " s, critical "
         << fmt(dt_report_.critical) << " s) and the stiffness.";
     throw SimulationError(msg.str());
+  }
+  // Only a step can drive bodies through each other; an evaluation that advances no time may see
+  // a state being arranged from outside (a clump posed in several moves) and leaves it alone.
+  const detail::ThreadAccumulator* deep = nullptr;
+  if (history_dt > 0)
+    for (const auto& a : impl_->accumulators)
+      if (a.overlap_i >= 0 && (!deep || a.overlap_ratio > deep->overlap_ratio)) deep = &a;
+  if (deep) {
+    const std::size_t i = static_cast<std::size_t>(deep->overlap_i);
+    const long o = deep->overlap_other;
+    std::string who, speed;
+    if (o >= 0) {
+      const std::size_t j = static_cast<std::size_t>(o);
+      const Vec3 n = (state_.position[j] - state_.position[i]).normalized();
+      who = "particles " + std::to_string(state_.id[i]) + " and " + std::to_string(state_.id[j]) + " (radii " +
+            fmt(state_.radius[i]) + " and " + fmt(state_.radius[j]) + " m) overlap by " +
+            fmt(deep->overlap_ratio) + " of the smaller radius";
+      speed = fmt(std::abs((state_.velocity[i] - state_.velocity[j]).dot(n)));
+    } else if (o > detail::kToolOther) {
+      const Wall& w = walls_[static_cast<std::size_t>(detail::kWallOther - o)];
+      who = "particle " + std::to_string(state_.id[i]) + " (radius " + fmt(state_.radius[i]) +
+            " m) overlaps wall '" + w.name + "' by " + fmt(deep->overlap_ratio) + " of its radius";
+      speed = fmt((state_.velocity[i] - w.velocity).norm());
+    } else {
+      const ToolBody& t = tools_[static_cast<std::size_t>(detail::kToolOther - o)];
+      who = "particle " + std::to_string(state_.id[i]) + " (radius " + fmt(state_.radius[i]) +
+            " m) overlaps tool '" + t.name() + "' by " + fmt(deep->overlap_ratio) + " of its radius";
+      speed = fmt((state_.velocity[i] - t.state().v_world).norm());
+    }
+    throw SimulationError(
+        "step " + std::to_string(steps_ + 1) + " (t = " + fmt(time_ + dt_) + " s): " + who +
+        " (runaway overlap; limit simulation.overlap_limit = " + fmt(scene_.simulation.overlap_limit) +
+        "): no contact law describes bodies this deep in each other, they are passing through. " +
+        (dt_report_.unstable ? std::string("The time step (") + fmt(dt_) + " s) is above the critical step (" +
+                                   fmt(dt_report_.critical) + " s): the integration is unstable."
+                             : "The contacts are too soft for the impact speed (" + speed +
+                                   " m/s relative), or the time step (" + fmt(dt_) + " s, critical " +
+                                   fmt(dt_report_.critical) + " s) too large: stiffen the contacts or lower the speeds."));
   }
 }
 
@@ -757,6 +802,24 @@ void Simulation::check_guards() {
           " J of wall work (limit: factor " + fmt(scene_.simulation.blowup_factor) +
           "); largest overlap/R* " + fmt(cs.max_overlap_ratio) + ". The time step (" + fmt(dt_) +
           " s, critical " + fmt(dt_report_.critical) + " s) is too large for this scene.");
+    }
+  }
+  // Slow growth: a step below the one-contact estimate can still feed a loaded packing a few per
+  // cent per hundred steps (docs/stability.md), which the factor above never sees. Since counting
+  // began the energy cannot exceed what was there plus what walls, tools and capillary bridges
+  // put in; a stable integration fluctuates around that by a few per cent.
+  {
+    const double input = std::max(0.0, wall_work_ - growth_work_);
+    const double available = std::abs(growth_energy_) + input + cohesion_budget_;
+    if (energy - growth_energy_ - input > (scene_.simulation.energy_growth_factor - 1.0) * available + 1e-300) {
+      throw SimulationError(
+          "step " + std::to_string(steps_) + " (t = " + fmt(time_) + " s): total energy " + fmt(energy) +
+          " J exceeds " + fmt(scene_.simulation.energy_growth_factor) + " times the " + fmt(available) +
+          " J the run held when counting began (" + fmt(growth_energy_) + " J) plus the work of walls and tools (" +
+          fmt(input) + " J) (slow energy growth; limit simulation.energy_growth_factor). The time step (" +
+          fmt(dt_) + " s, " + fmt(dt_ / dt_report_.critical) + " of the critical " + fmt(dt_report_.critical) +
+          " s) is too large for this packing: the critical step is that of one contact, and a loaded packing's "
+          "stiffest mode is faster; lower simulation.time_step.fraction_of_critical (default 0.2).");
     }
   }
   guard_energy_ = energy;

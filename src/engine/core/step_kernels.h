@@ -33,12 +33,34 @@ struct alignas(64) ThreadAccumulator {
   double prescribed_work = 0;  // J: work done on the particles by fixed spheres that move
   double kinetic = 0;          // J after the step (for the per-step blow-up guard)
   long bad_particle = -1;
+  // The deepest contact beyond StepContext::overlap_limit (overlap over the smaller radius), for
+  // the runaway-overlap guard: particle i and the other side (particle index, or kWallOther - w,
+  // or kToolOther - tool).
+  double overlap_ratio = 0;
+  long overlap_i = -1;
+  long overlap_other = 0;
   // Index range this thread's force buffer was written in during the pair pass; the particle
   // pass sums a buffer only there. With contiguous static blocks a thread writes almost only
   // inside its own block, so the reduction costs next to nothing.
   long touched_lo = std::numeric_limits<long>::max();
   long touched_hi = -1;
 };
+
+inline constexpr long kWallOther = -1;           // overlap_other = kWallOther - wall index
+inline constexpr long kToolOther = -(1L << 40);  // overlap_other = kToolOther - tool index
+
+// A contact deeper than the limit is outside every contact law's range (the bodies are passing
+// through each other); its rebound would be a silent wrong answer, so the step stops instead.
+// The comparison is false for NaN, which the non-finite guard reports.
+inline void note_overlap(ThreadAccumulator& acc, double limit, double overlap, double r_min, long i, long other) {
+  if (!(overlap > limit * r_min)) return;
+  const double ratio = overlap / r_min;
+  if (ratio > acc.overlap_ratio) {
+    acc.overlap_ratio = ratio;
+    acc.overlap_i = i;
+    acc.overlap_other = other;
+  }
+}
 
 // The observed energy terms of one contact evaluation, booked on the thread's accumulator.
 inline void book_dissipation(ThreadAccumulator& acc, const contact::ContactOutput& out) {
@@ -62,6 +84,8 @@ struct StepContext {
   double history_dt;  // s, history advance (0 for a force evaluation without time passing)
   bool kick;          // apply the second half kick
   int threads;        // OpenMP threads of this simulation (not the process-wide default)
+  double overlap_limit = std::numeric_limits<double>::infinity();  // fraction of the smaller radius
+  long tool_index = 0;  // the tool tool_pass is evaluating (for the overlap guard's message)
   // Clump scenes: the body of each particle (-1 for a free sphere), the bodies' centres of mass
   // and world inverse inertia tensors, for contact_inv_mass(). Null without clumps.
   const std::int32_t* body_of = nullptr;
@@ -165,6 +189,7 @@ void pair_pass(StepContext& c) {
         in.overlap = rsum - dist;
         in.r_eff = ri * r[j] / rsum;
         in.r_scale = 2.0 * in.r_eff;
+        note_overlap(acc, c.overlap_limit, in.overlap, std::min(ri, r[j]), i, static_cast<long>(j));
         if constexpr (kClumps) {
           in.m_eff = 1.0 / (contact_inv_mass(c, s, i, in.n) + contact_inv_mass(c, s, j, in.n));
         } else {
@@ -263,6 +288,7 @@ void particle_pass(StepContext& c) {
         in.overlap = -gap;
         in.r_eff = ri;
         in.r_scale = ri;
+        note_overlap(acc, c.overlap_limit, in.overlap, ri, i, kWallOther - static_cast<long>(nl.wall[e]));
         if constexpr (kClumps) {
           in.m_eff = contact_mass(c, s, i, in.n);
         } else {
@@ -390,6 +416,7 @@ void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
         in.n = -(T.linear() * tool.mesh().area_normal(k.triangle)).normalized();
       }
       in.overlap = ri + tool.sphero_radius() - k.distance;
+      note_overlap(acc, c.overlap_limit, in.overlap, ri, i, kToolOther - c.tool_index);
       in.r_eff = tool.effective_radius(k.feature, ri);
       in.r_scale = ri;
       in.m_eff = contact_mass(c, s, i, in.n);

@@ -1241,6 +1241,8 @@ SimulationConfig read_simulation(const Value& v) {
   s.global_damping = m.number_or("global_damping", s.global_damping, Range::closed_open(0, 1));
   s.threads = static_cast<int>(m.integer_or("threads", s.threads, Range::closed(0, 1e6)));
   s.blowup_factor = m.number_or("blowup_factor", s.blowup_factor, Range::greater(1));
+  s.energy_growth_factor = m.number_or("energy_growth_factor", s.energy_growth_factor, Range::greater(1));
+  s.overlap_limit = m.number_or("overlap_limit", s.overlap_limit, Range::greater(0));
   s.plane_strain = m.boolean_or("plane_strain", s.plane_strain);
   m.finish();
   return s;
