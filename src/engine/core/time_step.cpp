@@ -126,6 +126,10 @@ TimeStepReport compute_time_step(const scene::SceneConfig& scene, const Particle
   // Two bodies can meet head-on, each at the largest speed seen.
   rep.velocity_scale = std::max(2.0 * v_max + fall + wall_speed, 1e-3);
 
+  // The deepest overlap an impact at the velocity scale would reach, over the smaller radius
+  // (elastic: Hertz's closed form, or v sqrt(m*/k_n) for the linear spring).
+  double impact_overlap = 0;
+  std::string impact_source;
   auto consider_candidates = [&](MaterialId a, MaterialId b, bool wall, const Smallest& sa, const Smallest& sb) {
     const PairParams& p = pairs(a, b);
     const double m_eff = wall ? sa.mass : 0.5 * sa.mass;  // two smallest spheres meet
@@ -148,6 +152,15 @@ TimeStepReport compute_time_step(const scene::SceneConfig& scene, const Particle
     if (limit < rep.stability) {
       rep.stability = limit;
       rep.stability_source = "stability limit 2/omega of the " + who;
+    }
+    const double v = rep.velocity_scale;
+    const double depth = p.law == scene::NormalLaw::hertz
+                             ? std::pow(15.0 * me * v * v / (16.0 * p.e_star * std::sqrt(r_eff)), 0.4)
+                             : v * std::sqrt(me / kn);
+    const double ratio = depth / (wall ? ra : std::min(ra, rb));
+    if (std::isfinite(ratio) && ratio > impact_overlap) {
+      impact_overlap = ratio;
+      impact_source = who;
     }
     rep.contact_time = std::min(rep.contact_time, contact_time);
   };
@@ -212,6 +225,23 @@ TimeStepReport compute_time_step(const scene::SceneConfig& scene, const Particle
 
   const auto& ts = scene.simulation.time_step;
   rep.dt = ts.dt ? *ts.dt : ts.fraction_of_critical.value_or(0.2) * rep.critical;
+  // Two ways a run can be stable and still wrong, said before it starts (docs/stability.md): a
+  // contact resolved by fewer than 3 steps (at 0.9 and 1.0 of the critical step an elastic linear
+  // impact rebounds with e = 0.45 and 2.6), and contacts so soft for the speeds that an impact
+  // would go deeper than a quarter of the radius (a 10 m/s tool into 1e7 Pa grains: 0.55 R).
+  if (std::isfinite(rep.contact_time) && rep.dt * 3.0 > rep.contact_time)
+    std::fprintf(stderr,
+                 "warning: %s: simulation.time_step: dt %s s resolves the shortest contact (%s s) in %.2g steps; "
+                 "below 3 the restitution and the peak forces are wrong (docs/stability.md)\n",
+                 scene.source.c_str(), fmt(rep.dt).c_str(), fmt(rep.contact_time).c_str(),
+                 rep.contact_time / rep.dt);
+  if (impact_overlap > 0.25)
+    std::fprintf(stderr,
+                 "warning: %s: an impact at the velocity scale %s m/s would overlap %s of the radius in the %s: "
+                 "the contacts are too soft for these speeds (the run stops if an overlap exceeds "
+                 "simulation.overlap_limit of the radius; docs/stability.md)\n",
+                 scene.source.c_str(), fmt(rep.velocity_scale).c_str(), fmt(impact_overlap).c_str(),
+                 impact_source.c_str());
   if (rep.dt > rep.critical) {
     const std::string msg = scene.source + ": simulation.time_step: dt " + fmt(rep.dt) +
                             " s is above the critical step " + fmt(rep.critical) + " s (" +
