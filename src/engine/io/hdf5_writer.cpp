@@ -197,8 +197,22 @@ Hdf5FrameWriter::Hdf5FrameWriter(const scene::FrameOutput& cfg, const std::strin
   {
     Handle fcpl = m.plist(H5P_FILE_CREATE, "file");
     m.check(H5Pset_obj_track_times(fcpl, false), "H5Pset_obj_track_times", "file");
-    m.file = Handle(m.check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT), "H5Fcreate"),
-                    H5Fclose);
+    // A long run's memory (docs/stability.md#memory-of-long-runs): by default HDF5's metadata
+    // cache adapts up to 32 MiB and its free lists keep up to 16 MiB of freed blocks, which a long
+    // run writing frames fills over its first few hundred frames. A file written frame after frame
+    // and never read back needs neither: both are held to a few MiB.
+    Handle fapl = m.plist(H5P_FILE_ACCESS, "file access");
+    H5AC_cache_config_t mdc;
+    mdc.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+    m.check(H5Pget_mdc_config(fapl, &mdc), "H5Pget_mdc_config", "file");
+    mdc.set_initial_size = true;
+    mdc.initial_size = 1 << 20;
+    mdc.min_size = 1 << 20;
+    mdc.max_size = 4 << 20;
+    m.check(H5Pset_mdc_config(fapl, &mdc), "H5Pset_mdc_config", "file");
+    m.check(H5set_free_list_limits(1 << 20, 1 << 18, 1 << 20, 1 << 18, 1 << 20, 1 << 18), "H5set_free_list_limits",
+            "library");
+    m.file = Handle(m.check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, fapl), "H5Fcreate"), H5Fclose);
   }
 
   const scene::SceneConfig& sc = sim.scene();
