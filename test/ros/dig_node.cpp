@@ -317,7 +317,10 @@ TEST_F(DigNodeTest, EngineFailureInStepServiceStopsTheNode) {
   s.request.steps = 50;
   ASSERT_TRUE(ros::service::call("/step_failure/sim/step", s));
   EXPECT_FALSE(s.response.success);
-  EXPECT_NE(s.response.message.find("blow-up"), std::string::npos) << s.response.message;
+  // dt 20x the critical step: a guard stops it (the runaway overlap fires first, else the blow-up).
+  EXPECT_TRUE(s.response.message.find("runaway overlap") != std::string::npos ||
+              s.response.message.find("blow-up") != std::string::npos)
+      << s.response.message;
   EXPECT_EQ(wait_exit(pid, 60.0), 3) << read_all(out);
   EXPECT_NE(read_all(out).find("the simulation stopped"), std::string::npos) << read_all(out);
   std::remove(out.c_str());
@@ -403,7 +406,7 @@ TEST_F(DigNodeTest, PausedAtStartWithTheBedVisible) {
   ASSERT_TRUE(wait_for([] { return rec->clouds > 0 && !rec->joints.empty() && rec->clock >= 0; }, 240.0))
       << "no particles / joint_states / clock from soil_dem_node";
   bed = rec->last_cloud;
-  EXPECT_EQ(bed.width, 500u);
+  EXPECT_EQ(bed.width, 1000u);  // the bed of dig_node.test
   EXPECT_EQ(bed.fields.size(), 5u);
   EXPECT_EQ(bed.fields[3].name, "radius");
   const double c0 = rec->clock;
@@ -648,7 +651,7 @@ TEST_F(DigNodeTest, SigintLeavesACompleteLog) {
   EXPECT_GT(count, 50);
   const hid_t pos = H5Dopen2(f, "/frames/000010/position", H5P_DEFAULT);
   ASSERT_GE(pos, 0);
-  std::vector<double> xyz(500 * 3);
+  std::vector<double> xyz(1000 * 3);
   EXPECT_GE(H5Dread(pos, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, xyz.data()), 0);
   H5Dclose(pos);
   const hid_t force = H5Dopen2(f, "/series/bucket/force_world", H5P_DEFAULT);

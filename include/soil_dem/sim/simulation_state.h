@@ -31,6 +31,9 @@ struct EnergyLedger {
   double guard_wall_work = 0;
   double last_kinetic = 0;
   double cohesion_budget = 0;
+  // Slow-growth guard: the total energy and the wall work when counting began.
+  double growth_energy = 0;
+  double growth_work = 0;
 };
 
 struct SimulationState {

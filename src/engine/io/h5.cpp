@@ -56,10 +56,22 @@ void File::ok(herr_t r, const std::string& call, const std::string& object) cons
        (desc.empty() ? "" : ": " + desc));
 }
 
-Id File::create() const {
+Id File::create(Caches caches) const {
   Id fcpl(check(H5Pcreate(H5P_FILE_CREATE), "H5Pcreate"), H5Pclose);
   ok(H5Pset_obj_track_times(fcpl, false), "H5Pset_obj_track_times");
-  const hid_t f = H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
+  Id fapl(check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate"), H5Pclose);
+  if (caches == Caches::streaming) {
+    H5AC_cache_config_t mdc;
+    mdc.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+    ok(H5Pget_mdc_config(fapl, &mdc), "H5Pget_mdc_config");
+    mdc.set_initial_size = true;
+    mdc.initial_size = 1 << 20;
+    mdc.min_size = 1 << 20;
+    mdc.max_size = 4 << 20;
+    ok(H5Pset_mdc_config(fapl, &mdc), "H5Pset_mdc_config");
+    ok(H5set_free_list_limits(1 << 20, 1 << 18, 1 << 20, 1 << 18, 1 << 20, 1 << 18), "H5set_free_list_limits");
+  }
+  const hid_t f = H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, fcpl, fapl);
   if (f < 0) {
     last_error();
     fail("cannot create the file (does its folder exist and is it writable?)");

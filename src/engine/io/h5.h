@@ -50,6 +50,13 @@ struct Layout {
   bool extendable = false;  // maximum rows unlimited
 };
 
+// How much HDF5 may cache for a file. `streaming`: for a file written object after object and
+// never read back (frames of a long run). By default HDF5's metadata cache adapts up to 32 MiB and
+// its free lists keep up to 16 MiB of freed blocks, which a long run writing frames fills over
+// its first few hundred frames; streaming holds the cache to 1-4 MiB and the free lists (process
+// wide) to 1 MiB.
+enum class Caches { library_default, streaming };
+
 // HDF5 calls on one file: a failure throws soil_dem::Error "<path>: HDF5 <call> '<object>'
 // failed: <HDF5's description>".
 class File {
@@ -64,7 +71,7 @@ class File {
   void ok(herr_t r, const std::string& call, const std::string& object = {}) const;
 
   // Creates (truncates) the file / opens it for reading.
-  Id create() const;
+  Id create(Caches caches = Caches::library_default) const;
   Id open_read() const;
   // Opens for writing, creating the file when it does not exist.
   Id open_write() const;

@@ -53,7 +53,9 @@ Hdf5FrameWriter::Hdf5FrameWriter(const scene::FrameOutput& cfg, const std::strin
   }
   m.wall_count = sim.walls().size();
 
-  m.file = h.create();
+  // A long run's memory (docs/stability.md#memory-of-long-runs): frames are written one after
+  // the other and never read back, so HDF5's caches are held to a few MiB.
+  m.file = h.create(h5::Caches::streaming);
 
   const scene::SceneConfig& sc = sim.scene();
   const hid_t root = m.file.get();

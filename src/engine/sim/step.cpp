@@ -141,6 +141,7 @@ void compute_forces(const SceneModel& model, const Phase& phase, SimulationState
   c.history_dt = history_dt;
   c.kick = history_dt > 0;
   c.threads = model.threads;
+  c.overlap_limit = model.scene.simulation.overlap_limit;
   for (auto& a : ws.accumulators) a = {};
   for (auto& wf : ws.wall_forces) std::fill(wf.begin(), wf.end(), Vec3::Zero());
   for (auto& ww : ws.wall_works) std::fill(ww.begin(), ww.end(), 0.0);
@@ -172,7 +173,10 @@ void compute_forces(const SceneModel& model, const Phase& phase, SimulationState
         if (observe) {
           if (with_clumps) detail::pair_pass<Law, true, true>(c);
           else detail::pair_pass<Law, true>(c);
-          for (auto& tool : state.tools) detail::tool_pass<Law, true>(c, tool, tool_work);
+          for (std::size_t k = 0; k < state.tools.size(); ++k) {
+            c.tool_index = static_cast<long>(k);
+            detail::tool_pass<Law, true>(c, state.tools[k], tool_work);
+          }
           if (!state.bonds.empty()) bond_pass(ps, state.bonds, history_dt, &broken_loads);
           if (plane && with_clumps) detail::particle_pass<Law, true, true, true>(c);
           else if (plane) detail::particle_pass<Law, true, true>(c);
@@ -181,7 +185,10 @@ void compute_forces(const SceneModel& model, const Phase& phase, SimulationState
         } else {
           if (with_clumps) detail::pair_pass<Law, false, true>(c);
           else detail::pair_pass<Law, false>(c);
-          for (auto& tool : state.tools) detail::tool_pass<Law, false>(c, tool, tool_work);
+          for (std::size_t k = 0; k < state.tools.size(); ++k) {
+            c.tool_index = static_cast<long>(k);
+            detail::tool_pass<Law, false>(c, state.tools[k], tool_work);
+          }
           if (!state.bonds.empty()) bond_pass(ps, state.bonds, history_dt, &broken_loads);
           if (plane && with_clumps) detail::particle_pass<Law, false, true, true>(c);
           else if (plane) detail::particle_pass<Law, false, true>(c);
@@ -282,6 +289,46 @@ void compute_forces(const SceneModel& model, const Phase& phase, SimulationState
     msg << "; " << contact << ". Check the time step (dt = " << fmt(model.dt()) << " s, critical "
         << fmt(model.time_step.critical) << " s) and the stiffness.";
     throw SimulationError(msg.str());
+  }
+  // Only a step can drive bodies through each other; an evaluation that advances no time may see
+  // a state being arranged from outside (a clump posed in several moves) and leaves it alone.
+  const detail::ThreadAccumulator* deep = nullptr;
+  if (history_dt > 0)
+    for (const auto& a : ws.accumulators)
+      if (a.overlap_i >= 0 && (!deep || a.overlap_ratio > deep->overlap_ratio)) deep = &a;
+  if (deep) {
+    const std::size_t i = static_cast<std::size_t>(deep->overlap_i);
+    const long o = deep->overlap_other;
+    const double dt = model.dt();
+    const TimeStepReport& ts = model.time_step;
+    std::string who, speed;
+    if (o >= 0) {
+      const std::size_t j = static_cast<std::size_t>(o);
+      const Vec3 n = (ps.position[j] - ps.position[i]).normalized();
+      who = "particles " + std::to_string(ps.id[i]) + " and " + std::to_string(ps.id[j]) + " (radii " +
+            fmt(ps.radius[i]) + " and " + fmt(ps.radius[j]) + " m) overlap by " + fmt(deep->overlap_ratio) +
+            " of the smaller radius";
+      speed = fmt(std::abs((ps.velocity[i] - ps.velocity[j]).dot(n)));
+    } else if (o > detail::kToolOther) {
+      const Wall& w = state.walls[static_cast<std::size_t>(detail::kWallOther - o)];
+      who = "particle " + std::to_string(ps.id[i]) + " (radius " + fmt(ps.radius[i]) + " m) overlaps wall '" +
+            w.name + "' by " + fmt(deep->overlap_ratio) + " of its radius";
+      speed = fmt((ps.velocity[i] - w.velocity).norm());
+    } else {
+      const ToolBody& tb = state.tools[static_cast<std::size_t>(detail::kToolOther - o)];
+      who = "particle " + std::to_string(ps.id[i]) + " (radius " + fmt(ps.radius[i]) + " m) overlaps tool '" +
+            tb.name() + "' by " + fmt(deep->overlap_ratio) + " of its radius";
+      speed = fmt((ps.velocity[i] - tb.state().v_world).norm());
+    }
+    throw SimulationError(
+        "step " + std::to_string(state.steps + 1) + " (t = " + fmt(state.time + dt) + " s): " + who +
+        " (runaway overlap; limit simulation.overlap_limit = " + fmt(model.scene.simulation.overlap_limit) +
+        "): no contact law describes bodies this deep in each other, they are passing through. " +
+        (ts.unstable ? std::string("The time step (") + fmt(dt) + " s) is above the critical step (" +
+                           fmt(ts.critical) + " s): the integration is unstable."
+                     : "The contacts are too soft for the impact speed (" + speed +
+                           " m/s relative), or the time step (" + fmt(dt) + " s, critical " + fmt(ts.critical) +
+                           " s) too large: stiffen the contacts or lower the speeds."));
   }
 }
 
@@ -401,6 +448,27 @@ void check_guards(const SceneModel& model, const Phase& phase, SimulationState& 
           " s, critical " + fmt(model.time_step.critical) + " s) is too large for this scene.");
     }
   }
+  // Slow growth: a step below the one-contact estimate can still feed a loaded packing a few per
+  // cent per hundred steps (docs/stability.md), which the factor above never sees. Since counting
+  // began the energy cannot exceed what was there plus what walls, tools and capillary bridges
+  // put in; a stable integration fluctuates around that by a few per cent.
+  {
+    const EnergyLedger& l = state.ledger;
+    const double dt = model.dt();
+    const double input = std::max(0.0, l.wall_work - l.growth_work);
+    const double available = std::abs(l.growth_energy) + input + l.cohesion_budget;
+    const double factor = model.scene.simulation.energy_growth_factor;
+    if (energy - l.growth_energy - input > (factor - 1.0) * available + 1e-300) {
+      throw SimulationError(
+          "step " + std::to_string(state.steps) + " (t = " + fmt(state.time) + " s): total energy " + fmt(energy) +
+          " J exceeds " + fmt(factor) + " times the " + fmt(available) + " J the run held when counting began (" +
+          fmt(l.growth_energy) + " J) plus the work of walls and tools (" + fmt(input) +
+          " J) (slow energy growth; limit simulation.energy_growth_factor). The time step (" + fmt(dt) + " s, " +
+          fmt(dt / model.time_step.critical) + " of the critical " + fmt(model.time_step.critical) +
+          " s) is too large for this packing: the critical step is that of one contact, and a loaded packing's "
+          "stiffest mode is faster; lower simulation.time_step.fraction_of_critical (default 0.2).");
+    }
+  }
   state.ledger.guard_energy = energy;
   state.ledger.guard_wall_work = state.ledger.wall_work;
 }
@@ -446,13 +514,14 @@ void reset_ledger(const SceneModel& model, const Phase& phase, SimulationState& 
   l.friction = 0;
   for (auto& w : state.walls) w.work = 0;
   l.fracture_reference = state.bonds.released_energy;
-  l.guard_energy = energies(model, phase, state).total();
-  l.guard_wall_work = 0;
+  l.guard_energy = l.growth_energy = energies(model, phase, state).total();
+  l.guard_wall_work = l.growth_work = 0;
 }
 
 void restart_guard(const SceneModel& model, const Phase& phase, SimulationState& state) {
-  state.ledger.guard_energy = energies(model, phase, state).total();
-  state.ledger.guard_wall_work = state.ledger.wall_work;
+  EnergyLedger& l = state.ledger;
+  l.guard_energy = l.growth_energy = energies(model, phase, state).total();
+  l.guard_wall_work = l.growth_work = l.wall_work;
 }
 
 }  // namespace soil_dem
