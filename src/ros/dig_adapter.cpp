@@ -368,14 +368,16 @@ void DigNode::publish_joint_states() {
 void DigNode::publish_wrench() {
   const session::WrenchAverage w = session_->take_wrench_average();
   geometry_msgs::WrenchStamped m;
-  m.header.stamp = to_ros_time(session_->time());
+  // A mean over the interval belongs to its middle (a filter reading the stamp as the sample's
+  // time would otherwise lag the load by half an interval); without steps since (paused), now.
+  m.header.stamp = to_ros_time(std::max(0.0, session_->time() - 0.5 * w.duration));
   m.header.frame_id = session_->robot().bucket_link();
   m.wrench = to_wrench(w.force_body, w.torque_body);
   wrench_pub_.publish(m);
   if (wrench_world_pub_) {
-    // Torque about the bucket link origin, expressed in the world frame.
+    // The torque about the world frame's origin (a wrench in a frame is taken about its origin).
     m.header.frame_id = session_->world_frame();
-    m.wrench = to_wrench(w.force_world, w.torque_world);
+    m.wrench = to_wrench(w.force_world, w.torque_world_origin);
     wrench_world_pub_.publish(m);
   }
 }

@@ -74,17 +74,26 @@ TEST(DigSession, WrenchAverageIsTimeWeightedAndRestarts) {
   (void)s.take_wrench_average();
   Vec3 sum = Vec3::Zero();
   Vec3 sum_body = Vec3::Zero();
+  Vec3 sum_origin = Vec3::Zero();
   int n = 0;
   for (; n < 50; ++n) {
     s.step();
     sum += s.current_wrench().force_world;
     sum_body += s.current_wrench().force_body;
+    // About the world origin: the torque about the bucket origin plus its lever.
+    const WrenchAverage now = s.current_wrench();
+    EXPECT_NEAR((now.torque_world_origin -
+                 (now.torque_world + s.bucket_pose().translation().cross(now.force_world))).norm(),
+                0.0, 1e-9 * (1 + now.torque_world_origin.norm()));
+    sum_origin += now.torque_world_origin;
   }
   const WrenchAverage avg = s.take_wrench_average();
   EXPECT_NEAR(avg.duration, n * s.dt(), 1e-12);
   EXPECT_GT(sum.norm(), 0.0);
   EXPECT_NEAR((avg.force_world - sum / n).norm(), 0.0, 1e-9 * (1 + sum.norm()));
   EXPECT_NEAR((avg.force_body - sum_body / n).norm(), 0.0, 1e-9 * (1 + sum.norm()));
+  EXPECT_NEAR((avg.torque_world_origin - sum_origin / n).norm(), 0.0, 1e-9 * (1 + sum_origin.norm()));
+  EXPECT_GT((avg.torque_world_origin - avg.torque_world).norm(), 1.0);  // the lever is metres
   // Without steps since the last take, the average is the current wrench.
   const WrenchAverage again = s.take_wrench_average();
   EXPECT_EQ(again.duration, 0.0);

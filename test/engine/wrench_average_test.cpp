@@ -105,6 +105,19 @@ TEST(WrenchAverage, BodyFrameMeanOfATurningBucket) {
   EXPECT_LT((a.mean_torque_world() - Vec3(0, tau, 0)).norm(), 1e-9 * tau);
 }
 
+TEST(WrenchAverage, TorqueAboutTheWorldOriginOfAMovingBucket) {
+  // A constant force on a bucket whose origin moves along x: the torque about the world origin
+  // is the mean of p x f, here (mean p) x f because p is linear in time, plus the body torque.
+  WrenchAverager a;
+  const Vec3 f(0.0, 0.0, 1000.0), tau(0.0, 50.0, 0.0);
+  for (int k = 0; k < 100; ++k) a.add(f, tau, rot_z(0.0, Vec3(5.0 + 0.01 * k, 0.0, -0.1)), 1e-3);
+  const Vec3 p_mean(5.0 + 0.01 * 49.5, 0.0, -0.1);
+  const Vec3 expect = tau + p_mean.cross(f);
+  EXPECT_NEAR((a.mean_torque_world_origin() - expect).norm(), 0.0, 1e-9 * expect.norm());
+  EXPECT_NEAR(a.mean_torque_world_origin().y(), 50.0 - 5.495 * 1000.0, 1e-6);  // z up, x out: -y
+  EXPECT_NEAR((a.mean_torque_world() - tau).norm(), 0.0, 1e-12);
+}
+
 TEST(WrenchAverage, ResetAndEmpty) {
   WrenchAverager a;
   EXPECT_EQ(a.mean_force_world(), Vec3::Zero());

@@ -56,6 +56,7 @@ using soil_dem::tool::JointTrajectory;
 struct Recorder {
   std::vector<sensor_msgs::JointState> joints;
   std::vector<geometry_msgs::WrenchStamped> wrench;
+  std::vector<geometry_msgs::WrenchStamped> wrench_world;
   std::vector<soil_dem::BucketFill> fill;
   std::vector<soil_dem::DigEnergy> energy;
   std::vector<rosgraph_msgs::Log> errors;
@@ -78,6 +79,7 @@ class DigNodeTest : public ::testing::Test {
     rec = std::make_unique<Recorder>();
     subs.push_back(subscribe<sensor_msgs::JointState>("joint_states", 1000, [](const auto& m) { rec->joints.push_back(*m); }));
     subs.push_back(subscribe<geometry_msgs::WrenchStamped>("soil_dem/bucket_wrench", 1000, [](const auto& m) { rec->wrench.push_back(*m); }));
+    subs.push_back(subscribe<geometry_msgs::WrenchStamped>("soil_dem/bucket_wrench_world", 1000, [](const auto& m) { rec->wrench_world.push_back(*m); }));
     subs.push_back(subscribe<soil_dem::BucketFill>("soil_dem/bucket_fill", 1000, [](const auto& m) { rec->fill.push_back(*m); }));
     subs.push_back(subscribe<soil_dem::DigEnergy>("soil_dem/dig_energy", 1000, [](const auto& m) { rec->energy.push_back(*m); }));
     subs.push_back(subscribe<rosgraph_msgs::Clock>("/clock", 1000, [](const auto& m) { rec->clock = m->clock.toSec(); }));
@@ -455,6 +457,7 @@ TEST_F(DigNodeTest, DigThroughTheCommandTopic) {
   soil_dem::tool::TrajectoryFollower ref(model->joints(), start_q);
   ref.command(dig, stamp, stamp - 0.3);
   rec->wrench.clear();
+  rec->wrench_world.clear();
   rec->fill.clear();
   command.publish(to_msg(dig, stamp));
   const double end = stamp + dig.points.back().time_from_start;
@@ -490,6 +493,62 @@ TEST_F(DigNodeTest, DigThroughTheCommandTopic) {
   EXPECT_LT(max_force(stamp - 0.3, stamp + 0.5), 1.0);
   const double in_soil = max_force(stamp + 1.0, stamp + 4.5);
   EXPECT_GT(in_soil, 50.0);
+  // Convention: the soil's load on the bucket (no weight: zero in the air, above). Digging down
+  // into the bed (1 to 2 s in) the soil pushes the bucket up: world +z, while the bed is
+  // symmetric about the arm plane (x-z), so the mean out-of-plane force is small.
+  double fz = 0, fy = 0;
+  int in_window = 0;
+  for (const auto& w : rec->wrench_world) {
+    const double t = w.header.stamp.toSec();
+    if (t < stamp + 1.0 || t > stamp + 2.0) continue;
+    EXPECT_EQ(w.header.frame_id, model->base_link());
+    fz += w.wrench.force.z;
+    fy += w.wrench.force.y;
+    ++in_window;
+  }
+  ASSERT_GT(in_window, 50);
+  EXPECT_GT(fz / in_window, 1000.0);
+  EXPECT_LT(std::abs(fy), 0.05 * fz);
+  // Each message is the mean over its 10 ms (~wrench_rate 100 Hz) and stamped at the interval's
+  // middle: half-way between multiples of 10 ms (within a time step).
+  int stamped = 0;
+  for (const auto& w : rec->wrench) {
+    const double t = w.header.stamp.toSec();
+    if (t < stamp + 0.5 || t > end) continue;
+    const double phase = t / 0.01 - std::floor(t / 0.01);
+    EXPECT_NEAR(phase, 0.5, 0.05) << "t = " << t;
+    ++stamped;
+  }
+  EXPECT_GT(stamped, 300);
+  // Frames: ~bucket_wrench in the bucket frame, ~bucket_wrench_world in the world frame with its
+  // torque about the world origin: rotating the first with tf (at the common stamp) and moving its
+  // torque to the world origin gives the second. The body mean averages each step's rotation, so
+  // a bucket turning ~0.5 rad/s over 10 ms differs by under 1 %; a wrong frame or reference point
+  // (metres of lever) by far more.
+  std::map<std::int64_t, const geometry_msgs::WrenchStamped*> world_at;
+  for (const auto& w : rec->wrench_world) world_at[w.header.stamp.toNSec()] = &w;
+  int compared = 0;
+  for (std::size_t k = 0; k < rec->wrench.size() && compared < 20; k += 7) {
+    const auto& b = rec->wrench[k];
+    const double t = b.header.stamp.toSec();
+    const auto it = world_at.find(b.header.stamp.toNSec());
+    if (t < stamp + 1.0 || t > stamp + 4.5 || it == world_at.end()) continue;
+    const Eigen::Vector3d fb(b.wrench.force.x, b.wrench.force.y, b.wrench.force.z);
+    const Eigen::Vector3d tb(b.wrench.torque.x, b.wrench.torque.y, b.wrench.torque.z);
+    const auto& ww = it->second->wrench;
+    const Eigen::Vector3d fw(ww.force.x, ww.force.y, ww.force.z), tw(ww.torque.x, ww.torque.y, ww.torque.z);
+    if (fw.norm() < 100.0) continue;
+    geometry_msgs::TransformStamped T;
+    ASSERT_NO_THROW(T = tf_buffer->lookupTransform(model->base_link(), model->bucket_link(), b.header.stamp,
+                                                   ros::Duration(5.0)));
+    const Eigen::Quaterniond q(T.transform.rotation.w, T.transform.rotation.x, T.transform.rotation.y,
+                               T.transform.rotation.z);
+    const Eigen::Vector3d p(T.transform.translation.x, T.transform.translation.y, T.transform.translation.z);
+    EXPECT_LT((q * fb - fw).norm(), 0.02 * fw.norm() + 1.0) << "t = " << t;
+    EXPECT_LT((q * tb + p.cross(fw) - tw).norm(), 0.02 * (tw.norm() + p.norm() * fw.norm()) + 1.0) << "t = " << t;
+    ++compared;
+  }
+  EXPECT_GE(compared, 10);
   // Joint efforts (the soil load's torques) likewise: every message has one per joint, zero in the
   // air, and in the soil of the order of the force times the arm's lever of metres.
   double effort_air = 0, effort_soil = 0;

@@ -53,10 +53,12 @@ struct DigSessionOptions {
 };
 
 // Mean wrench on the bucket over an interval, about the bucket link origin, and the joint torques
-// it induces.
+// it induces. The wrench is the soil's load on the bucket (contact forces of the grains on it; no
+// weight of the bucket or the arm, which are driven kinematically).
 struct WrenchAverage {
   Vec3 force_world = Vec3::Zero();   // N
-  Vec3 torque_world = Vec3::Zero();  // N m
+  Vec3 torque_world = Vec3::Zero();  // N m, about the bucket link origin
+  Vec3 torque_world_origin = Vec3::Zero();  // N m, about the world frame's origin
   Vec3 force_body = Vec3::Zero();    // N, in the bucket frame
   Vec3 torque_body = Vec3::Zero();   // N m, in the bucket frame
   // N m (N for prismatic joints), one per joint in chain order: the mean over the interval of each

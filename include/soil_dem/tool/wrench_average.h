@@ -29,6 +29,10 @@ class WrenchAverager {
   Vec3 mean_torque_world() const { return mean(torque_world_); }
   Vec3 mean_force_body() const { return mean(force_body_); }
   Vec3 mean_torque_body() const { return mean(torque_body_); }
+  // N m, about the world frame's origin, in the world frame: the mean of each step's
+  // torque_world + p x force_world with p the body origin then (a moving bucket's lever changes
+  // within the interval, so this is not the mean torque shifted by the mean position).
+  Vec3 mean_torque_world_origin() const { return mean(torque_origin_); }
   // Empty when no add since the last reset brought joint torques.
   Eigen::VectorXd mean_joint_torques() const {
     return duration_ > 0 ? Eigen::VectorXd(joint_torques_ / duration_) : Eigen::VectorXd();
@@ -38,6 +42,7 @@ class WrenchAverager {
   Vec3 mean(const Vec3& integral) const { return duration_ > 0 ? Vec3(integral / duration_) : Vec3::Zero(); }
   Vec3 force_world_ = Vec3::Zero(), torque_world_ = Vec3::Zero();  // N s, N m s
   Vec3 force_body_ = Vec3::Zero(), torque_body_ = Vec3::Zero();
+  Vec3 torque_origin_ = Vec3::Zero();
   Eigen::VectorXd joint_torques_;  // N m s or N s
   double duration_ = 0;
   long samples_ = 0;

@@ -247,6 +247,7 @@ WrenchAverage DigSession::current_wrench() const {
   WrenchAverage w;
   w.force_world = b.force_world;
   w.torque_world = b.torque_world;
+  w.torque_world_origin = b.torque_world + b.state().T_world_body.translation().cross(b.force_world);
   w.force_body = Rt * b.force_world;
   w.torque_body = Rt * b.torque_world;
   w.joint_efforts = efforts_;
@@ -258,6 +259,7 @@ WrenchAverage DigSession::take_wrench_average() {
   WrenchAverage mean;
   mean.force_world = average_.mean_force_world();
   mean.torque_world = average_.mean_torque_world();
+  mean.torque_world_origin = average_.mean_torque_world_origin();
   mean.force_body = average_.mean_force_body();
   mean.torque_body = average_.mean_torque_body();
   mean.joint_efforts = average_.mean_joint_torques();

@@ -10,6 +10,7 @@ void WrenchAverager::add(const Vec3& force_world, const Vec3& torque_world, cons
   torque_world_ += torque_world * dt;
   force_body_ += Rt * force_world * dt;
   torque_body_ += Rt * torque_world * dt;
+  torque_origin_ += (torque_world + T_world_body.translation().cross(force_world)) * dt;
   duration_ += dt;
   ++samples_;
 }
