@@ -11,7 +11,7 @@
   <arg name="params" default="$(find soil_dem)/config/node.yaml" doc="soil_dem_node parameters"/>
   <arg name="demo" default="false" doc="send one dig cycle from demo_trajectory_node"/>
   <arg name="rviz" default="false" doc="start rviz with config/soil_dem.rviz"/>
-  <arg name="record" default="false" doc="record wrench, fill, energy, joint states and tf to a bag"/>
+  <arg name="record" default="false" doc="record wrench, fill, energy, status, joint states, commands and tf to a bag"/>
   <arg name="bag" default="$(env HOME)/.ros/soil_dem_dig.bag" doc="bag file for record:=true"/>
   <arg name="log_file" default="" doc="HDF5 log (empty: none)"/>
   <arg name="real_time_factor" default="1.0" doc="1 = real time, 0 = as fast as possible"/>
@@ -40,7 +40,10 @@
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find soil_dem)/config/soil_dem.rviz"/>
 
+  <!-- The command topic too, so that a run can be replayed from its bag (names relative to the
+       launch's namespace, as the node advertises them; /clock, /tf and /diagnostics are global). -->
   <node if="$(arg record)" pkg="rosbag" type="record" name="record"
-        args="-O $(arg bag) /soil_dem/bucket_wrench /soil_dem/bucket_wrench_world /soil_dem/bucket_fill
-              /soil_dem/dig_energy /joint_states /tf /tf_static /clock /diagnostics"/>
+        args="-O $(arg bag) soil_dem/bucket_wrench soil_dem/bucket_wrench_world soil_dem/bucket_fill
+              soil_dem/dig_energy soil_dem/status joint_states bucket_controller/command /tf /tf_static /clock
+              /diagnostics"/>
 </launch>

@@ -6,6 +6,7 @@
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/JointState.h>
 #include <sensor_msgs/PointCloud2.h>
+#include <std_msgs/String.h>
 #include <visualization_msgs/Marker.h>
 
 #include <cmath>
@@ -65,7 +66,17 @@ bool stop_requested() { return g_stop != 0; }
 
 DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
     : nh_(nh), pnh_(pnh), p_(std::move(params)) {
-  scene::SceneConfig scene = scene::load_scene_file(p_.scene, p_.scene_overrides);
+  // Advertised first, latched, so that a controller started with the simulator knows from the
+  // topic (not from the log) when the bed is ready and when to begin.
+  status_pub_ = pnh_.advertise<std_msgs::String>("status", 1, true);
+  set_status("preparing");
+  scene::SceneConfig scene;
+  try {
+    scene = scene::load_scene_file(p_.scene, p_.scene_overrides);
+  } catch (...) {
+    set_status("failed");
+    throw;
+  }
   scene_text_ = read_text(p_.scene);
   session::DigSessionOptions o;
   o.urdf_xml = p_.urdf_xml;
@@ -101,7 +112,15 @@ DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
   };
   ROS_INFO("soil_dem_node: preparing scene '%s' (%s)", scene.name.c_str(), p_.scene.c_str());
   const ros::WallTime t0 = ros::WallTime::now();
-  session_ = std::make_unique<session::DigSession>(std::move(scene), o);
+  try {
+    session_ = std::make_unique<session::DigSession>(std::move(scene), o);
+  } catch (const Cancelled&) {
+    set_status("stopped");
+    throw;
+  } catch (...) {
+    set_status("failed");
+    throw;
+  }
   const auto& sim = session_->simulation();
   ROS_INFO("soil_dem_node: %zu particles, dt %.4g s (critical %.4g s: %s), %d threads; bed prepared in %.4g s of "
            "simulated time (%.3g s wall); world frame '%s', bucket link '%s'",
@@ -123,10 +142,17 @@ DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
              "was chosen for bucket point speeds up to %.3g m/s (the URDF joint velocity limits); a faster motion is "
              "not covered by it (contacts may be missed or blow up)",
              session_->tool_speed_bound());
+  ROS_INFO("soil_dem_node: robot '%s' from %s: %s", session_->robot().name().c_str(), p_.urdf_choice.c_str(),
+           session_->urdf_source().c_str());
   std::istringstream preparation(session_->preparation_summary());
   for (std::string line; std::getline(preparation, line);) ROS_INFO("soil_dem_node: %s", line.c_str());
   if (!p_.log_file.empty()) {
-    log_ = std::make_unique<session::DigLog>(p_.log_file, *session_, p_.log_compression, p_.as_read, scene_text_);
+    try {
+      log_ = std::make_unique<session::DigLog>(p_.log_file, *session_, p_.log_compression, p_.as_read, scene_text_);
+    } catch (...) {
+      set_status("failed");
+      throw;
+    }
     ROS_INFO("soil_dem_node: logging to %s (frames every %.4g s, XDMF sidecar %s)", log_->path().c_str(),
              p_.log_interval, log_->xdmf_path().c_str());
   }
@@ -208,6 +234,15 @@ void DigNode::on_command(const trajectory_msgs::JointTrajectory::ConstPtr& msg) 
   }
 }
 
+void DigNode::set_status(const std::string& status) {
+  if (status == status_) return;
+  status_ = status;
+  std_msgs::String m;
+  m.data = status;
+  status_pub_.publish(m);
+  ROS_DEBUG("soil_dem_node: status %s", status.c_str());
+}
+
 void DigNode::log_rejection(const std::string& why) {
   const ros::WallTime now = ros::WallTime::now();
   const std::string key = rejection_cause(why);
@@ -236,6 +271,7 @@ double DigNode::running_wall_seconds() const {
 bool DigNode::on_pause(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
   if (!paused_) paused_since_ = ros::WallTime::now();
   paused_ = true;
+  set_status("paused");
   res.success = true;
   res.message = "paused at t = " + fmt(session_->time(), 9) + " s";
   ROS_INFO("soil_dem_node: %s", res.message.c_str());
@@ -245,6 +281,7 @@ bool DigNode::on_pause(std_srvs::Trigger::Request&, std_srvs::Trigger::Response&
 bool DigNode::on_resume(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
   if (paused_) paused_wall_s_ += (ros::WallTime::now() - std::max(paused_since_, run_start_wall_)).toSec();
   paused_ = false;
+  set_status("running");
   reanchor();
   res.success = true;
   res.message = "running from t = " + fmt(session_->time(), 9) + " s";
@@ -255,6 +292,7 @@ bool DigNode::on_resume(std_srvs::Trigger::Request&, std_srvs::Trigger::Response
 bool DigNode::on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
   try {
     session_->reset();
+    if (log_) log_->append_reset(*session_);
     log_average_.reset();
     joint_average_.reset();
     reanchor();
@@ -548,6 +586,7 @@ int DigNode::run() {
   diag_sim_ = session_->time();
   next_viz_ = next_diag_ = next_limit_report_ = ros::WallTime::now();
   publish_due(true, true);
+  set_status(paused_ ? "ready" : "running");
   ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
   int status = 0;
   try {
@@ -602,6 +641,7 @@ int DigNode::run() {
     ROS_FATAL("soil_dem_node: %s", e.what());
     status = 3;
   }
+  set_status(status ? "failed" : "stopped");
   // The run in one line (make demo reads it back from the log).
   const double wall = (ros::WallTime::now() - run_start_wall_).toSec();
   const double running = running_wall_seconds();

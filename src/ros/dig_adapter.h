@@ -47,6 +47,10 @@ class DigNode {
     }
   };
 
+  // Latched ~status: preparing, ready (prepared, paused before the first step), running, paused,
+  // failed (an engine failure: the node exits with status 3) or stopped (clean shutdown).
+  void set_status(const std::string& status);
+
   void on_command(const trajectory_msgs::JointTrajectory::ConstPtr& msg);
   // ROS_ERROR for a rejected command, at most once per cause per kRejectionLogPeriod of wall time
   // (a controller at hundreds of Hz repeating a bad command would flood /rosout otherwise); the
@@ -92,7 +96,8 @@ class DigNode {
 
   ros::Subscriber command_sub_;
   ros::Publisher clock_pub_, joint_pub_, wrench_pub_, wrench_world_pub_, fill_pub_, energy_pub_;
-  ros::Publisher cloud_pub_, marker_pub_, diag_pub_;
+  ros::Publisher cloud_pub_, marker_pub_, diag_pub_, status_pub_;
+  std::string status_;
   ros::ServiceServer pause_srv_, resume_srv_, reset_srv_, step_srv_;
 
   Schedule clock_s_, joint_s_, wrench_s_, fill_s_, energy_s_, log_frame_s_, log_series_s_, log_fill_s_;

@@ -148,9 +148,14 @@ NodeParams load_node_params(const ros::NodeHandle& nh, const ros::NodeHandle& pn
     if (!nh.getParam(key, p.urdf_xml) || p.urdf_xml.empty())
       throw ParamError(key + ": must be the URDF text (a non-empty string)");
     p.urdf_source = key;
+    p.urdf_choice = "the parameter " + key + (urdf_file.empty() ? std::string() :
+                    " (it wins over " + full(pnh, "urdf_file") + " = " + urdf_file + ", which is ignored)");
   } else if (!urdf_file.empty()) {
     p.urdf_xml = read_file(urdf_file, full(pnh, "urdf_file"));
     p.urdf_source = urdf_file;
+    p.urdf_choice = full(pnh, "urdf_file") + " = " + urdf_file + " (no robot_description)";
+  } else {
+    p.urdf_choice = "the scene's robot.urdf (no robot_description, no ~urdf_file)";
   }
   p.bucket_link = r.string("bucket_link", "");
 

@@ -22,6 +22,9 @@ struct NodeParams {
   std::vector<std::string> scene_overrides;  // ~scene_overrides: "key.path=value" (as soil_dem run --set)
   std::string urdf_xml;                    // robot_description, else the file ~urdf_file
   std::string urdf_source;                 // which of the two, for messages
+  // How the robot was chosen, for the start-up log: robot_description wins over ~urdf_file, which
+  // wins over the scene's robot.urdf.
+  std::string urdf_choice;
   std::string bucket_link;                 // ~bucket_link (empty: the scene's)
   std::vector<std::string> initial_joint_names;  // ~initial_joint_positions: {joint: rad}
   std::vector<double> initial_joint_positions;

@@ -17,6 +17,7 @@
 #include <rosgraph_msgs/Log.h>
 #include <sensor_msgs/JointState.h>
 #include <sensor_msgs/PointCloud2.h>
+#include <std_msgs/String.h>
 #include <std_srvs/Trigger.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <tf2_ros/transform_listener.h>
@@ -57,6 +58,7 @@ struct Recorder {
   std::vector<sensor_msgs::JointState> joints;
   std::vector<geometry_msgs::WrenchStamped> wrench;
   std::vector<geometry_msgs::WrenchStamped> wrench_world;
+  std::vector<std::string> status;  // ~status of the node under test, as received
   std::vector<soil_dem::BucketFill> fill;
   std::vector<soil_dem::DigEnergy> energy;
   std::vector<rosgraph_msgs::Log> errors;
@@ -79,6 +81,7 @@ class DigNodeTest : public ::testing::Test {
     rec = std::make_unique<Recorder>();
     subs.push_back(subscribe<sensor_msgs::JointState>("joint_states", 1000, [](const auto& m) { rec->joints.push_back(*m); }));
     subs.push_back(subscribe<geometry_msgs::WrenchStamped>("soil_dem/bucket_wrench", 1000, [](const auto& m) { rec->wrench.push_back(*m); }));
+    subs.push_back(subscribe<std_msgs::String>("soil_dem/status", 100, [](const auto& m) { rec->status.push_back(m->data); }));
     subs.push_back(subscribe<geometry_msgs::WrenchStamped>("soil_dem/bucket_wrench_world", 1000, [](const auto& m) { rec->wrench_world.push_back(*m); }));
     subs.push_back(subscribe<soil_dem::BucketFill>("soil_dem/bucket_fill", 1000, [](const auto& m) { rec->fill.push_back(*m); }));
     subs.push_back(subscribe<soil_dem::DigEnergy>("soil_dem/dig_energy", 1000, [](const auto& m) { rec->energy.push_back(*m); }));
@@ -177,6 +180,7 @@ class DigNodeTest : public ::testing::Test {
     return f;
   }
   static double last_joint_time() { return rec->joints.empty() ? -1 : rec->joints.back().header.stamp.toSec(); }
+  static std::string last_status() { return rec->status.empty() ? std::string("(none)") : rec->status.back(); }
   static std::string diagnostic(const std::string& key) {
     const auto it = rec->diagnostics.find(key);
     return it == rec->diagnostics.end() ? std::string("(none)") : it->second;
@@ -376,6 +380,10 @@ TEST_F(DigNodeTest, SigtermClosesTheLogAndRemovesTheResetBed) {
 // stops the node within seconds, with exit status 0.
 TEST_F(DigNodeTest, SigintDuringBedPreparationStopsPromptly) {
   const std::string out = "/tmp/soil_dem_rostest_prep_sigint_" + std::to_string(getpid()) + ".txt";
+  // Its ~status says "preparing" from before the preparation starts (latched).
+  std::vector<std::string> status;
+  ros::Subscriber status_sub = subscribe<std_msgs::String>("/prep_sigint/sim/status", 10,
+                                                           [&](const auto& m) { status.push_back(m->data); });
   const pid_t pid = spawn_node(
       "/prep_sigint", scene_file,
       {"deposition.enabled=true", "deposition.max_time=60", "deposition.kinetic_energy_per_particle=1e-30"}, out);
@@ -390,6 +398,8 @@ TEST_F(DigNodeTest, SigintDuringBedPreparationStopsPromptly) {
       },
       60.0);
   ASSERT_TRUE(started) << read_all(out);
+  ASSERT_TRUE(wait_for([&] { return !status.empty(); }, 30.0));
+  EXPECT_EQ(status.front(), "preparing");
   ros::WallDuration(0.5).sleep();
   const std::string signals = read_all("/proc/" + std::to_string(pid) + "/status");  // for a failure
   const ros::WallTime sent = ros::WallTime::now();
@@ -405,6 +415,10 @@ TEST_F(DigNodeTest, PausedAtStartWithTheBedVisible) {
   ASSERT_TRUE(wait_for([] { return rec->clouds > 0 && !rec->joints.empty() && rec->clock >= 0; }, 240.0))
       << "no particles / joint_states / clock from soil_dem_node";
   bed = rec->last_cloud;
+  // ~status is latched: a subscriber that came before the bed was prepared saw "preparing"; one
+  // that comes now sees "ready" (prepared, paused before the first step).
+  ASSERT_TRUE(wait_for([] { return last_status() == "ready"; }, 30.0)) << last_status();
+  EXPECT_EQ(rec->status.front() == "preparing" || rec->status.front() == "ready", true) << rec->status.front();
   EXPECT_EQ(bed.width, 500u);
   EXPECT_EQ(bed.fields.size(), 5u);
   EXPECT_EQ(bed.fields[3].name, "radius");
@@ -418,6 +432,7 @@ TEST_F(DigNodeTest, PausedAtStartWithTheBedVisible) {
 
 TEST_F(DigNodeTest, BadTrajectoriesAreRejectedAndTheNodeKeepsRunning) {
   ASSERT_TRUE(trigger("resume"));
+  EXPECT_TRUE(wait_for([] { return last_status() == "running"; }, 10.0)) << last_status();
   ASSERT_TRUE(wait_for([] { return command.getNumSubscribers() > 0 && rec->clock > 0.05; }, 60.0));
   JointTrajectory unknown = dig;
   unknown.joint_names[0] = "no_such_joint";
@@ -636,6 +651,7 @@ TEST_F(DigNodeTest, EmptyTrajectoryStopsTheArm) {
 
 TEST_F(DigNodeTest, PauseStepResume) {
   ASSERT_TRUE(trigger("pause"));
+  EXPECT_TRUE(wait_for([] { return last_status() == "paused"; }, 10.0)) << last_status();
   ros::WallDuration(0.2).sleep();
   ros::spinOnce();
   const double paused_at = rec->clock;
@@ -759,6 +775,36 @@ TEST_F(DigNodeTest, SigintLeavesACompleteLog) {
     loaded += F.norm() > 50.0;
   }
   EXPECT_GT(loaded, 50);
+  // Reproducible from the log: the robot description it ran with, the initial joints, the resets.
+  const auto attribute = [&](const char* name) {
+    std::string value;
+    const hid_t a = H5Aopen_by_name(f, "/log", name, H5P_DEFAULT, H5P_DEFAULT);
+    EXPECT_GE(a, 0) << name;
+    if (a < 0) return value;
+    const hid_t type = H5Aget_type(a);
+    char* text = nullptr;
+    if (H5Aread(a, type, &text) >= 0 && text) value = text;
+    H5free_memory(text);
+    H5Tclose(type);
+    H5Aclose(a);
+    return value;
+  };
+  std::string urdf;
+  nh->getParam("robot_description", urdf);
+  EXPECT_EQ(attribute("urdf_xml"), urdf);
+  EXPECT_EQ(attribute("urdf_source"), "/robot_description");
+  char q0[64];
+  std::snprintf(q0, sizeof q0, "boom_joint=%.17g", start_q[0]);
+  EXPECT_NE(attribute("initial_joint_positions").find(q0), std::string::npos) << attribute("initial_joint_positions");
+  // ~reset was called three times (replacement, stop and reset cases).
+  const hid_t resets = H5Dopen2(f, "/series/resets/time", H5P_DEFAULT);
+  ASSERT_GE(resets, 0);
+  const hid_t resets_space = H5Dget_space(resets);
+  hsize_t reset_rows[2] = {0, 0};
+  H5Sget_simple_extent_dims(resets_space, reset_rows, nullptr);
+  EXPECT_EQ(reset_rows[0], 3u);
+  H5Sclose(resets_space);
+  H5Dclose(resets);
   H5Gclose(frames);
   H5Fclose(f);
 

@@ -1,8 +1,12 @@
 // HDF5 log of a live dig (the ROS node's ~log_file): the particle frames of io::Hdf5FrameWriter
 // (with their XDMF sidecar) plus time series of the arm and bucket, in one file. Layout beside
 // /frames (docs/ros-node.md):
-//   /log                     attributes: scene_file, scene_yaml (the scene text), and every node
+//   /log                     attributes: scene_file, scene_yaml (the scene text), urdf_source and
+//                            urdf_xml (the robot description the arm was built from),
+//                            initial_joint_positions ("joint=rad; ..."), and every node
 //                            parameter as read, "param:<name>" (strings)
+//   /series/resets           time (N, s): the session times of the ~reset calls (the bed restored,
+//                            the arm back at its initial position)
 //   /series/joint_states     time (N, s), position (N x J, rad), velocity (N x J, rad/s),
 //                            effort (N x J, N m or N for prismatic joints: the torque the soil
 //                            load on the bucket exerts on each joint, J^T w, mean over the same
@@ -45,6 +49,8 @@ class DigLog {
   void append(const DigSession& session, const WrenchAverage& wrench);
   // One row of the fill series (its bulk volume is a voxel measurement, so it has its own rate).
   void append_fill(const DigSession& session);
+  // One row of /series/resets at session.time() (call right after DigSession::reset()).
+  void append_reset(const DigSession& session);
   void flush();
   // Sets (replaces) a string attribute of /log, e.g. a run summary written at shutdown.
   void set_attribute(const std::string& name, const std::string& value);

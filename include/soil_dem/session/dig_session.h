@@ -165,6 +165,10 @@ class DigSession {
   // m/s, the bound on the bucket's point speed the time step was chosen for (0: none known).
   double tool_speed_bound() const { return tool_speed_bound_; }
   const Eigen::VectorXd& initial_position() const { return initial_q_; }
+  // The URDF the arm was built from (the text given, or the scene's file read), and where it came
+  // from (DigSessionOptions::urdf_source, or the file's path): the log keeps both.
+  const std::string& urdf_text() const { return urdf_text_; }
+  const std::string& urdf_source() const { return robot_->source(); }
 
  private:
   void build_run(bool prepare);
@@ -176,6 +180,7 @@ class DigSession {
   DigSessionOptions options_;
   std::unique_ptr<tool::RobotModel> robot_;
   Eigen::VectorXd initial_q_;
+  std::string urdf_text_;
   tool::TrajectoryFollower follower_;
   // Between the follower and the bucket: advanced by the engine's calls to the tool driver, once
   // per step and forward in time.

@@ -3,6 +3,7 @@
 #include <hdf5.h>
 
 #include <array>
+#include <cstdio>
 
 #include "soil_dem/io/hdf5_writer.h"
 
@@ -94,6 +95,7 @@ struct DigLog::Impl {
   std::unique_ptr<Column> b_time, b_pos, b_quat, b_fw, b_tw, b_fb, b_tb;
   std::unique_ptr<Column> f_time, f_count, f_mass, f_solid, f_bulk, f_struck, f_heaped;
   std::unique_ptr<Column> e_time, e_work, e_power, e_epv;
+  std::unique_ptr<Column> r_time;
   long rows = 0;
   bool closed = false;
   std::vector<double> buf;
@@ -105,6 +107,7 @@ struct DigLog::Impl {
     f_time.reset(), f_count.reset(), f_mass.reset(), f_solid.reset(), f_bulk.reset(), f_struck.reset(),
         f_heaped.reset();
     e_time.reset(), e_work.reset(), e_power.reset(), e_epv.reset();
+    r_time.reset();
     for (hid_t g : groups) H5Gclose(g);
     groups.clear();
   }
@@ -125,6 +128,18 @@ DigLog::DigLog(const std::string& path, const DigSession& s, int compression,
   Column::string_attribute(log, "scene_file", s.simulation().scene().source);
   Column::string_attribute(log, "scene_yaml", scene_text);
   for (const auto& [name, value] : parameters) Column::string_attribute(log, "param:" + name, value);
+  Column::string_attribute(log, "urdf_source", s.urdf_source());
+  Column::string_attribute(log, "urdf_xml", s.urdf_text());
+  {
+    const std::vector<std::string> names = s.robot().joint_names();
+    std::string joints;
+    char value[64];
+    for (std::size_t j = 0; j < names.size(); ++j) {
+      std::snprintf(value, sizeof value, "%.17g", s.initial_position()[static_cast<Eigen::Index>(j)]);
+      joints += (j ? "; " : "") + names[j] + "=" + value;
+    }
+    Column::string_attribute(log, "initial_joint_positions", joints);
+  }
 
   const hid_t series = make_group(file, "series", path);
   m.groups.push_back(series);
@@ -170,6 +185,10 @@ DigLog::DigLog(const std::string& path, const DigSession& s, int compression,
   m.e_work = std::make_unique<Column>(e, "work", 0, "J", path);
   m.e_power = std::make_unique<Column>(e, "power", 0, "W", path);
   m.e_epv = std::make_unique<Column>(e, "energy_per_solid_volume", 0, "J/m^3", path);
+
+  const hid_t r = make_group(series, "resets", path);
+  m.groups.push_back(r);
+  m.r_time = std::make_unique<Column>(r, "time", 0, "s", path);
   flush();
 }
 
@@ -231,6 +250,14 @@ void DigLog::append_fill(const DigSession& s) {
   m.f_bulk->append(&f.bulk_volume);
   m.f_struck->append(&f.ratio_struck);
   m.f_heaped->append(&f.ratio_heaped);
+}
+
+void DigLog::append_reset(const DigSession& s) {
+  Impl& m = *impl_;
+  if (m.closed) throw Error(path() + ": log is closed");
+  const double t = s.time();
+  m.r_time->append(&t);
+  flush();
 }
 
 void DigLog::flush() {

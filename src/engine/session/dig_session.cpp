@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <limits>
 #include <utility>
 
@@ -60,6 +62,14 @@ DigSession::DigSession(scene::SceneConfig scene, DigSessionOptions options)
       follower_(robot_->joints(), initial_q_),
       limiter_(robot_->joints(), options_.enforce_velocity_limits) {
   scene_.tools.clear();
+  if (!options_.urdf_xml.empty()) {
+    urdf_text_ = options_.urdf_xml;
+  } else {
+    std::ifstream in(robot_->source());
+    std::stringstream text;
+    text << in.rdbuf();
+    urdf_text_ = text.str();
+  }
   // The bucket follows live commands, so its speed is not known when the time step is chosen:
   // bound it by the URDF joint velocity limits (every point of the dilated bucket mesh).
   double reach = 0;
