@@ -40,6 +40,7 @@ std::string fmt(double v, int precision = 4) {
 }
 
 constexpr double kRejectionLogPeriod = 1.0;  // s of wall time, per cause
+constexpr uint32_t kCommandQueue = 1000;  // messages
 constexpr double kPreparationLogPeriod = 5.0;  // s of wall time between bed preparation reports
 constexpr double kReportPeriod = 2.0;  // s of wall time between velocity-limit / lost-particle warnings
 
@@ -168,7 +169,9 @@ DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
   if (p_.viz_rate > 0 && p_.viz_mode != "cloud")
     marker_pub_ = pnh_.advertise<visualization_msgs::Marker>("particle_markers", 1);
   diag_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
-  command_sub_ = nh_.subscribe(p_.command_topic, 10, &DigNode::on_command, this);
+  // Callbacks run between engine steps: a controller's burst (a 100 Hz stream catching up after a
+  // hiccup) must not overflow the queue, where roscpp would drop commands without a word.
+  command_sub_ = nh_.subscribe(p_.command_topic, kCommandQueue, &DigNode::on_command, this);
   pause_srv_ = pnh_.advertiseService("pause", &DigNode::on_pause, this);
   resume_srv_ = pnh_.advertiseService("resume", &DigNode::on_resume, this);
   reset_srv_ = pnh_.advertiseService("reset", &DigNode::on_reset, this);

@@ -6,8 +6,8 @@
 // during its bed preparation):
 // bed visible while paused, bad commands rejected, the dig through the command topic
 // (wrench, fill, joint_states and tf against the commanded trajectory, /clock), a replacement
-// trajectory taking over at its start time, pause/step/resume, reset restoring the bed, and
-// SIGINT leaving a complete HDF5 log.
+// trajectory taking over at its start time, pause/step/resume, reset restoring the bed, a 100 Hz
+// command stream above the URDF velocity limits, and SIGINT leaving a complete HDF5 log.
 #include <gtest/gtest.h>
 #include <hdf5.h>
 #include <ros/master.h>
@@ -62,6 +62,7 @@ struct Recorder {
   std::vector<soil_dem::BucketFill> fill;
   std::vector<soil_dem::DigEnergy> energy;
   std::vector<rosgraph_msgs::Log> errors;
+  std::vector<rosgraph_msgs::Log> warnings;  // WARN lines of the node under test
   std::vector<rosgraph_msgs::Log> second_nodes;  // /rosout of the nodes spawn_node() starts
   long info_acceptances = 0;  // INFO or louder lines of the node about accepted commands
   std::map<std::string, std::string> diagnostics;  // the node's last status, key -> value
@@ -92,6 +93,7 @@ class DigNodeTest : public ::testing::Test {
     }));
     subs.push_back(subscribe<rosgraph_msgs::Log>("/rosout", 1000, [](const auto& m) {
       if (m->level >= rosgraph_msgs::Log::ERROR && m->name == "/soil_dem") rec->errors.push_back(*m);
+      if (m->level == rosgraph_msgs::Log::WARN && m->name == "/soil_dem") rec->warnings.push_back(*m);
       if (m->name.size() > 4 && m->name.compare(m->name.size() - 4, 4, "/sim") == 0) rec->second_nodes.push_back(*m);
       if (m->level >= rosgraph_msgs::Log::INFO && m->name == "/soil_dem" && m->msg.find("accepted") != std::string::npos)
         ++rec->info_acceptances;
@@ -690,6 +692,72 @@ TEST_F(DigNodeTest, ResetRestoresTheBed) {
   ros::spinOnce();
   const double c = rec->clock;
   ASSERT_TRUE(wait_for([&] { return rec->clock > c + 0.3; }, 60.0));
+}
+
+// A controller streaming single-waypoint commands 0.05 s ahead at 100 Hz (of simulated time) that
+// ask the bucket joint for up to 1.57 rad/s, above its URDF limit of 1.2 rad/s: every command is
+// accepted and counted, the joint moves at most at its limit (joint_limits_interface's
+// saturation), the node warns naming the joint and both speeds, and the arm ends where the
+// latest command asked.
+TEST_F(DigNodeTest, CommandStreamAt100HzIsFollowedWithinTheVelocityLimits) {
+  ros::spinOnce();
+  ASSERT_TRUE(wait_for([] { return diagnostic("trajectories accepted") != "(none)"; }, 30.0));
+  const long accepted_before = std::stol(diagnostic("trajectories accepted"));
+  const std::size_t b = model->joint_index("bucket_joint");
+  const double vmax = model->joints()[b].velocity_limit;
+  ASSERT_DOUBLE_EQ(vmax, 1.2);
+  const std::size_t warnings_before = rec->warnings.size();
+  const auto target = [&](double t) { return start_q[static_cast<Eigen::Index>(b)] + 0.1 * std::sin(2 * M_PI * t / 0.4); };
+  const double t0 = rec->clock;
+  double next = t0, last_target = 0;
+  long sent = 0;
+  while (rec->clock < t0 + 1.5 && ros::ok()) {
+    ros::spinOnce();
+    if (rec->clock < next) {
+      ros::WallDuration(0.0005).sleep();
+      continue;
+    }
+    trajectory_msgs::JointTrajectory m;  // zero stamp: "now"
+    m.joint_names = {"bucket_joint"};
+    trajectory_msgs::JointTrajectoryPoint p;
+    last_target = target(rec->clock + 0.05 - t0);
+    p.positions = {last_target};
+    p.time_from_start.fromSec(0.05);
+    m.points.push_back(p);
+    command.publish(m);
+    ++sent;
+    next += 0.01;
+  }
+  const double stream_end = rec->clock;
+  EXPECT_GT(sent, 100);
+  // Nothing dropped: every command accepted (the counts come with the next /diagnostics).
+  ASSERT_TRUE(wait_for([&] { return diagnostic("trajectories accepted") == std::to_string(accepted_before + sent); },
+                       30.0))
+      << "accepted " << diagnostic("trajectories accepted") << ", expected " << accepted_before + sent;
+  EXPECT_EQ(diagnostic("trajectories rejected"), "8");
+  EXPECT_NE(diagnostic("joint steps at or above a velocity limit"), "0");
+  // The followed motion keeps to the limit, and reaches it.
+  double fastest = 0;
+  int checked = 0;
+  for (const auto& js : rec->joints) {
+    const double t = js.header.stamp.toSec();
+    if (t < t0 || t > stream_end) continue;
+    const Eigen::VectorXd v = model->joint_vector(js.name, js.velocity);
+    EXPECT_LE(std::abs(v[static_cast<Eigen::Index>(b)]), vmax * (1 + 1e-9)) << "t = " << t;
+    fastest = std::max(fastest, std::abs(v[static_cast<Eigen::Index>(b)]));
+    ++checked;
+  }
+  EXPECT_GT(checked, 40);
+  EXPECT_GT(fastest, 0.99 * vmax);
+  bool warned = false;
+  for (std::size_t k = warnings_before; k < rec->warnings.size(); ++k)
+    warned = warned || (rec->warnings[k].msg.find("'bucket_joint'") != std::string::npos &&
+                        rec->warnings[k].msg.find("URDF velocity limit 1.2 rad/s") != std::string::npos);
+  EXPECT_TRUE(warned) << "no velocity-limit warning naming bucket_joint";
+  // The latest command wins: the arm holds its target once it has caught up.
+  ASSERT_TRUE(wait_for([&] { return last_joint_time() > stream_end + 0.5; }, 120.0));
+  const Eigen::VectorXd q = model->joint_vector(rec->joints.back().name, rec->joints.back().position);
+  EXPECT_NEAR(q[static_cast<Eigen::Index>(b)], last_target, 1e-9);
 }
 
 // Runs last: SIGINT to the node (found through the master's XML-RPC API), then the log must open
