@@ -2,6 +2,8 @@
 <!-- The dig: robot description, robot_state_publisher (tf of every link from joint_states),
      soil_dem_node with config/node.yaml, and optionally the demo trajectory publisher, rviz and
      rosbag recording. The simulator owns time (/clock), so every node uses simulated time.
+     Names are relative, so the file can be included in a namespace (<include ns="sim_a" ...>);
+     a second simulator on the same master needs publish_clock:=false (docs/ros-node.md).
 
        roslaunch soil_dem dig.launch demo:=true record:=true bag:=/tmp/dig.bag
      Arguments: see below; docs/ros-node.md. -->
@@ -17,8 +19,13 @@
   <arg name="real_time_factor" default="1.0" doc="1 = real time, 0 = as fast as possible"/>
   <arg name="max_sim_time" default="0" doc="s; stop there and shut the launch down (0: never)"/>
   <arg name="threads" default="0" doc="engine threads (0: scene / OpenMP default)"/>
+  <arg name="scene_overrides" default="[]" doc="YAML list of &quot;key.path=value&quot; applied to the scene"/>
+  <arg name="start_paused" default="false" doc="wait for ~resume or ~step"/>
+  <arg name="publish_clock" default="true" doc="false for a second simulator on the same master"/>
 
-  <param name="use_sim_time" value="true"/>
+  <!-- Global, also when this file is included in a namespace (<include ns="...">): every node
+       of the master runs on the simulator's clock. -->
+  <param name="/use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(arg urdf)"/>
 
   <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher">
@@ -32,6 +39,9 @@
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="max_sim_time" value="$(arg max_sim_time)"/>
     <param name="threads" value="$(arg threads)"/>
+    <param name="start_paused" value="$(arg start_paused)"/>
+    <param name="publish_clock" value="$(arg publish_clock)"/>
+    <rosparam param="scene_overrides" subst_value="true">$(arg scene_overrides)</rosparam>
   </node>
 
   <node if="$(arg demo)" pkg="soil_dem" type="demo_trajectory_node" name="demo_trajectory" output="screen">

@@ -487,7 +487,8 @@ void DigNode::publish_diagnostics() {
   diagnostic_msgs::DiagnosticArray arr;
   arr.header.stamp = to_ros_time(session_->time());
   diagnostic_msgs::DiagnosticStatus st;
-  st.name = "soil_dem_node: simulation";
+  // Named by the node's full name: two simulators on one master report apart.
+  st.name = ros::this_node::getName() + ": simulation";
   st.hardware_id = "soil_dem";
   const bool slow = !paused_ && p_.real_time_factor > 0 && rtf < 0.9 * p_.real_time_factor;
   st.level = slow ? diagnostic_msgs::DiagnosticStatus::WARN : diagnostic_msgs::DiagnosticStatus::OK;

@@ -100,7 +100,7 @@ class DigNodeTest : public ::testing::Test {
     }));
     subs.push_back(subscribe<diagnostic_msgs::DiagnosticArray>("/diagnostics", 100, [](const auto& m) {
       for (const auto& st : m->status) {
-        if (st.name != "soil_dem_node: simulation") continue;
+        if (st.name != "/soil_dem: simulation") continue;
         rec->diagnostics.clear();
         for (const auto& kv : st.values) rec->diagnostics[kv.key] = kv.value;
       }
