@@ -39,13 +39,15 @@ std::string fmt(double v, int precision = 4) {
   return os.str();
 }
 
-constexpr double kRejectionLogPeriod = 1.0;  // s of wall time, per cause
-constexpr uint32_t kCommandQueue = 1000;  // messages
-constexpr double kPreparationLogPeriod = 5.0;  // s of wall time between bed preparation reports
-constexpr double kReportPeriod = 2.0;  // s of wall time between velocity-limit / lost-particle warnings
-
 std::string fmt_vec(const Vec3& v) { return "[" + fmt(v.x()) + ", " + fmt(v.y()) + ", " + fmt(v.z()) + "]"; }
+
+constexpr double kRejectionLogPeriod = 1.0;    // s of wall time, per cause
 constexpr std::size_t kMaxRejectionCauses = 64;
+constexpr uint32_t kCommandQueue = 1000;       // messages
+constexpr double kPreparationLogPeriod = 5.0;  // s of wall time between bed preparation reports
+constexpr double kReportPeriod = 2.0;          // s of wall time between velocity-limit / lost-particle warnings
+
+volatile std::sig_atomic_t g_stop = 0;  // set by the node's signal handler
 
 // The kind of a rejection: its message without digits, so that the same fault in successive
 // commands (whose times and values differ) is one cause, while another joint or check is another.
@@ -56,10 +58,6 @@ std::string rejection_cause(const std::string& why) {
   return key;
 }
 
-}  // namespace
-
-namespace {
-volatile std::sig_atomic_t g_stop = 0;
 }  // namespace
 
 void request_stop() { g_stop = 1; }
