@@ -4,12 +4,15 @@
 // across reset, and reset restores the prepared bed exactly.
 #include "soil_dem/session/dig_session.h"
 
+#include <unistd.h>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <string>
 
@@ -378,6 +381,39 @@ TEST(DigSession, BedPreparationReportsItsProgressAndCanBeCancelled) {
   o.progress = [&](const PhaseProgress&) { return ++calls < 3; };
   EXPECT_THROW(DigSession(tiny_dig(), o), Cancelled);
   EXPECT_EQ(calls, 3);
+}
+
+TEST(DigSession, FailedResetKeepsThePreviousRun) {
+  // The session's private bed file (its name carries the process id) removed behind its back:
+  // reset() fails naming it, and the run it had goes on where it was (the ROS node reports on it
+  // and stops).
+  const std::string prefix = "soil_dem_reset_bed_" + std::to_string(::getpid()) + "_";
+  const auto own_beds = [&] {
+    std::vector<std::filesystem::path> out;
+    for (const auto& e : std::filesystem::directory_iterator(std::filesystem::temp_directory_path()))
+      if (e.path().filename().string().rfind(prefix, 0) == 0) out.push_back(e.path());
+    return out;
+  };
+  const auto before = own_beds();
+  DigSession s(tiny_dig());
+  std::vector<std::filesystem::path> mine;
+  for (const auto& p : own_beds())
+    if (std::find(before.begin(), before.end(), p) == before.end()) mine.push_back(p);
+  ASSERT_EQ(mine.size(), 1u);
+  s.advance_to(0.05);
+  const double t = s.time();
+  const long steps = s.steps();
+  std::filesystem::remove(mine[0]);
+  try {
+    s.reset();
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr(mine[0].filename().string()));
+  }
+  EXPECT_EQ(s.time(), t);
+  EXPECT_EQ(s.steps(), steps);
+  EXPECT_NO_THROW(s.step());
+  EXPECT_GT(s.time(), t);
 }
 
 TEST(DigSession, SceneWithoutRobotToolIsRejected) {
