@@ -28,8 +28,12 @@
   <param name="/use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(arg urdf)"/>
 
+  <!-- ignore_timestamp: while the simulator waits paused at t = 0 every joint state is stamped 0,
+       and robot_state_publisher would publish none of them (it waits for a stamp one publish
+       interval after the last, 0): no robot in rviz before the run. -->
   <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher">
     <param name="publish_frequency" value="50.0"/>
+    <param name="ignore_timestamp" value="true"/>
   </node>
 
   <node pkg="soil_dem" type="soil_dem_node" name="soil_dem" output="screen" required="true">

@@ -430,6 +430,17 @@ TEST_F(DigNodeTest, PausedAtStartWithTheBedVisible) {
   EXPECT_EQ(rec->clock, c0) << "the clock runs while paused";
   const Eigen::VectorXd q = model->joint_vector(rec->joints.back().name, rec->joints.back().position);
   EXPECT_LT((q - start_q).norm(), 1e-12);
+  // tf while paused at t = 0 (the paused node repeats joint_states stamped 0, and
+  // robot_state_publisher must still have published the arm): rviz shows the robot before the run.
+  // (Polled in wall time: a tf timeout runs on the simulated clock, which stands still here.)
+  ASSERT_TRUE(wait_for([] { return tf_buffer->canTransform(model->base_link(), model->bucket_link(), ros::Time(0)); },
+                       10.0))
+      << "no tf base -> bucket while paused at t = 0";
+  geometry_msgs::TransformStamped tf;
+  ASSERT_NO_THROW(tf = tf_buffer->lookupTransform(model->base_link(), model->bucket_link(), ros::Time(0)));
+  const Eigen::Isometry3d pose = model->bucket_pose(start_q);
+  EXPECT_NEAR(tf.transform.translation.x, pose.translation().x(), 1e-6);
+  EXPECT_NEAR(tf.transform.translation.z, pose.translation().z(), 1e-6);
 }
 
 TEST_F(DigNodeTest, BadTrajectoriesAreRejectedAndTheNodeKeepsRunning) {
