@@ -6,6 +6,7 @@
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/JointState.h>
 #include <sensor_msgs/PointCloud2.h>
+#include <std_msgs/String.h>
 #include <visualization_msgs/Marker.h>
 
 #include <cmath>
@@ -38,12 +39,15 @@ std::string fmt(double v, int precision = 4) {
   return os.str();
 }
 
-constexpr double kRejectionLogPeriod = 1.0;  // s of wall time, per cause
-constexpr double kPreparationLogPeriod = 5.0;  // s of wall time between bed preparation reports
-constexpr double kReportPeriod = 2.0;  // s of wall time between velocity-limit / lost-particle warnings
-
 std::string fmt_vec(const Vec3& v) { return "[" + fmt(v.x()) + ", " + fmt(v.y()) + ", " + fmt(v.z()) + "]"; }
+
+constexpr double kRejectionLogPeriod = 1.0;    // s of wall time, per cause
 constexpr std::size_t kMaxRejectionCauses = 64;
+constexpr uint32_t kCommandQueue = 1000;       // messages
+constexpr double kPreparationLogPeriod = 5.0;  // s of wall time between bed preparation reports
+constexpr double kReportPeriod = 2.0;          // s of wall time between velocity-limit / lost-particle warnings
+
+volatile std::sig_atomic_t g_stop = 0;  // set by the node's signal handler
 
 // The kind of a rejection: its message without digits, so that the same fault in successive
 // commands (whose times and values differ) is one cause, while another joint or check is another.
@@ -56,16 +60,22 @@ std::string rejection_cause(const std::string& why) {
 
 }  // namespace
 
-namespace {
-volatile std::sig_atomic_t g_stop = 0;
-}  // namespace
-
 void request_stop() { g_stop = 1; }
 bool stop_requested() { return g_stop != 0; }
 
 DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
     : nh_(nh), pnh_(pnh), p_(std::move(params)) {
-  scene::SceneConfig scene = scene::load_scene_file(p_.scene, p_.scene_overrides);
+  // Advertised first, latched, so that a controller started with the simulator knows from the
+  // topic (not from the log) when the bed is ready and when to begin.
+  status_pub_ = pnh_.advertise<std_msgs::String>("status", 1, true);
+  set_status("preparing");
+  scene::SceneConfig scene;
+  try {
+    scene = scene::load_scene_file(p_.scene, p_.scene_overrides);
+  } catch (...) {
+    set_status("failed");
+    throw;
+  }
   scene_text_ = read_text(p_.scene);
   session::DigSessionOptions o;
   o.urdf_xml = p_.urdf_xml;
@@ -101,7 +111,15 @@ DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
   };
   ROS_INFO("soil_dem_node: preparing scene '%s' (%s)", scene.name.c_str(), p_.scene.c_str());
   const ros::WallTime t0 = ros::WallTime::now();
-  session_ = std::make_unique<session::DigSession>(std::move(scene), o);
+  try {
+    session_ = std::make_unique<session::DigSession>(std::move(scene), o);
+  } catch (const Cancelled&) {
+    set_status("stopped");
+    throw;
+  } catch (...) {
+    set_status("failed");
+    throw;
+  }
   const auto& sim = session_->simulation();
   ROS_INFO("soil_dem_node: %zu particles, dt %.4g s (critical %.4g s: %s), %d threads; bed prepared in %.4g s of "
            "simulated time (%.3g s wall); world frame '%s', bucket link '%s'",
@@ -123,10 +141,17 @@ DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
              "was chosen for bucket point speeds up to %.3g m/s (the URDF joint velocity limits); a faster motion is "
              "not covered by it (contacts may be missed or blow up)",
              session_->tool_speed_bound());
+  ROS_INFO("soil_dem_node: robot '%s' from %s: %s", session_->robot().name().c_str(), p_.urdf_choice.c_str(),
+           session_->urdf_source().c_str());
   std::istringstream preparation(session_->preparation_summary());
   for (std::string line; std::getline(preparation, line);) ROS_INFO("soil_dem_node: %s", line.c_str());
   if (!p_.log_file.empty()) {
-    log_ = std::make_unique<session::DigLog>(p_.log_file, *session_, p_.log_compression, p_.as_read, scene_text_);
+    try {
+      log_ = std::make_unique<session::DigLog>(p_.log_file, *session_, p_.log_compression, p_.as_read, scene_text_);
+    } catch (...) {
+      set_status("failed");
+      throw;
+    }
     ROS_INFO("soil_dem_node: logging to %s (frames every %.4g s, XDMF sidecar %s)", log_->path().c_str(),
              p_.log_interval, log_->xdmf_path().c_str());
   }
@@ -142,7 +167,9 @@ DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
   if (p_.viz_rate > 0 && p_.viz_mode != "cloud")
     marker_pub_ = pnh_.advertise<visualization_msgs::Marker>("particle_markers", 1);
   diag_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
-  command_sub_ = nh_.subscribe(p_.command_topic, 10, &DigNode::on_command, this);
+  // Callbacks run between engine steps: a controller's burst (a 100 Hz stream catching up after a
+  // hiccup) must not overflow the queue, where roscpp would drop commands without a word.
+  command_sub_ = nh_.subscribe(p_.command_topic, kCommandQueue, &DigNode::on_command, this);
   pause_srv_ = pnh_.advertiseService("pause", &DigNode::on_pause, this);
   resume_srv_ = pnh_.advertiseService("resume", &DigNode::on_resume, this);
   reset_srv_ = pnh_.advertiseService("reset", &DigNode::on_reset, this);
@@ -208,6 +235,15 @@ void DigNode::on_command(const trajectory_msgs::JointTrajectory::ConstPtr& msg) 
   }
 }
 
+void DigNode::set_status(const std::string& status) {
+  if (status == status_) return;
+  status_ = status;
+  std_msgs::String m;
+  m.data = status;
+  status_pub_.publish(m);
+  ROS_DEBUG("soil_dem_node: status %s", status.c_str());
+}
+
 void DigNode::log_rejection(const std::string& why) {
   const ros::WallTime now = ros::WallTime::now();
   const std::string key = rejection_cause(why);
@@ -236,6 +272,7 @@ double DigNode::running_wall_seconds() const {
 bool DigNode::on_pause(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
   if (!paused_) paused_since_ = ros::WallTime::now();
   paused_ = true;
+  set_status("paused");
   res.success = true;
   res.message = "paused at t = " + fmt(session_->time(), 9) + " s";
   ROS_INFO("soil_dem_node: %s", res.message.c_str());
@@ -245,6 +282,7 @@ bool DigNode::on_pause(std_srvs::Trigger::Request&, std_srvs::Trigger::Response&
 bool DigNode::on_resume(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
   if (paused_) paused_wall_s_ += (ros::WallTime::now() - std::max(paused_since_, run_start_wall_)).toSec();
   paused_ = false;
+  set_status("running");
   reanchor();
   res.success = true;
   res.message = "running from t = " + fmt(session_->time(), 9) + " s";
@@ -255,6 +293,7 @@ bool DigNode::on_resume(std_srvs::Trigger::Request&, std_srvs::Trigger::Response
 bool DigNode::on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
   try {
     session_->reset();
+    if (log_) log_->append_reset(*session_);
     log_average_.reset();
     joint_average_.reset();
     reanchor();
@@ -368,14 +407,16 @@ void DigNode::publish_joint_states() {
 void DigNode::publish_wrench() {
   const session::WrenchAverage w = session_->take_wrench_average();
   geometry_msgs::WrenchStamped m;
-  m.header.stamp = to_ros_time(session_->time());
+  // A mean over the interval belongs to its middle (a filter reading the stamp as the sample's
+  // time would otherwise lag the load by half an interval); without steps since (paused), now.
+  m.header.stamp = to_ros_time(std::max(0.0, session_->time() - 0.5 * w.duration));
   m.header.frame_id = session_->robot().bucket_link();
   m.wrench = to_wrench(w.force_body, w.torque_body);
   wrench_pub_.publish(m);
   if (wrench_world_pub_) {
-    // Torque about the bucket link origin, expressed in the world frame.
+    // The torque about the world frame's origin (a wrench in a frame is taken about its origin).
     m.header.frame_id = session_->world_frame();
-    m.wrench = to_wrench(w.force_world, w.torque_world);
+    m.wrench = to_wrench(w.force_world, w.torque_world_origin);
     wrench_world_pub_.publish(m);
   }
 }
@@ -444,7 +485,8 @@ void DigNode::publish_diagnostics() {
   diagnostic_msgs::DiagnosticArray arr;
   arr.header.stamp = to_ros_time(session_->time());
   diagnostic_msgs::DiagnosticStatus st;
-  st.name = "soil_dem_node: simulation";
+  // Named by the node's full name: two simulators on one master report apart.
+  st.name = ros::this_node::getName() + ": simulation";
   st.hardware_id = "soil_dem";
   const bool slow = !paused_ && p_.real_time_factor > 0 && rtf < 0.9 * p_.real_time_factor;
   st.level = slow ? diagnostic_msgs::DiagnosticStatus::WARN : diagnostic_msgs::DiagnosticStatus::OK;
@@ -546,6 +588,7 @@ int DigNode::run() {
   diag_sim_ = session_->time();
   next_viz_ = next_diag_ = next_limit_report_ = ros::WallTime::now();
   publish_due(true, true);
+  set_status(paused_ ? "ready" : "running");
   ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
   int status = 0;
   try {
@@ -600,6 +643,7 @@ int DigNode::run() {
     ROS_FATAL("soil_dem_node: %s", e.what());
     status = 3;
   }
+  set_status(status ? "failed" : "stopped");
   // The run in one line (make demo reads it back from the log).
   const double wall = (ros::WallTime::now() - run_start_wall_).toSec();
   const double running = running_wall_seconds();

@@ -4,12 +4,15 @@
 // across reset, and reset restores the prepared bed exactly.
 #include "soil_dem/session/dig_session.h"
 
+#include <unistd.h>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <string>
 
@@ -74,17 +77,26 @@ TEST(DigSession, WrenchAverageIsTimeWeightedAndRestarts) {
   (void)s.take_wrench_average();
   Vec3 sum = Vec3::Zero();
   Vec3 sum_body = Vec3::Zero();
+  Vec3 sum_origin = Vec3::Zero();
   int n = 0;
   for (; n < 50; ++n) {
     s.step();
     sum += s.current_wrench().force_world;
     sum_body += s.current_wrench().force_body;
+    // About the world origin: the torque about the bucket origin plus its lever.
+    const WrenchAverage now = s.current_wrench();
+    EXPECT_NEAR((now.torque_world_origin -
+                 (now.torque_world + s.bucket_pose().translation().cross(now.force_world))).norm(),
+                0.0, 1e-9 * (1 + now.torque_world_origin.norm()));
+    sum_origin += now.torque_world_origin;
   }
   const WrenchAverage avg = s.take_wrench_average();
   EXPECT_NEAR(avg.duration, n * s.dt(), 1e-12);
   EXPECT_GT(sum.norm(), 0.0);
   EXPECT_NEAR((avg.force_world - sum / n).norm(), 0.0, 1e-9 * (1 + sum.norm()));
   EXPECT_NEAR((avg.force_body - sum_body / n).norm(), 0.0, 1e-9 * (1 + sum.norm()));
+  EXPECT_NEAR((avg.torque_world_origin - sum_origin / n).norm(), 0.0, 1e-9 * (1 + sum_origin.norm()));
+  EXPECT_GT((avg.torque_world_origin - avg.torque_world).norm(), 1.0);  // the lever is metres
   // Without steps since the last take, the average is the current wrench.
   const WrenchAverage again = s.take_wrench_average();
   EXPECT_EQ(again.duration, 0.0);
@@ -369,6 +381,39 @@ TEST(DigSession, BedPreparationReportsItsProgressAndCanBeCancelled) {
   o.progress = [&](const PhaseProgress&) { return ++calls < 3; };
   EXPECT_THROW(DigSession(tiny_dig(), o), Cancelled);
   EXPECT_EQ(calls, 3);
+}
+
+TEST(DigSession, FailedResetKeepsThePreviousRun) {
+  // The session's private bed file (its name carries the process id) removed behind its back:
+  // reset() fails naming it, and the run it had goes on where it was (the ROS node reports on it
+  // and stops).
+  const std::string prefix = "soil_dem_reset_bed_" + std::to_string(::getpid()) + "_";
+  const auto own_beds = [&] {
+    std::vector<std::filesystem::path> out;
+    for (const auto& e : std::filesystem::directory_iterator(std::filesystem::temp_directory_path()))
+      if (e.path().filename().string().rfind(prefix, 0) == 0) out.push_back(e.path());
+    return out;
+  };
+  const auto before = own_beds();
+  DigSession s(tiny_dig());
+  std::vector<std::filesystem::path> mine;
+  for (const auto& p : own_beds())
+    if (std::find(before.begin(), before.end(), p) == before.end()) mine.push_back(p);
+  ASSERT_EQ(mine.size(), 1u);
+  s.advance_to(0.05);
+  const double t = s.time();
+  const long steps = s.steps();
+  std::filesystem::remove(mine[0]);
+  try {
+    s.reset();
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr(mine[0].filename().string()));
+  }
+  EXPECT_EQ(s.time(), t);
+  EXPECT_EQ(s.steps(), steps);
+  EXPECT_NO_THROW(s.step());
+  EXPECT_GT(s.time(), t);
 }
 
 TEST(DigSession, SceneWithoutRobotToolIsRejected) {

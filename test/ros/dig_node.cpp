@@ -6,8 +6,8 @@
 // during its bed preparation):
 // bed visible while paused, bad commands rejected, the dig through the command topic
 // (wrench, fill, joint_states and tf against the commanded trajectory, /clock), a replacement
-// trajectory taking over at its start time, pause/step/resume, reset restoring the bed, and
-// SIGINT leaving a complete HDF5 log.
+// trajectory taking over at its start time, pause/step/resume, reset restoring the bed, a 100 Hz
+// command stream above the URDF velocity limits, and SIGINT leaving a complete HDF5 log.
 #include <gtest/gtest.h>
 #include <hdf5.h>
 #include <ros/master.h>
@@ -17,6 +17,7 @@
 #include <rosgraph_msgs/Log.h>
 #include <sensor_msgs/JointState.h>
 #include <sensor_msgs/PointCloud2.h>
+#include <std_msgs/String.h>
 #include <std_srvs/Trigger.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <tf2_ros/transform_listener.h>
@@ -56,9 +57,12 @@ using soil_dem::tool::JointTrajectory;
 struct Recorder {
   std::vector<sensor_msgs::JointState> joints;
   std::vector<geometry_msgs::WrenchStamped> wrench;
+  std::vector<geometry_msgs::WrenchStamped> wrench_world;
+  std::vector<std::string> status;  // ~status of the node under test, as received
   std::vector<soil_dem::BucketFill> fill;
   std::vector<soil_dem::DigEnergy> energy;
   std::vector<rosgraph_msgs::Log> errors;
+  std::vector<rosgraph_msgs::Log> warnings;  // WARN lines of the node under test
   std::vector<rosgraph_msgs::Log> second_nodes;  // /rosout of the nodes spawn_node() starts
   long info_acceptances = 0;  // INFO or louder lines of the node about accepted commands
   std::map<std::string, std::string> diagnostics;  // the node's last status, key -> value
@@ -78,6 +82,8 @@ class DigNodeTest : public ::testing::Test {
     rec = std::make_unique<Recorder>();
     subs.push_back(subscribe<sensor_msgs::JointState>("joint_states", 1000, [](const auto& m) { rec->joints.push_back(*m); }));
     subs.push_back(subscribe<geometry_msgs::WrenchStamped>("soil_dem/bucket_wrench", 1000, [](const auto& m) { rec->wrench.push_back(*m); }));
+    subs.push_back(subscribe<std_msgs::String>("soil_dem/status", 100, [](const auto& m) { rec->status.push_back(m->data); }));
+    subs.push_back(subscribe<geometry_msgs::WrenchStamped>("soil_dem/bucket_wrench_world", 1000, [](const auto& m) { rec->wrench_world.push_back(*m); }));
     subs.push_back(subscribe<soil_dem::BucketFill>("soil_dem/bucket_fill", 1000, [](const auto& m) { rec->fill.push_back(*m); }));
     subs.push_back(subscribe<soil_dem::DigEnergy>("soil_dem/dig_energy", 1000, [](const auto& m) { rec->energy.push_back(*m); }));
     subs.push_back(subscribe<rosgraph_msgs::Clock>("/clock", 1000, [](const auto& m) { rec->clock = m->clock.toSec(); }));
@@ -87,13 +93,14 @@ class DigNodeTest : public ::testing::Test {
     }));
     subs.push_back(subscribe<rosgraph_msgs::Log>("/rosout", 1000, [](const auto& m) {
       if (m->level >= rosgraph_msgs::Log::ERROR && m->name == "/soil_dem") rec->errors.push_back(*m);
+      if (m->level == rosgraph_msgs::Log::WARN && m->name == "/soil_dem") rec->warnings.push_back(*m);
       if (m->name.size() > 4 && m->name.compare(m->name.size() - 4, 4, "/sim") == 0) rec->second_nodes.push_back(*m);
       if (m->level >= rosgraph_msgs::Log::INFO && m->name == "/soil_dem" && m->msg.find("accepted") != std::string::npos)
         ++rec->info_acceptances;
     }));
     subs.push_back(subscribe<diagnostic_msgs::DiagnosticArray>("/diagnostics", 100, [](const auto& m) {
       for (const auto& st : m->status) {
-        if (st.name != "soil_dem_node: simulation") continue;
+        if (st.name != "/soil_dem: simulation") continue;
         rec->diagnostics.clear();
         for (const auto& kv : st.values) rec->diagnostics[kv.key] = kv.value;
       }
@@ -175,6 +182,7 @@ class DigNodeTest : public ::testing::Test {
     return f;
   }
   static double last_joint_time() { return rec->joints.empty() ? -1 : rec->joints.back().header.stamp.toSec(); }
+  static std::string last_status() { return rec->status.empty() ? std::string("(none)") : rec->status.back(); }
   static std::string diagnostic(const std::string& key) {
     const auto it = rec->diagnostics.find(key);
     return it == rec->diagnostics.end() ? std::string("(none)") : it->second;
@@ -377,6 +385,10 @@ TEST_F(DigNodeTest, SigtermClosesTheLogAndRemovesTheResetBed) {
 // stops the node within seconds, with exit status 0.
 TEST_F(DigNodeTest, SigintDuringBedPreparationStopsPromptly) {
   const std::string out = "/tmp/soil_dem_rostest_prep_sigint_" + std::to_string(getpid()) + ".txt";
+  // Its ~status says "preparing" from before the preparation starts (latched).
+  std::vector<std::string> status;
+  ros::Subscriber status_sub = subscribe<std_msgs::String>("/prep_sigint/sim/status", 10,
+                                                           [&](const auto& m) { status.push_back(m->data); });
   const pid_t pid = spawn_node(
       "/prep_sigint", scene_file,
       {"deposition.enabled=true", "deposition.max_time=60", "deposition.kinetic_energy_per_particle=1e-30"}, out);
@@ -391,6 +403,8 @@ TEST_F(DigNodeTest, SigintDuringBedPreparationStopsPromptly) {
       },
       60.0);
   ASSERT_TRUE(started) << read_all(out);
+  ASSERT_TRUE(wait_for([&] { return !status.empty(); }, 30.0));
+  EXPECT_EQ(status.front(), "preparing");
   ros::WallDuration(0.5).sleep();
   const std::string signals = read_all("/proc/" + std::to_string(pid) + "/status");  // for a failure
   const ros::WallTime sent = ros::WallTime::now();
@@ -406,6 +420,10 @@ TEST_F(DigNodeTest, PausedAtStartWithTheBedVisible) {
   ASSERT_TRUE(wait_for([] { return rec->clouds > 0 && !rec->joints.empty() && rec->clock >= 0; }, 240.0))
       << "no particles / joint_states / clock from soil_dem_node";
   bed = rec->last_cloud;
+  // ~status is latched: a subscriber that came before the bed was prepared saw "preparing"; one
+  // that comes now sees "ready" (prepared, paused before the first step).
+  ASSERT_TRUE(wait_for([] { return last_status() == "ready"; }, 30.0)) << last_status();
+  EXPECT_EQ(rec->status.front() == "preparing" || rec->status.front() == "ready", true) << rec->status.front();
   EXPECT_EQ(bed.width, 1000u);  // the bed of dig_node.test
   EXPECT_EQ(bed.fields.size(), 5u);
   EXPECT_EQ(bed.fields[3].name, "radius");
@@ -415,10 +433,22 @@ TEST_F(DigNodeTest, PausedAtStartWithTheBedVisible) {
   EXPECT_EQ(rec->clock, c0) << "the clock runs while paused";
   const Eigen::VectorXd q = model->joint_vector(rec->joints.back().name, rec->joints.back().position);
   EXPECT_LT((q - start_q).norm(), 1e-12);
+  // tf while paused at t = 0 (the paused node repeats joint_states stamped 0, and
+  // robot_state_publisher must still have published the arm): rviz shows the robot before the run.
+  // (Polled in wall time: a tf timeout runs on the simulated clock, which stands still here.)
+  ASSERT_TRUE(wait_for([] { return tf_buffer->canTransform(model->base_link(), model->bucket_link(), ros::Time(0)); },
+                       10.0))
+      << "no tf base -> bucket while paused at t = 0";
+  geometry_msgs::TransformStamped tf;
+  ASSERT_NO_THROW(tf = tf_buffer->lookupTransform(model->base_link(), model->bucket_link(), ros::Time(0)));
+  const Eigen::Isometry3d pose = model->bucket_pose(start_q);
+  EXPECT_NEAR(tf.transform.translation.x, pose.translation().x(), 1e-6);
+  EXPECT_NEAR(tf.transform.translation.z, pose.translation().z(), 1e-6);
 }
 
 TEST_F(DigNodeTest, BadTrajectoriesAreRejectedAndTheNodeKeepsRunning) {
   ASSERT_TRUE(trigger("resume"));
+  EXPECT_TRUE(wait_for([] { return last_status() == "running"; }, 10.0)) << last_status();
   ASSERT_TRUE(wait_for([] { return command.getNumSubscribers() > 0 && rec->clock > 0.05; }, 60.0));
   JointTrajectory unknown = dig;
   unknown.joint_names[0] = "no_such_joint";
@@ -458,6 +488,7 @@ TEST_F(DigNodeTest, DigThroughTheCommandTopic) {
   soil_dem::tool::TrajectoryFollower ref(model->joints(), start_q);
   ref.command(dig, stamp, stamp - 0.3);
   rec->wrench.clear();
+  rec->wrench_world.clear();
   rec->fill.clear();
   command.publish(to_msg(dig, stamp));
   const double end = stamp + dig.points.back().time_from_start;
@@ -493,6 +524,62 @@ TEST_F(DigNodeTest, DigThroughTheCommandTopic) {
   EXPECT_LT(max_force(stamp - 0.3, stamp + 0.5), 1.0);
   const double in_soil = max_force(stamp + 1.0, stamp + 4.5);
   EXPECT_GT(in_soil, 50.0);
+  // Convention: the soil's load on the bucket (no weight: zero in the air, above). Digging down
+  // into the bed (1 to 2 s in) the soil pushes the bucket up: world +z, while the bed is
+  // symmetric about the arm plane (x-z), so the mean out-of-plane force is small.
+  double fz = 0, fy = 0;
+  int in_window = 0;
+  for (const auto& w : rec->wrench_world) {
+    const double t = w.header.stamp.toSec();
+    if (t < stamp + 1.0 || t > stamp + 2.0) continue;
+    EXPECT_EQ(w.header.frame_id, model->base_link());
+    fz += w.wrench.force.z;
+    fy += w.wrench.force.y;
+    ++in_window;
+  }
+  ASSERT_GT(in_window, 50);
+  EXPECT_GT(fz / in_window, 1000.0);
+  EXPECT_LT(std::abs(fy), 0.05 * fz);
+  // Each message is the mean over its 10 ms (~wrench_rate 100 Hz) and stamped at the interval's
+  // middle: half-way between multiples of 10 ms (within a time step).
+  int stamped = 0;
+  for (const auto& w : rec->wrench) {
+    const double t = w.header.stamp.toSec();
+    if (t < stamp + 0.5 || t > end) continue;
+    const double phase = t / 0.01 - std::floor(t / 0.01);
+    EXPECT_NEAR(phase, 0.5, 0.05) << "t = " << t;
+    ++stamped;
+  }
+  EXPECT_GT(stamped, 300);
+  // Frames: ~bucket_wrench in the bucket frame, ~bucket_wrench_world in the world frame with its
+  // torque about the world origin: rotating the first with tf (at the common stamp) and moving its
+  // torque to the world origin gives the second. The body mean averages each step's rotation, so
+  // a bucket turning ~0.5 rad/s over 10 ms differs by under 1 %; a wrong frame or reference point
+  // (metres of lever) by far more.
+  std::map<std::int64_t, const geometry_msgs::WrenchStamped*> world_at;
+  for (const auto& w : rec->wrench_world) world_at[w.header.stamp.toNSec()] = &w;
+  int compared = 0;
+  for (std::size_t k = 0; k < rec->wrench.size() && compared < 20; k += 7) {
+    const auto& b = rec->wrench[k];
+    const double t = b.header.stamp.toSec();
+    const auto it = world_at.find(b.header.stamp.toNSec());
+    if (t < stamp + 1.0 || t > stamp + 4.5 || it == world_at.end()) continue;
+    const Eigen::Vector3d fb(b.wrench.force.x, b.wrench.force.y, b.wrench.force.z);
+    const Eigen::Vector3d tb(b.wrench.torque.x, b.wrench.torque.y, b.wrench.torque.z);
+    const auto& ww = it->second->wrench;
+    const Eigen::Vector3d fw(ww.force.x, ww.force.y, ww.force.z), tw(ww.torque.x, ww.torque.y, ww.torque.z);
+    if (fw.norm() < 100.0) continue;
+    geometry_msgs::TransformStamped T;
+    ASSERT_NO_THROW(T = tf_buffer->lookupTransform(model->base_link(), model->bucket_link(), b.header.stamp,
+                                                   ros::Duration(5.0)));
+    const Eigen::Quaterniond q(T.transform.rotation.w, T.transform.rotation.x, T.transform.rotation.y,
+                               T.transform.rotation.z);
+    const Eigen::Vector3d p(T.transform.translation.x, T.transform.translation.y, T.transform.translation.z);
+    EXPECT_LT((q * fb - fw).norm(), 0.02 * fw.norm() + 1.0) << "t = " << t;
+    EXPECT_LT((q * tb + p.cross(fw) - tw).norm(), 0.02 * (tw.norm() + p.norm() * fw.norm()) + 1.0) << "t = " << t;
+    ++compared;
+  }
+  EXPECT_GE(compared, 10);
   // Joint efforts (the soil load's torques) likewise: every message has one per joint, zero in the
   // air, and in the soil of the order of the force times the arm's lever of metres.
   double effort_air = 0, effort_soil = 0;
@@ -580,6 +667,7 @@ TEST_F(DigNodeTest, EmptyTrajectoryStopsTheArm) {
 
 TEST_F(DigNodeTest, PauseStepResume) {
   ASSERT_TRUE(trigger("pause"));
+  EXPECT_TRUE(wait_for([] { return last_status() == "paused"; }, 10.0)) << last_status();
   ros::WallDuration(0.2).sleep();
   ros::spinOnce();
   const double paused_at = rec->clock;
@@ -618,6 +706,72 @@ TEST_F(DigNodeTest, ResetRestoresTheBed) {
   ros::spinOnce();
   const double c = rec->clock;
   ASSERT_TRUE(wait_for([&] { return rec->clock > c + 0.3; }, 60.0));
+}
+
+// A controller streaming single-waypoint commands 0.05 s ahead at 100 Hz (of simulated time) that
+// ask the bucket joint for up to 1.57 rad/s, above its URDF limit of 1.2 rad/s: every command is
+// accepted and counted, the joint moves at most at its limit (joint_limits_interface's
+// saturation), the node warns naming the joint and both speeds, and the arm ends where the
+// latest command asked.
+TEST_F(DigNodeTest, CommandStreamAt100HzIsFollowedWithinTheVelocityLimits) {
+  ros::spinOnce();
+  ASSERT_TRUE(wait_for([] { return diagnostic("trajectories accepted") != "(none)"; }, 30.0));
+  const long accepted_before = std::stol(diagnostic("trajectories accepted"));
+  const std::size_t b = model->joint_index("bucket_joint");
+  const double vmax = model->joints()[b].velocity_limit;
+  ASSERT_DOUBLE_EQ(vmax, 1.2);
+  const std::size_t warnings_before = rec->warnings.size();
+  const auto target = [&](double t) { return start_q[static_cast<Eigen::Index>(b)] + 0.1 * std::sin(2 * M_PI * t / 0.4); };
+  const double t0 = rec->clock;
+  double next = t0, last_target = 0;
+  long sent = 0;
+  while (rec->clock < t0 + 1.5 && ros::ok()) {
+    ros::spinOnce();
+    if (rec->clock < next) {
+      ros::WallDuration(0.0005).sleep();
+      continue;
+    }
+    trajectory_msgs::JointTrajectory m;  // zero stamp: "now"
+    m.joint_names = {"bucket_joint"};
+    trajectory_msgs::JointTrajectoryPoint p;
+    last_target = target(rec->clock + 0.05 - t0);
+    p.positions = {last_target};
+    p.time_from_start.fromSec(0.05);
+    m.points.push_back(p);
+    command.publish(m);
+    ++sent;
+    next += 0.01;
+  }
+  const double stream_end = rec->clock;
+  EXPECT_GT(sent, 100);
+  // Nothing dropped: every command accepted (the counts come with the next /diagnostics).
+  ASSERT_TRUE(wait_for([&] { return diagnostic("trajectories accepted") == std::to_string(accepted_before + sent); },
+                       30.0))
+      << "accepted " << diagnostic("trajectories accepted") << ", expected " << accepted_before + sent;
+  EXPECT_EQ(diagnostic("trajectories rejected"), "8");
+  EXPECT_NE(diagnostic("joint steps at or above a velocity limit"), "0");
+  // The followed motion keeps to the limit, and reaches it.
+  double fastest = 0;
+  int checked = 0;
+  for (const auto& js : rec->joints) {
+    const double t = js.header.stamp.toSec();
+    if (t < t0 || t > stream_end) continue;
+    const Eigen::VectorXd v = model->joint_vector(js.name, js.velocity);
+    EXPECT_LE(std::abs(v[static_cast<Eigen::Index>(b)]), vmax * (1 + 1e-9)) << "t = " << t;
+    fastest = std::max(fastest, std::abs(v[static_cast<Eigen::Index>(b)]));
+    ++checked;
+  }
+  EXPECT_GT(checked, 40);
+  EXPECT_GT(fastest, 0.99 * vmax);
+  bool warned = false;
+  for (std::size_t k = warnings_before; k < rec->warnings.size(); ++k)
+    warned = warned || (rec->warnings[k].msg.find("'bucket_joint'") != std::string::npos &&
+                        rec->warnings[k].msg.find("URDF velocity limit 1.2 rad/s") != std::string::npos);
+  EXPECT_TRUE(warned) << "no velocity-limit warning naming bucket_joint";
+  // The latest command wins: the arm holds its target once it has caught up.
+  ASSERT_TRUE(wait_for([&] { return last_joint_time() > stream_end + 0.5; }, 120.0));
+  const Eigen::VectorXd q = model->joint_vector(rec->joints.back().name, rec->joints.back().position);
+  EXPECT_NEAR(q[static_cast<Eigen::Index>(b)], last_target, 1e-9);
 }
 
 // Runs last: SIGINT to the node (found through the master's XML-RPC API), then the log must open
@@ -703,6 +857,36 @@ TEST_F(DigNodeTest, SigintLeavesACompleteLog) {
     loaded += F.norm() > 50.0;
   }
   EXPECT_GT(loaded, 50);
+  // Reproducible from the log: the robot description it ran with, the initial joints, the resets.
+  const auto attribute = [&](const char* name) {
+    std::string value;
+    const hid_t a = H5Aopen_by_name(f, "/log", name, H5P_DEFAULT, H5P_DEFAULT);
+    EXPECT_GE(a, 0) << name;
+    if (a < 0) return value;
+    const hid_t type = H5Aget_type(a);
+    char* text = nullptr;
+    if (H5Aread(a, type, &text) >= 0 && text) value = text;
+    H5free_memory(text);
+    H5Tclose(type);
+    H5Aclose(a);
+    return value;
+  };
+  std::string urdf;
+  nh->getParam("robot_description", urdf);
+  EXPECT_EQ(attribute("urdf_xml"), urdf);
+  EXPECT_EQ(attribute("urdf_source"), "/robot_description");
+  char q0[64];
+  std::snprintf(q0, sizeof q0, "boom_joint=%.17g", start_q[0]);
+  EXPECT_NE(attribute("initial_joint_positions").find(q0), std::string::npos) << attribute("initial_joint_positions");
+  // ~reset was called three times (replacement, stop and reset cases).
+  const hid_t resets = H5Dopen2(f, "/series/resets/time", H5P_DEFAULT);
+  ASSERT_GE(resets, 0);
+  const hid_t resets_space = H5Dget_space(resets);
+  hsize_t reset_rows[2] = {0, 0};
+  H5Sget_simple_extent_dims(resets_space, reset_rows, nullptr);
+  EXPECT_EQ(reset_rows[0], 3u);
+  H5Sclose(resets_space);
+  H5Dclose(resets);
   H5Gclose(frames);
   H5Fclose(f);
 

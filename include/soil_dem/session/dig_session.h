@@ -53,10 +53,12 @@ struct DigSessionOptions {
 };
 
 // Mean wrench on the bucket over an interval, about the bucket link origin, and the joint torques
-// it induces.
+// it induces. The wrench is the soil's load on the bucket (contact forces of the grains on it; no
+// weight of the bucket or the arm, which are driven kinematically).
 struct WrenchAverage {
   Vec3 force_world = Vec3::Zero();   // N
-  Vec3 torque_world = Vec3::Zero();  // N m
+  Vec3 torque_world = Vec3::Zero();  // N m, about the bucket link origin
+  Vec3 torque_world_origin = Vec3::Zero();  // N m, about the world frame's origin
   Vec3 force_body = Vec3::Zero();    // N, in the bucket frame
   Vec3 torque_body = Vec3::Zero();   // N m, in the bucket frame
   // N m (N for prismatic joints), one per joint in chain order: the mean over the interval of each
@@ -163,6 +165,10 @@ class DigSession {
   // m/s, the bound on the bucket's point speed the time step was chosen for (0: none known).
   double tool_speed_bound() const { return tool_speed_bound_; }
   const Eigen::VectorXd& initial_position() const { return initial_q_; }
+  // The URDF the arm was built from (the text given, or the scene's file read), and where it came
+  // from (DigSessionOptions::urdf_source, or the file's path): the log keeps both.
+  const std::string& urdf_text() const { return urdf_text_; }
+  const std::string& urdf_source() const { return robot_->source(); }
 
  private:
   void build_run(bool prepare);
@@ -174,6 +180,7 @@ class DigSession {
   DigSessionOptions options_;
   std::unique_ptr<tool::RobotModel> robot_;
   Eigen::VectorXd initial_q_;
+  std::string urdf_text_;
   tool::TrajectoryFollower follower_;
   // Between the follower and the bucket: advanced by the engine's calls to the tool driver, once
   // per step and forward in time.

@@ -3,6 +3,7 @@
 #include <hdf5.h>
 
 #include <array>
+#include <cstdio>
 
 #include "soil_dem/io/hdf5_writer.h"
 #include "../io/h5.h"
@@ -19,6 +20,7 @@ struct DigLog::Impl {
   io::h5::Column b_time, b_pos, b_quat, b_fw, b_tw, b_fb, b_tb;
   io::h5::Column f_time, f_count, f_mass, f_solid, f_bulk, f_struck, f_heaped;
   io::h5::Column e_time, e_work, e_power, e_epv;
+  io::h5::Column r_time;
   long rows = 0;
   bool closed = false;
 
@@ -26,7 +28,7 @@ struct DigLog::Impl {
   void release() {
     for (io::h5::Column* c : {&js_time, &js_pos, &js_vel, &js_eff, &b_time, &b_pos, &b_quat, &b_fw, &b_tw, &b_fb,
                               &b_tb, &f_time, &f_count, &f_mass, &f_solid, &f_bulk, &f_struck, &f_heaped, &e_time,
-                              &e_work, &e_power, &e_epv})
+                              &e_work, &e_power, &e_epv, &r_time})
       *c = io::h5::Column();
     groups.clear();
     log.close();
@@ -48,6 +50,18 @@ DigLog::DigLog(const std::string& path, const DigSession& s, int compression,
   h.attr(m.log, "scene_file", s.simulation().scene().source);
   h.attr(m.log, "scene_yaml", scene_text);
   for (const auto& [name, value] : parameters) h.attr(m.log, "param:" + name, value);
+  h.attr(m.log, "urdf_source", s.urdf_source());
+  h.attr(m.log, "urdf_xml", s.urdf_text());
+  {
+    const std::vector<std::string> names = s.robot().joint_names();
+    std::string joints;
+    char value[64];
+    for (std::size_t j = 0; j < names.size(); ++j) {
+      std::snprintf(value, sizeof value, "%.17g", s.initial_position()[static_cast<Eigen::Index>(j)]);
+      joints += (j ? "; " : "") + names[j] + "=" + value;
+    }
+    h.attr(m.log, "initial_joint_positions", joints);
+  }
   const auto group = [&](hid_t parent, const char* name) {
     m.groups.push_back(h.create_group(parent, name));
     return m.groups.back().get();
@@ -92,6 +106,9 @@ DigLog::DigLog(const std::string& path, const DigSession& s, int compression,
   m.e_work = io::h5::Column(h, e, "work", 0, "J");
   m.e_power = io::h5::Column(h, e, "power", 0, "W");
   m.e_epv = io::h5::Column(h, e, "energy_per_solid_volume", 0, "J/m^3");
+
+  const hid_t r = group(series, "resets");
+  m.r_time = io::h5::Column(h, r, "time", 0, "s");
   flush();
 }
 
@@ -153,6 +170,14 @@ void DigLog::append_fill(const DigSession& s) {
   m.f_bulk.append(&f.bulk_volume);
   m.f_struck.append(&f.ratio_struck);
   m.f_heaped.append(&f.ratio_heaped);
+}
+
+void DigLog::append_reset(const DigSession& s) {
+  Impl& m = *impl_;
+  if (m.closed) throw Error(path() + ": log is closed");
+  const double t = s.time();
+  m.r_time.append(&t);
+  flush();
 }
 
 void DigLog::flush() {

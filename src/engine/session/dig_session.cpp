@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <limits>
 #include <utility>
 
@@ -60,6 +62,14 @@ DigSession::DigSession(scene::SceneConfig scene, DigSessionOptions options)
       follower_(robot_->joints(), initial_q_),
       limiter_(robot_->joints(), options_.enforce_velocity_limits) {
   scene_.tools.clear();
+  if (!options_.urdf_xml.empty()) {
+    urdf_text_ = options_.urdf_xml;
+  } else {
+    std::ifstream in(robot_->source());
+    std::stringstream text;
+    text << in.rdbuf();
+    urdf_text_ = text.str();
+  }
   // The bucket follows live commands, so its speed is not known when the time step is chosen:
   // bound it by the URDF joint velocity limits (every point of the dilated bucket mesh).
   double reach = 0;
@@ -247,6 +257,7 @@ WrenchAverage DigSession::current_wrench() const {
   WrenchAverage w;
   w.force_world = b.force_world;
   w.torque_world = b.torque_world;
+  w.torque_world_origin = b.torque_world + b.state().T_world_body.translation().cross(b.force_world);
   w.force_body = Rt * b.force_world;
   w.torque_body = Rt * b.torque_world;
   w.joint_efforts = efforts_;
@@ -258,6 +269,7 @@ WrenchAverage DigSession::take_wrench_average() {
   WrenchAverage mean;
   mean.force_world = average_.mean_force_world();
   mean.torque_world = average_.mean_torque_world();
+  mean.torque_world_origin = average_.mean_torque_world_origin();
   mean.force_body = average_.mean_force_body();
   mean.torque_body = average_.mean_torque_body();
   mean.joint_efforts = average_.mean_joint_torques();
