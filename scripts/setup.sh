@@ -2,6 +2,8 @@
 # setup.sh - installs the Debian packages needed to build, test and run soil_dem.
 # Idempotent and quick when everything is present: apt-get runs only for missing packages.
 # Runs as root (CI) or through sudo when that is available.
+#   scripts/setup.sh          what build, test and demo need
+#   scripts/setup.sh --view   also rviz, Xvfb and ImageMagick (scripts/rviz_snapshot.sh); not CI
 set -euo pipefail
 export PATH=/usr/bin:/bin:$PATH
 export DEBIAN_FRONTEND=noninteractive
@@ -19,6 +21,13 @@ PACKAGES=(
   python3-h5py python3-numpy python3-yaml python3-matplotlib
   time
 )
+VIEW_PACKAGES=(rviz xvfb imagemagick)
+if [[ ${1:-} == --view ]]; then
+  PACKAGES+=("${VIEW_PACKAGES[@]}")
+elif [[ $# -gt 0 ]]; then
+  echo "usage: scripts/setup.sh [--view]" >&2
+  exit 1
+fi
 
 missing_packages() {   # one dpkg-query for all packages; unknown ones print nothing
   local installed
