@@ -2,7 +2,8 @@
 """Prints a summary of a soil_dem frames file (HDF5, format "soil_dem frames 1").
 
 Usage:
-    /usr/bin/python3 scripts/read_frames.py out/demo/frames.h5
+    /usr/bin/python3 scripts/read_frames.py out/demo-cli/frames.h5   (make demo-cli; the node's log
+    out/demo/dig.h5 holds the same /frames group)
 
 Needs h5py and numpy (Debian: python3-h5py python3-numpy, installed by scripts/setup.sh).
 The layout is documented in include/soil_dem/io/hdf5_writer.h.
