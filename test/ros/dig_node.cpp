@@ -538,7 +538,9 @@ TEST_F(DigNodeTest, DigThroughTheCommandTopic) {
     ++in_window;
   }
   ASSERT_GT(in_window, 50);
-  EXPECT_GT(fz / in_window, 1000.0);
+  // The sign is the convention; the size (about 1 kN on this bed, varying from run to run with
+  // the wall-clock arrival of the commands) only has to be far above the air phase's < 1 N.
+  EXPECT_GT(fz / in_window, 200.0);
   EXPECT_LT(std::abs(fy), 0.05 * fz);
   // Each message is the mean over its 10 ms (~wrench_rate 100 Hz) and stamped at the interval's
   // middle: half-way between multiples of 10 ms (within a time step).

@@ -118,6 +118,11 @@ class ToolBody {
     double distance;  // from the sphere centre to that point
   };
   void sphere_contacts(const Vec3& centre_body, double radius, std::vector<Candidate>& out) const;
+  // The same from a superset of the triangles near the sphere (ascending, e.g. cached at the last
+  // neighbour build with a reach grown by the skin): those within reach are kept in their order,
+  // so the contacts are the ones, bit for bit, that the grid query would give.
+  void sphere_contacts(const Vec3& centre_body, double radius, const std::uint32_t* near_begin,
+                       const std::uint32_t* near_end, std::vector<Candidate>& out) const;
 
   const ToolContactModel& contact_model() const { return contact_model_; }
   void set_contact_model(const ToolContactModel& m);
@@ -138,6 +143,11 @@ class ToolBody {
   // Bookkeeping for the neighbour-list skin.
   double displacement_bound = 0;     // m, largest motion of any tool point since the last build
   std::vector<ParticleIndex> candidates;  // particles within reach at the last build
+  // Triangles near each candidate (CSR over candidates), found at the last build with the reach
+  // grown by twice the skin (sim/step.cpp says why that covers every motion until the next
+  // build), so these hold every triangle a step's query would find.
+  std::vector<std::uint32_t> candidate_triangle_start;
+  std::vector<std::uint32_t> candidate_triangles;
 
  private:
   void build_topology();

@@ -100,6 +100,20 @@ void rebuild_neighbors(const SceneModel& /*model*/, const Phase& phase, Simulati
       if ((ps.position[i] - c).squaredNorm() < reach * reach)
         tool.candidates.push_back(static_cast<ParticleIndex>(i));
     }
+    // Their triangles, with the reach grown by twice the skin (ToolBody::candidate_triangles):
+    // until the next build a particle moves by at most the skin less the tool's motion, bounded
+    // at the tool's bounding reach; a particle near the surface can lie up to its radius, the
+    // dilation and the skin beyond that reach, which a turning tool moves by at most one more skin.
+    const Eigen::Isometry3d T_inv = tool.state().T_world_body.inverse();
+    tool.candidate_triangle_start.assign(1, 0);
+    tool.candidate_triangles.clear();
+    std::vector<std::uint32_t> near;
+    for (const ParticleIndex i : tool.candidates) {
+      tool.triangles_near(T_inv * Vec3(ps.position[i]), ps.radius[i] + tool.sphero_radius() + 2.0 * state.neighbors.skin,
+                          near);
+      tool.candidate_triangles.insert(tool.candidate_triangles.end(), near.begin(), near.end());
+      tool.candidate_triangle_start.push_back(static_cast<std::uint32_t>(tool.candidate_triangles.size()));
+    }
     tool.displacement_bound = 0;
   }
   state.force_rebuild = false;

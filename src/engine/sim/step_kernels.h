@@ -393,10 +393,18 @@ void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
   SurfaceLoad& load = tool.surface_load;
   const double load_dt = c.history_dt;
   load.elapsed += load_dt;
-  for (const ParticleIndex i : tool.candidates) {
+  const bool cached = tool.candidate_triangle_start.size() == tool.candidates.size() + 1;
+  for (std::size_t q = 0; q < tool.candidates.size(); ++q) {
+    const ParticleIndex i = tool.candidates[q];
     if (!s.moving(i)) continue;
     const Vec3 xb = T_inv * Vec3(s.position[i]);
-    tool.sphere_contacts(xb, s.radius[i], found);
+    if (cached) {
+      const std::uint32_t* near = tool.candidate_triangles.data();
+      tool.sphere_contacts(xb, s.radius[i], near + tool.candidate_triangle_start[q],
+                           near + tool.candidate_triangle_start[q + 1], found);
+    } else {
+      tool.sphere_contacts(xb, s.radius[i], found);
+    }
     while (old_pos < old_contacts.size() && old_contacts[old_pos].particle < i) ++old_pos;
     std::size_t old_end = old_pos;
     while (old_end < old_contacts.size() && old_contacts[old_end].particle == i) ++old_end;

@@ -257,10 +257,21 @@ bool is_edge(MeshFeature f) {
 }  // namespace
 
 void ToolBody::sphere_contacts(const Vec3& c, double radius, std::vector<Candidate>& out) const {
+  thread_local std::vector<std::uint32_t> tris;
+  triangles_near(c, radius + sphero_radius_, tris);
+  sphere_contacts(c, radius, tris.data(), tris.data() + tris.size(), out);
+}
+
+void ToolBody::sphere_contacts(const Vec3& c, double radius, const std::uint32_t* near_begin,
+                               const std::uint32_t* near_end, std::vector<Candidate>& out) const {
   out.clear();
   const double reach = radius + sphero_radius_;
+  // The grid query's own test, so that the triangles kept are exactly the ones it returns.
   thread_local std::vector<std::uint32_t> tris;
-  triangles_near(c, reach, tris);
+  tris.clear();
+  for (const std::uint32_t* t = near_begin; t != near_end; ++t)
+    if (!((c.array() + reach < tri_min_[*t].array()).any() || (c.array() - reach > tri_max_[*t].array()).any()))
+      tris.push_back(*t);
   // Features that pass the Voronoi test, with what identifies them (kind, id) and their normal.
   struct Valid {
     Candidate k;
