@@ -329,7 +329,9 @@ TEST(StabilityTimeStep, FractionsOfTheCriticalStepAreAllowedOrRefusedAsDocumente
         // 2.6 at 1.0, 0.32 at 1.1), said before the run, and stopped if it made energy.
         EXPECT_THAT(warnings, HasSubstr("resolves the shortest contact"));
         EXPECT_GT(std::abs(im.restitution - 1.0), 0.05);
-        if (im.restitution > 1.0) EXPECT_THAT(after.error, HasSubstr("slow energy growth"));
+        if (im.restitution > 1.0) {
+          EXPECT_THAT(after.error, HasSubstr("slow energy growth"));
+        }
       }
       if (f == 0.2) {
         EXPECT_EQ(error, "");
