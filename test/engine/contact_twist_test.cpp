@@ -72,10 +72,10 @@ void kernel_turns_spring(const PairParams& p, double overlap) {
 TEST(ContactTwist, KernelTurnsHertzSpringsWithThePair) {
   PairParams p;
   p.law = scene::NormalLaw::hertz;
-  p.e_star = 1e8;
-  p.g_star = 4e7;
-  p.friction = 0.5;
-  p.rolling_friction = 0.2;
+  p.get<contact::HertzNormal>().e_star = 1e8;
+  p.get<contact::HertzNormal>().g_star = 4e7;
+  p.get<contact::CoulombTangential>().friction = 0.5;
+  p.get<contact::SpringRolling>().rolling_friction = 0.2;
   kernel_turns_spring<contact::ContactLaw<contact::HertzNormal, contact::CoulombTangential, contact::SpringRolling>>(
       p, 1e-5);
 }
@@ -83,9 +83,9 @@ TEST(ContactTwist, KernelTurnsHertzSpringsWithThePair) {
 TEST(ContactTwist, KernelTurnsLinearSpringWithThePair) {
   PairParams p;
   p.law = scene::NormalLaw::linear;
-  p.kn_const = 1e5;
-  p.kt_const = 3e4;
-  p.friction = 0.5;
+  p.get<contact::LinearNormal>().kn_const = 1e5;
+  p.get<contact::LinearNormal>().kt_const = 3e4;
+  p.get<contact::CoulombTangential>().friction = 0.5;
   kernel_turns_spring<contact::ContactLaw<contact::LinearNormal, contact::CoulombTangential, contact::NoRolling>>(
       p, 1e-5);
 }

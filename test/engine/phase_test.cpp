@@ -27,17 +27,17 @@ scene::SceneConfig sliding_sphere() {
 
 TEST(Phase, FrictionOverrideActsOnTheStepsAndLeavesTheModelAsBuilt) {
   Simulation sim(sliding_sphere());
-  ASSERT_EQ(sim.model().pairs(0, 1).friction, 0.5);
+  ASSERT_EQ(sim.model().pairs(0, 1).get<contact::CoulombTangential>().friction, 0.5);
   {
     ScopedPhase frictionless(sim, PhaseOverrides{0.0, std::nullopt, std::nullopt, std::nullopt, false});
-    EXPECT_EQ(sim.pairs()(0, 1).friction, 0.0);
-    EXPECT_EQ(sim.model().pairs(0, 1).friction, 0.5);
+    EXPECT_EQ(sim.pairs()(0, 1).get<contact::CoulombTangential>().friction, 0.0);
+    EXPECT_EQ(sim.model().pairs(0, 1).get<contact::CoulombTangential>().friction, 0.5);
     sim.particles_edited();  // the forces the next kick uses follow the phase now
     sim.run_until(0.02);
     // No friction: the sphere keeps sliding at 1 m/s (rolling would have slowed it to 5/7).
     EXPECT_NEAR(sim.particles().velocity[0].x(), 1.0, 1e-12);
   }
-  EXPECT_EQ(sim.pairs()(0, 1).friction, 0.5);
+  EXPECT_EQ(sim.pairs()(0, 1).get<contact::CoulombTangential>().friction, 0.5);
   sim.run_until(0.2);
   // Back to friction 0.5: it ends rolling at 5/7 of its sliding speed (solid sphere).
   EXPECT_NEAR(sim.particles().velocity[0].x(), 5.0 / 7.0, 2e-3);
@@ -48,10 +48,10 @@ TEST(Phase, FrictionCapTakesTheSmallerValue) {
   PhaseOverrides capped;
   capped.friction_cap = 0.2;
   sim.set_phase(capped);
-  EXPECT_EQ(sim.pairs()(0, 1).friction, 0.2);
+  EXPECT_EQ(sim.pairs()(0, 1).get<contact::CoulombTangential>().friction, 0.2);
   capped.friction_cap = 0.9;
   sim.set_phase(capped);
-  EXPECT_EQ(sim.pairs()(0, 1).friction, 0.5);
+  EXPECT_EQ(sim.pairs()(0, 1).get<contact::CoulombTangential>().friction, 0.5);
 }
 
 TEST(Phase, GravityAndDampingOverridesAndTheEnergyTheySee) {
@@ -110,7 +110,7 @@ TEST(Phase, DepositionReturnsToTheModelsFrictionAndKeepsTheModel) {
   dep.kinetic_energy_per_particle = 0;  // runs to max_time
   sim.deposit(dep);
   EXPECT_EQ(sim.time(), 0.0);
-  EXPECT_EQ(sim.pairs()(0, 1).friction, 0.5);
+  EXPECT_EQ(sim.pairs()(0, 1).get<contact::CoulombTangential>().friction, 0.5);
   EXPECT_FALSE(sim.phase().hold_tools());
   EXPECT_EQ(sim.dt(), dt);
 }
@@ -148,7 +148,7 @@ TEST(Phase, BondingAfterDepositionStartsFromFreshForces) {
     scale = std::max(scale, sim.particles().force[i].norm());
   }
   EXPECT_LE(worst, 1e-9 * scale) << "largest force " << scale << " N";
-  EXPECT_EQ(sim.pairs()(0, 0).friction, 0.5);
+  EXPECT_EQ(sim.pairs()(0, 0).get<contact::CoulombTangential>().friction, 0.5);
 }
 
 }  // namespace

@@ -68,7 +68,7 @@ TEST(RadiusExpansion, GradedSampleReachesTheTargetPorosity) {
   EXPECT_GT(rep.radius_scale, 1.1);
   EXPECT_NEAR(rep.final_porosity, target, 0.01);
   // Settled: the scene's friction and gravity are back.
-  EXPECT_EQ(sim.pairs()(0, 0).friction, 0.5);
+  EXPECT_EQ(sim.pairs()(0, 0).get<contact::CoulombTangential>().friction, 0.5);
   EXPECT_EQ(sim.gravity().z(), -9.81);
   EXPECT_LT(sim.energies().kinetic() / sim.particles().size(), 1e-9);
 }
@@ -189,7 +189,7 @@ double deposited_porosity(const std::string& deposition, double* friction_after)
   const auto cfg = scene::parse_scene_text(disk_bed(deposition), "disks.yaml");
   Simulation sim(cfg);
   sim.deposit(cfg.deposition);
-  *friction_after = sim.pairs()(0, 0).friction;
+  *friction_after = sim.pairs()(0, 0).get<contact::CoulombTangential>().friction;
   double top = 0;
   for (const auto& x : sim.particles().position) top = std::max(top, x.z());
   const double d = 0.012;

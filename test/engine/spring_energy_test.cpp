@@ -33,9 +33,9 @@ ContactInput head_on(double overlap, double approach, double dt) {
 TEST(MindlinSpring, OverlapChangeAtFixedDisplacementCreatesNoEnergyAndBooksTheLoss) {
   PairParams p;
   p.law = scene::NormalLaw::hertz;
-  p.e_star = 1e8;
-  p.g_star = 4e7;
-  p.friction = 0.5;
+  p.get<contact::HertzNormal>().e_star = 1e8;
+  p.get<contact::HertzNormal>().g_star = 4e7;
+  p.get<contact::CoulombTangential>().friction = 0.5;
   const double d0 = 1e-5, dt = 1e-6, speed = 0.01;  // 1000 steps each way
   std::vector<double> h(Hertz::kHistory, 0.0);
   h[Hertz::kTangentialOffset + 1] = 5e-7;  // inside the Coulomb cone at d0
@@ -64,20 +64,20 @@ TEST(MindlinSpring, OverlapChangeAtFixedDisplacementCreatesNoEnergyAndBooksTheLo
 TEST(CoulombSlip, SteadySlidingBooksMuFnTimesTheSlip) {
   PairParams p;
   p.law = scene::NormalLaw::linear;
-  p.kn_const = 1e5;
-  p.kt_const = 3e4;
-  p.friction = 0.4;
+  p.get<contact::LinearNormal>().kn_const = 1e5;
+  p.get<contact::LinearNormal>().kt_const = 3e4;
+  p.get<contact::CoulombTangential>().friction = 0.4;
   const double overlap = 1e-4, dt = 1e-6, vt = 0.2;
   ContactInput c = head_on(overlap, 0, dt);
   c.v_rel = Vec3(0, vt, 0);
   std::vector<double> h(Linear::kHistory, 0.0);
-  const double fn = p.kn_const * overlap;
+  const double fn = p.get<contact::LinearNormal>().kn_const * overlap;
   for (int k = 0; k < 2000; ++k) {
     const auto out = Linear::evaluate<true>(p, c, h.data());
-    const bool capped = std::abs(out.tangential.norm() - p.friction * fn) < 1e-12 * fn;
+    const bool capped = std::abs(out.tangential.norm() - p.get<contact::CoulombTangential>().friction * fn) < 1e-12 * fn;
     if (k > 1000) {  // the spring reaches the cap after 667 steps
       ASSERT_TRUE(capped) << "step " << k;
-      ASSERT_NEAR(out.friction_work, p.friction * fn * vt * dt, 1e-12 * p.friction * fn * vt * dt) << "step " << k;
+      ASSERT_NEAR(out.friction_work, p.get<contact::CoulombTangential>().friction * fn * vt * dt, 1e-12 * p.get<contact::CoulombTangential>().friction * fn * vt * dt) << "step " << k;
     }
   }
 }

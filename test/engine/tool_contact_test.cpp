@@ -198,7 +198,7 @@ TEST(ToolContact, EdgeAndVertexForcesFollowTheClosestPoint) {
     // Hertz against a locally flat body (R* = r): f = 4/3 E* sqrt(r) delta^1.5.
     const auto& p = sim.pairs()(0, 1);
     const double delta = r + rs - (x - cp.point).norm();
-    EXPECT_NEAR(f.norm(), 4.0 / 3.0 * p.e_star * std::sqrt(r) * std::pow(delta, 1.5), 1e-9 * f.norm());
+    EXPECT_NEAR(f.norm(), 4.0 / 3.0 * p.get<contact::HertzNormal>().e_star * std::sqrt(r) * std::pow(delta, 1.5), 1e-9 * f.norm());
   }
 }
 

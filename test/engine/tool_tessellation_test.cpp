@@ -67,7 +67,7 @@ Probe probe(const tool::TriangleMesh& mesh, Vec3 centre, const ToolContactModel&
   Probe p;
   p.force = -sim.tools()[0].force_world;
   p.contacts = sim.tools()[0].contacts.size();
-  p.e_star = sim.pairs()(0, 1).e_star;
+  p.e_star = sim.pairs()(0, 1).get<contact::HertzNormal>().e_star;
   return p;
 }
 

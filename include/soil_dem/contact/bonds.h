@@ -61,8 +61,8 @@ struct BondSet {
   double energy() const;        // J, stored in the intact bonds
 };
 
-// Bonds between every pair whose pair parameters enable bonding (bond_gap >= 0) and whose surface
-// gap is below bond_gap, at the current positions. Fixed-fixed pairs are not bonded, nor two
+// Bonds between every pair whose pair parameters use the ParallelBond role and whose surface
+// gap is below its gap, at the current positions. Fixed-fixed pairs are not bonded, nor two
 // members of one clump (body_of: the clump of each particle, -1 for free spheres; the body holds
 // its members, and such a bond would only add stiffness to the time step).
 BondSet create_bonds(const ParticleState& state, const PairTable& pairs, int threads,

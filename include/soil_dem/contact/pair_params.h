@@ -1,46 +1,45 @@
 // Contact parameters resolved per material pair at setup, so the inner loop only reads numbers.
+// Each role owns its parameters (contact/roles/*.h); a pair holds one set per registered role
+// and the set of roles it uses (contact/role_registry.h).
 #pragma once
 
+#include <bitset>
 #include <string>
 #include <vector>
 
+#include "soil_dem/contact/role_registry.h"
 #include "soil_dem/core/types.h"
 #include "soil_dem/scene/scene_config.h"
 
 namespace soil_dem {
 
 struct PairParams {
+  // Which normal law, and whether Luding's replaces it: the per-pair choices of the compositions
+  // that mix laws across pairs (MixedNormal, CohesiveNormal in contact/contact_law.h).
   scene::NormalLaw law = scene::NormalLaw::hertz;
-  // Linear family: k = k_const + k_per_radius * r_c (one of the two is zero), so the plain and the
-  // size-scaled law (Obermayr & Dressler n.d., eq. 1: k_n = pi/2 E r; docs/references.md) share one
-  // kernel.
-  double kn_const = 0, kn_per_radius = 0;
-  double kt_const = 0, kt_per_radius = 0;
-  // Hertz-Mindlin: effective moduli of the pair (Johnson, Contact Mechanics, ch. 4 and 7).
-  double e_star = 0;  // Pa, 1/E* = (1-nu1^2)/E1 + (1-nu2^2)/E2
-  double g_star = 0;  // Pa, 1/G* = (2-nu1)/G1 + (2-nu2)/G2
-  // Damping ratio zeta: c = 2 zeta sqrt(m* S) with S the tangent stiffness of the spring.
-  double damping_ratio = 0;
-  double tangential_damping_scale = 0;  // sqrt(k_t / S_n), constant for each law
-  double restitution = 1;
-  bool no_tension = false;      // clamp the total normal force at >= 0 (Hertz)
-  double friction = 0;          // mu
-  double rolling_friction = 0;  // mu_r
-  double rolling_damping = 0;   // fraction of critical rolling damping
-  // Cohesion (docs/contact-models.md). Read only by the kernels of scenes that enable it.
   scene::CohesionModel cohesion = scene::CohesionModel::none;
-  double luding_k2_max = 0;      // N/m, \hat k_2 (k1 is kn_const)
-  double luding_kc = 0;          // N/m, k_c
-  double luding_phi_f = 0;       // -, phi_f
-  double capillary_force = 0;    // N, f_c at contact (0: no capillary bridge for this pair)
-  double capillary_rupture = 0;  // m, gap at which the bridge breaks
-  // Parallel bond (Potyondy & Cundall 2004); bonds exist only where bond_gap >= 0.
-  double bond_gap = -1;          // m, bonds are made between surfaces closer than this
-  double bond_kn = 0;            // Pa/m, normal stiffness per unit area
-  double bond_ks = 0;            // Pa/m, shear stiffness per unit area
-  double bond_radius_multiplier = 1;  // -, bond radius = multiplier * min(r_i, r_j)
-  double bond_tensile_strength = 0;   // Pa
-  double bond_shear_strength = 0;     // Pa
+
+  template <class Role>
+  const typename Role::Params& get() const {
+    return std::get<typename Role::Params>(params_);
+  }
+  template <class Role>
+  typename Role::Params& get() {
+    return std::get<typename Role::Params>(params_);
+  }
+  // Whether the pair uses the role (set by build_pair_table from each role's resolve).
+  template <class Role>
+  bool uses() const {
+    return uses_[contact::Registry::index_of<Role>()];
+  }
+  template <class Role>
+  void set_uses(bool on) {
+    uses_[contact::Registry::index_of<Role>()] = on;
+  }
+
+ private:
+  contact::Registry::ParamsTuple params_;
+  std::bitset<contact::Registry::size> uses_;
 };
 
 // Symmetric table over material ids; walls use material ids like particles do.
@@ -53,38 +52,36 @@ class PairTable {
   std::size_t materials() const { return n_; }
   const std::vector<PairParams>& all() const { return params_; }
 
+  // Whether any pair uses the role.
+  template <class Role>
+  bool any_uses() const {
+    for (const PairParams& p : params_)
+      if (p.uses<Role>()) return true;
+    return false;
+  }
+
  private:
   std::size_t n_ = 0;
   std::vector<PairParams> params_;
 };
 
-// Damping ratio that makes a linear spring-dashpot rebound with restitution e (exact closed form).
-double linear_damping_ratio(double restitution);
+using contact::hertz_damping_ratio;
+using contact::hertz_restitution;
+using contact::linear_damping_ratio;
 
-// Damping ratio for the Hertz law with c = 2 zeta sqrt(m* S_n), S_n = 2 E* sqrt(R* delta).
-// This damping gives a restitution that depends on zeta only (not on impact speed), but the linear
-// formula maps e to the wrong zeta (the project's shared impact-benchmark notes, which are not
-// part of this repository, show it). The map is found by integrating the dimensionless impact
-// x'' = -max(0, x^1.5 + 2 sqrt(1.5) zeta x^0.25 x') (the force is not allowed to pull) and
-// inverting.
-double hertz_damping_ratio(double restitution);
-// Restitution of that dimensionless impact for a given zeta (exposed for tests).
-double hertz_restitution(double damping_ratio);
-
+// Every role resolves its parameters from each interaction of the scene.
 PairTable build_pair_table(const scene::SceneConfig& scene);
 
-// Contact springs as the time-step estimates see them, N/m: the linear law's at r_scale; Hertz's
-// at the overlap of a head-on impact at velocity_scale with effective mass m_eff (the tangent
-// stiffnesses 2 E* a and 8 G* a); Luding's unloading branch when it is stiffer. contact_time is
-// the duration of that impact (half a period of the damped linear spring, 2.94 delta/v for Hertz).
-struct ContactSprings {
-  double kn = 0, kt = 0, contact_time = 0;
-};
-ContactSprings contact_springs(const PairParams& p, double m_eff, double r_eff, double r_scale,
-                               double velocity_scale);
+// The springs of a contact of this pair as the time-step estimates see them (contact::ContactSprings:
+// the linear law's at r_scale; Hertz's at the overlap of a head-on impact at velocity_scale with
+// effective mass m_eff; Luding's unloading branch when it is stiffer), from each used role's bound.
+contact::ContactSprings contact_springs(const PairParams& p, double m_eff, double r_eff, double r_scale,
+                                        double velocity_scale);
+using contact::ContactSprings;
 
-// The contact law a pair actually uses, as a composition of roles with their parameters, e.g.
-// "HertzNormal + CoulombTangential(mu=0.5)" (soil_dem check).
+// The contact law a pair actually uses, as its roles with their parameters, e.g.
+// "HertzNormal(E*=5.5e+06 Pa) + ViscousDamping(e=0.5, zeta=0.22) + CoulombTangential(mu=0.5)"
+// (soil_dem check).
 std::string describe_pair(const PairParams& p);
 
 }  // namespace soil_dem

@@ -26,32 +26,33 @@ BondSet create_bonds(const ParticleState& state, const PairTable& pairs, int thr
                      const std::vector<std::int32_t>* body_of) {
   BondSet set;
   double max_gap = -1;
-  for (const PairParams& p : pairs.all()) max_gap = std::max(max_gap, p.bond_gap);
+  for (const PairParams& p : pairs.all()) max_gap = std::max(max_gap, p.get<contact::ParallelBond>().gap);
   if (max_gap < 0) return set;
   // The candidates are the Verlet pairs of a list whose skin is the largest bond gap.
   NeighborList nl;
   double r_max = 0;
   for (double r : state.radius) r_max = std::max(r_max, r);
-  nl.skin = max_gap + 1e-9 * r_max;  // the list keeps gap < skin; bonds take gap <= bond_gap
+  nl.skin = max_gap + 1e-9 * r_max;  // the list keeps gap < skin; bonds take gap <= the role's gap
   nl.threads = threads;
   nl.build(state, {});
   for (std::size_t i = 0; i < state.size(); ++i) {
     for (std::uint32_t k = nl.start[i]; k < nl.start[i + 1]; ++k) {
       const ParticleIndex j = nl.j[k];
-      const PairParams& p = pairs(state.material[i], state.material[j]);
-      if (p.bond_gap < 0) continue;
+      const PairParams& pair = pairs(state.material[i], state.material[j]);
+      if (!pair.uses<contact::ParallelBond>()) continue;
+      const contact::ParallelBond::Params& p = pair.get<contact::ParallelBond>();
       if (body_of && (*body_of)[i] >= 0 && (*body_of)[i] == (*body_of)[j]) continue;
       const double dist = (state.position[j] - state.position[i]).norm();
-      if (dist - state.radius[i] - state.radius[j] > p.bond_gap) continue;
+      if (dist - state.radius[i] - state.radius[j] > p.gap) continue;
       Bond b;
       b.i = static_cast<ParticleIndex>(i);
       b.j = j;
-      b.radius = p.bond_radius_multiplier * std::min(state.radius[i], state.radius[j]);
+      b.radius = p.radius_multiplier * std::min(state.radius[i], state.radius[j]);
       b.rest_distance = dist;
-      b.kn = p.bond_kn;
-      b.ks = p.bond_ks;
-      b.tensile_strength = p.bond_tensile_strength;
-      b.shear_strength = p.bond_shear_strength;
+      b.kn = p.kn;
+      b.ks = p.ks;
+      b.tensile_strength = p.tensile_strength;
+      b.shear_strength = p.shear_strength;
       b.normal = dist > 0 ? Vec3((state.position[j] - state.position[i]) / dist) : Vec3::UnitX();
       set.bonds.push_back(b);
     }
@@ -169,7 +170,7 @@ double bond_critical_step(const ParticleState& s, const BondSet& set, const Pair
     const double r_eff = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j]);
     const ContactSprings c = contact_springs(p, me, r_eff, 2.0 * r_eff, velocity_scale);
     const double k_normal = b.kn * b.area() + c.kn;
-    const double k_shear = b.ks * b.area() + (p.friction > 0 ? c.kt : 0.0);
+    const double k_shear = b.ks * b.area() + (c.tangential ? c.kt : 0.0);
     // K = k_normal S^T P S + k_shear G^T T G + k_s J D^T P D + k_n I D^T T D over
     // q = (u_i, theta_i, u_j, theta_j): S q = u_j - u_i (stretch), D q = theta_j - theta_i, and
     // G q the relative displacement of the two material points at the bond centre (bonds.h).
@@ -195,7 +196,7 @@ double bond_critical_step(const ParticleState& s, const BondSet& set, const Pair
     // The contact's dashpot damps the mode; its damping ratio there is about zeta sqrt(k_c / k),
     // the dashpot's coefficient over the mode's stiffness (an estimate: the mode's mass is taken
     // as the contact's). Verlet's limit with damping: 2/omega (sqrt(1 + zeta^2) - zeta).
-    const double z = p.damping_ratio * std::sqrt(c.kn / k_normal);
+    const double z = p.get<contact::ViscousDamping>().damping_ratio * std::sqrt(c.kn / k_normal);
     limit = std::min(limit, 2.0 / std::sqrt(omega2) * (std::sqrt(1.0 + z * z) - z));
   }
   return limit;

@@ -5,7 +5,7 @@
 #include <variant>
 
 #include "soil_dem/contact/contact_law.h"
-#include "soil_dem/scene/scene_config.h"
+#include "soil_dem/contact/pair_params.h"
 
 namespace soil_dem::detail {
 
@@ -37,7 +37,7 @@ struct CompiledLaw {
   LawVariant law;
 };
 
-// The leanest composition that covers every interaction of the scene.
-LawVariant select_law(const scene::SceneConfig& scene);
+// The leanest composition that covers the roles every pair of the table uses.
+LawVariant select_law(const PairTable& pairs);
 
 }  // namespace soil_dem::detail

@@ -23,16 +23,13 @@ LawVariant pick_tangential(bool friction, bool rolling) {
 
 }  // namespace
 
-LawVariant select_law(const scene::SceneConfig& scene) {
-  bool hertz = false, linear = false, friction = false, rolling = false;
-  bool luding = false, capillary = false;
-  for (const auto& ic : scene.interactions) {
-    (ic.normal == scene::NormalLaw::hertz ? hertz : linear) = true;
-    friction |= ic.friction > 0;
-    rolling |= ic.rolling_friction > 0;
-    luding |= ic.cohesion.model == scene::CohesionModel::luding;
-    capillary |= ic.cohesion.model == scene::CohesionModel::capillary;
-  }
+LawVariant select_law(const PairTable& pairs) {
+  const bool hertz = pairs.any_uses<HertzNormal>();
+  const bool linear = pairs.any_uses<LinearNormal>() || pairs.any_uses<LudingNormal>();
+  const bool friction = pairs.any_uses<CoulombTangential>();
+  const bool rolling = pairs.any_uses<SpringRolling>();
+  const bool luding = pairs.any_uses<LudingNormal>();
+  const bool capillary = pairs.any_uses<LinearCapillary>();
   if (capillary) return pick_tangential<CohesiveNormal, LinearCapillary>(friction, rolling);
   if (luding) return pick_tangential<CohesiveNormal>(friction, rolling);
   if (hertz && linear) return pick_tangential<MixedNormal>(friction, rolling);
@@ -60,7 +57,7 @@ Phase::Phase(const SceneModel& model, PhaseOverrides overrides)
   PairTable& t = *own_pairs_;
   for (MaterialId a = 0; a < t.materials(); ++a)
     for (MaterialId b = 0; b < t.materials(); ++b) {
-      double& mu = t.at(a, b).friction;
+      double& mu = t.at(a, b).get<contact::CoulombTangential>().friction;
       if (overrides_.friction) mu = *overrides_.friction;
       if (overrides_.friction_cap) mu = std::min(mu, *overrides_.friction_cap);
     }

@@ -70,18 +70,19 @@ void check_bed_bonds(const BondSet& bonds, const ParticleState& state, const Pai
                               std::to_string(state.id[b.j]) + ", materials '" + a + "' and '" + c + "')";
     const std::string keep = "; a bed's bonds keep the parameters they were made with: load it with the "
                              "scene's bond as saved, or bond afresh from a bed saved without bonds";
-    if (p.bond_gap < 0)
+    if (!p.uses<contact::ParallelBond>())
       throw Error(where + ": interactions [" + a + ", " + c + "] has no bond" + keep);
     const double r_min = std::min(state.radius[b.i], state.radius[b.j]);
+    const contact::ParallelBond::Params& bond = p.get<contact::ParallelBond>();
     const struct {
       const char* key;
       double bed, scene;
       const char* unit;
-    } keys[] = {{"normal_stiffness", b.kn, p.bond_kn, " Pa/m"},
-                {"shear_stiffness", b.ks, p.bond_ks, " Pa/m"},
-                {"tensile_strength", b.tensile_strength, p.bond_tensile_strength, " Pa"},
-                {"shear_strength", b.shear_strength, p.bond_shear_strength, " Pa"},
-                {"radius_multiplier", b.radius / r_min, p.bond_radius_multiplier, ""}};
+    } keys[] = {{"normal_stiffness", b.kn, bond.kn, " Pa/m"},
+                {"shear_stiffness", b.ks, bond.ks, " Pa/m"},
+                {"tensile_strength", b.tensile_strength, bond.tensile_strength, " Pa"},
+                {"shear_strength", b.shear_strength, bond.shear_strength, " Pa"},
+                {"radius_multiplier", b.radius / r_min, bond.radius_multiplier, ""}};
     for (const auto& key : keys)
       if (std::abs(key.bed - key.scene) > 1e-12 * std::abs(key.scene))
         throw Error(where + " has " + key.key + " " + fmt(key.bed) + key.unit + ", the scene's interactions [" +
@@ -227,12 +228,12 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   keep_bed_step();
 
   auto law = std::make_shared<detail::CompiledLaw>();
-  law->law = detail::select_law(m.scene);
+  law->law = detail::select_law(m.pairs);
   m.law = law;
   NeighborList& nl = s.neighbors;
   nl.history_stride = m.history_stride();
   for (const PairParams& p : m.pairs.all())
-    if (p.cohesion == scene::CohesionModel::capillary) nl.range = std::max(nl.range, p.capillary_rupture);
+    if (p.uses<contact::LinearCapillary>()) nl.range = std::max(nl.range, p.get<contact::LinearCapillary>().rupture);
   nl.threads = m.threads;
   double r_min = std::numeric_limits<double>::infinity();
   for (double r : ps.radius) r_min = std::min(r_min, r);

@@ -84,7 +84,8 @@ void rebuild_neighbors(const SceneModel& /*model*/, const Phase& phase, Simulati
       for (std::uint32_t k = state.neighbors.start[i]; k < state.neighbors.start[i + 1]; ++k) {
         const std::size_t j = state.neighbors.j[k];
         const PairParams& pp = phase.pairs()(ps.material[i], ps.material[j]);
-        b += pp.capillary_force * (pp.capillary_rupture + std::min(ps.radius[i], ps.radius[j]));
+        const contact::LinearCapillary::Params& bridge = pp.get<contact::LinearCapillary>();
+        b += bridge.max_force * (bridge.rupture + std::min(ps.radius[i], ps.radius[j]));
       }
     }
     state.ledger.cohesion_budget = b;

@@ -170,7 +170,7 @@ void pair_pass(StepContext& c) {
           if constexpr (Law::kLongRange) {
             // Apart but maybe within the cohesion's reach (capillary bridge): attraction only.
             const PairParams& p = table(mat[i], mat[j]);
-            const double reach = rsum + p.capillary_rupture;
+            const double reach = rsum + p.get<contact::LinearCapillary>().rupture;
             if (dist2 < reach * reach) {
               const double dist = std::sqrt(dist2);
               contact::ContactInput in;

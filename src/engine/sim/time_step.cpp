@@ -130,6 +130,8 @@ TimeStepReport compute_time_step(const scene::SceneConfig& scene, const Particle
   // (elastic: Hertz's closed form, or v sqrt(m*/k_n) for the linear spring).
   double impact_overlap = 0;
   std::string impact_source;
+  // Materials in a contact whose stiffness comes from Young's modulus: the Rayleigh time applies.
+  std::vector<bool> e_based(nm, false);
   auto consider_candidates = [&](MaterialId a, MaterialId b, bool wall, const Smallest& sa, const Smallest& sb) {
     const PairParams& p = pairs(a, b);
     const double m_eff = wall ? sa.mass : 0.5 * sa.mass;  // two smallest spheres meet
@@ -139,25 +141,22 @@ TimeStepReport compute_time_step(const scene::SceneConfig& scene, const Particle
     const double r_eff = wall ? ra : ra * rb / (ra + rb);
     const double r_scale = wall ? ra : 2.0 * r_eff;
     const ContactSprings springs = contact_springs(p, me, r_eff, r_scale, rep.velocity_scale);
-    const double kn = springs.kn, kt = springs.kt, contact_time = springs.contact_time;
-    double omega = std::sqrt(kn / me);
-    if (p.friction > 0) omega = std::max(omega, std::sqrt(3.5 * kt / me));
-    const double z = p.damping_ratio;
+    const double contact_time = springs.contact_time;
+    if (springs.from_modulus) e_based[a] = e_based[wall ? a : b] = true;
+    double omega = std::sqrt(springs.kn / me);
+    if (springs.tangential) omega = std::max(omega, springs.omega_tangential);
+    const double z = p.get<contact::ViscousDamping>().damping_ratio;
     const double limit = 2.0 / omega * (std::sqrt(1.0 + z * z) - z);
     const std::string who = std::string(wall ? "wall contact of material '" : "contact of materials '") +
                             scene.materials[a].name + (wall ? "" : "'-'" + scene.materials[b].name) +
                             (sa.clump || (!wall && sb.clump) ? "' (clump members, radius " : "' (smallest radius ") +
                             fmt(ra) + " m" +
-                            (p.law == scene::NormalLaw::hertz ? ", impact speed " + fmt(rep.velocity_scale) + " m/s" : "") + ")";
+                            (springs.speed_dependent ? ", impact speed " + fmt(rep.velocity_scale) + " m/s" : "") + ")";
     if (limit < rep.stability) {
       rep.stability = limit;
       rep.stability_source = "stability limit 2/omega of the " + who;
     }
-    const double v = rep.velocity_scale;
-    const double depth = p.law == scene::NormalLaw::hertz
-                             ? std::pow(15.0 * me * v * v / (16.0 * p.e_star * std::sqrt(r_eff)), 0.4)
-                             : v * std::sqrt(me / kn);
-    const double ratio = depth / (wall ? ra : std::min(ra, rb));
+    const double ratio = springs.impact_overlap / (wall ? ra : std::min(ra, rb));
     if (std::isfinite(ratio) && ratio > impact_overlap) {
       impact_overlap = ratio;
       impact_source = who;
@@ -174,20 +173,17 @@ TimeStepReport compute_time_step(const scene::SceneConfig& scene, const Particle
     }
   };
 
-  std::vector<bool> e_based(nm, false);
   for (MaterialId a = 0; a < nm; ++a) {
     if (!smallest[a].present) continue;
     for (MaterialId b = a; b < nm; ++b) {
       if (!smallest[b].present) continue;
       consider_pair(a, b, false);
-      if (pairs(a, b).law != scene::NormalLaw::linear) e_based[a] = e_based[b] = true;
     }
     std::vector<bool> seen(nm, false);
     for (const auto& w : walls) {
       if (seen[w.material]) continue;
       seen[w.material] = true;
       consider_pair(a, w.material, true);
-      if (pairs(a, w.material).law != scene::NormalLaw::linear) e_based[a] = true;
     }
     // Tools touch particles like walls do (a rigid body of infinite mass).
     for (const auto& t : scene.tools) {
@@ -196,7 +192,6 @@ TimeStepReport compute_time_step(const scene::SceneConfig& scene, const Particle
       if (m == nm || seen[m]) continue;
       seen[m] = true;
       consider_pair(a, m, true);
-      if (pairs(a, m).law != scene::NormalLaw::linear) e_based[a] = true;
     }
   }
   for (MaterialId a = 0; a < nm; ++a) {
