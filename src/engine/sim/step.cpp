@@ -190,7 +190,7 @@ void compute_forces(const SceneModel& model, const Phase& phase, SimulationState
           else detail::pair_pass<Law, true>(c);
           for (std::size_t k = 0; k < state.tools.size(); ++k) {
             c.tool_index = static_cast<long>(k);
-            detail::tool_pass<Law, true>(c, state.tools[k], tool_work);
+            detail::tool_pass<Law, true>(c, state.tools[k], ws.tool_shares, tool_work);
           }
           if (!state.bonds.empty()) bond_pass(ps, state.bonds, history_dt, &broken_loads);
           if (plane && with_clumps) detail::particle_pass<Law, true, true, true>(c);
@@ -202,7 +202,7 @@ void compute_forces(const SceneModel& model, const Phase& phase, SimulationState
           else detail::pair_pass<Law, false>(c);
           for (std::size_t k = 0; k < state.tools.size(); ++k) {
             c.tool_index = static_cast<long>(k);
-            detail::tool_pass<Law, false>(c, state.tools[k], tool_work);
+            detail::tool_pass<Law, false>(c, state.tools[k], ws.tool_shares, tool_work);
           }
           if (!state.bonds.empty()) bond_pass(ps, state.bonds, history_dt, &broken_loads);
           if (plane && with_clumps) detail::particle_pass<Law, false, true, true>(c);

@@ -368,33 +368,57 @@ void particle_pass(StepContext& c) {
 
 namespace soil_dem::detail {
 
-// Particle-tool contacts, after the pair pass and before the particle pass (serial: a tool touches
-// few particles compared with the pair count). Contact history follows a particle across
-// triangles: each new contact takes the history of the same particle's previous contact whose
-// closest point (body frame) was nearest, within one particle radius.
+// What one particle-tool contact books on the tool, the surface loads and the accumulators: kept
+// per contact by the thread that evaluated it and added up afterwards in contact order, so the
+// sums do not depend on the thread count.
+struct ToolBooking {
+  contact::ContactOutput out;
+  double work = 0;                // J, the tool's work on the particle this step
+  double normal_impulse = 0;      // N s, onto the triangle's surface load
+  double tangential_impulse = 0;  // N s
+  double friction_work = 0;       // J, while sliding
+  bool loaded = false;            // the contact adds to the surface load
+};
+
+// One thread's share of the tool pass: a contiguous range of candidates.
+struct ToolShare {
+  std::vector<ToolContact> contacts;
+  std::vector<double> history;
+  std::vector<ToolBooking> bookings;
+  ThreadAccumulator overlap;  // the deepest contact of the range (the runaway-overlap guard)
+  std::vector<ToolBody::Candidate> found;
+  std::vector<bool> taken;
+};
+
+// Candidates [begin, end) of the tool pass. Contact history follows a particle across triangles:
+// each new contact takes the history of the same particle's previous contact whose closest point
+// (body frame) was nearest, within one particle radius. Writes only the candidates' own forces.
 template <class Law, bool kObserve>
-void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
+void tool_range(StepContext& c, const ToolBody& tool, const std::vector<ToolContact>& old_contacts,
+                const std::vector<double>& old_history, std::size_t begin, std::size_t end, ToolShare& share) {
   ParticleState& s = *c.state;
   const PairTable& table = *c.pairs;
   const int stride = Law::kHistory;
   const Eigen::Isometry3d& T = tool.state().T_world_body;
   const Eigen::Isometry3d T_inv = T.inverse();
-  const Vec3 origin = T.translation();
-  std::vector<ToolContact> old_contacts;
-  std::vector<double> old_history;
-  old_contacts.swap(tool.contacts);
-  old_history.swap(tool.contact_history);
-  tool.force_world.setZero();
-  tool.torque_world.setZero();
-  std::vector<ToolBody::Candidate> found;
-  std::vector<bool> taken;
-  std::size_t old_pos = 0;
-  ThreadAccumulator& acc = (*c.accumulators)[0];
-  SurfaceLoad& load = tool.surface_load;
+  const SurfaceLoad& load = tool.surface_load;
   const double load_dt = c.history_dt;
-  load.elapsed += load_dt;
   const bool cached = tool.candidate_triangle_start.size() == tool.candidates.size() + 1;
-  for (std::size_t q = 0; q < tool.candidates.size(); ++q) {
+  share.contacts.clear();
+  share.history.clear();
+  share.bookings.clear();
+  share.overlap = {};
+  auto& found = share.found;
+  auto& taken = share.taken;
+  std::size_t old_pos = 0;
+  if (begin < end) {
+    const ParticleIndex first = tool.candidates[begin];
+    old_pos = static_cast<std::size_t>(
+        std::lower_bound(old_contacts.begin(), old_contacts.end(), first,
+                         [](const ToolContact& a, ParticleIndex i) { return a.particle < i; }) -
+        old_contacts.begin());
+  }
+  for (std::size_t q = begin; q < end; ++q) {
     const ParticleIndex i = tool.candidates[q];
     if (!s.moving(i)) continue;
     const Vec3 xb = T_inv * Vec3(s.position[i]);
@@ -424,7 +448,7 @@ void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
         in.n = -(T.linear() * tool.mesh().area_normal(k.triangle)).normalized();
       }
       in.overlap = ri + tool.sphero_radius() - k.distance;
-      note_overlap(acc, c.overlap_limit, in.overlap, ri, i, kToolOther - c.tool_index);
+      note_overlap(share.overlap, c.overlap_limit, in.overlap, ri, i, kToolOther - c.tool_index);
       in.r_eff = tool.effective_radius(k.feature, ri);
       in.r_scale = ri;
       in.m_eff = contact_mass(c, s, i, in.n);
@@ -439,9 +463,9 @@ void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
         in.inertia_eff = s.inv_inertia[i] > 0 ? 1.0 / s.inv_inertia[i] : 0.0;
       }
       in.dt = c.history_dt;
-      const std::size_t slot = tool.contacts.size();
-      tool.contact_history.resize((slot + 1) * stride, 0.0);
-      double* h = tool.contact_history.data() + slot * stride;
+      const std::size_t slot = share.contacts.size();
+      share.history.resize((slot + 1) * stride, 0.0);
+      double* h = share.history.data() + slot * stride;
       if constexpr (Law::kHistory > 0) {
         double best = ri;
         std::size_t best_k = old_end;
@@ -465,26 +489,19 @@ void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
         std::copy_n(h, stride, scratch);
         law_history = scratch;
       }
-      const contact::ContactOutput out =
-          Law::template evaluate<kObserve>(table(s.material[i], tool.material()), in, law_history);
+      ToolBooking b;
+      b.out = Law::template evaluate<kObserve>(table(s.material[i], tool.material()), in, law_history);
+      const contact::ContactOutput& out = b.out;
       s.force[i] += out.force_i;
       Vec3 tq = Vec3::Zero();
       if constexpr (Law::kHasTangential) tq += arm * in.n.cross(out.tangential);
       if constexpr (Law::kHasRolling) tq += out.rolling_torque_i;
       s.torque[i] += tq;
-      tool.force_world -= out.force_i;
-      tool.torque_world -= (p - origin).cross(out.force_i);
-      if constexpr (Law::kHasRolling) tool.torque_world -= out.rolling_torque_i;
       // Power of the tool on the particle: its force at the moving contact point and, with
       // rolling resistance, its couple against the tool's spin.
       double power = out.force_i.dot(v_tool);
       if constexpr (Law::kHasRolling) power += out.rolling_torque_i.dot(tool.state().w_world);
-      const double w = power * c.history_dt;
-      tool.work += w;
-      external_work += w;
-      if constexpr (kObserve) {
-        book_dissipation(acc, out);
-      }
+      b.work = power * c.history_dt;
       tc.point_world = p;
       tc.force_world = out.force_i;
       tc.overlap = in.overlap;
@@ -492,16 +509,81 @@ void tool_pass(StepContext& c, ToolBody& tool, double& external_work) {
       tc.sliding = Law::kHasTangential && out.sliding && out.tangential.squaredNorm() > 0;
       if (load_dt > 0 && k.triangle < load.normal_impulse.size()) {
         const double ft = out.tangential.norm();
-        load.normal_impulse[k.triangle] += -out.force_i.dot(in.n) * load_dt;
-        load.tangential_impulse[k.triangle] += ft * load_dt;
+        b.loaded = true;
+        b.normal_impulse = -out.force_i.dot(in.n) * load_dt;
+        b.tangential_impulse = ft * load_dt;
         if (tc.sliding) {
           const Vec3 vt = in.v_rel - in.v_rel.dot(in.n) * in.n;
-          load.friction_work[k.triangle] += ft * vt.norm() * load_dt;
-          load.time_at_limit[k.triangle] += load_dt;
+          b.friction_work = ft * vt.norm() * load_dt;
         }
       }
-      tool.contacts.push_back(tc);
+      share.contacts.push_back(tc);
+      share.bookings.push_back(b);
     }
+  }
+}
+
+// Particle-tool contacts, after the pair pass and before the particle pass. The candidates are
+// split into contiguous ranges, one per thread, when there are enough of them; each particle is
+// a candidate once, so the ranges write disjoint forces. The tool's force, torque and work, the
+// surface loads and the dissipation are then booked contact by contact in candidate order.
+template <class Law, bool kObserve>
+void tool_pass(StepContext& c, ToolBody& tool, std::vector<ToolShare>& shares, double& external_work) {
+  const Vec3 origin = tool.state().T_world_body.translation();
+  std::vector<ToolContact> old_contacts;
+  std::vector<double> old_history;
+  old_contacts.swap(tool.contacts);
+  old_history.swap(tool.contact_history);
+  tool.force_world.setZero();
+  tool.torque_world.setZero();
+  ThreadAccumulator& acc = (*c.accumulators)[0];
+  SurfaceLoad& load = tool.surface_load;
+  const double load_dt = c.history_dt;
+  load.elapsed += load_dt;
+  const std::size_t n = tool.candidates.size();
+  // The uncached query shares the tool's stamp array, and a region costs a wake-up of the other
+  // threads: below a few dozen candidates per thread one thread is faster.
+  const bool cached = tool.candidate_triangle_start.size() == n + 1;
+  const int parts = cached && c.threads > 1 && n >= 64 * static_cast<std::size_t>(c.threads) ? c.threads : 1;
+  if (shares.size() < static_cast<std::size_t>(parts)) shares.resize(parts);
+  if (parts == 1) {
+    tool_range<Law, kObserve>(c, tool, old_contacts, old_history, 0, n, shares[0]);
+  } else {
+#pragma omp parallel num_threads(parts)
+    {
+      const int t = omp_get_thread_num();
+      const std::size_t begin = n * t / parts, end = n * (t + 1) / parts;
+      tool_range<Law, kObserve>(c, tool, old_contacts, old_history, begin, end, shares[t]);
+    }
+  }
+  for (int t = 0; t < parts; ++t) {
+    ToolShare& share = shares[t];
+    const ThreadAccumulator& o = share.overlap;
+    if (o.overlap_ratio > acc.overlap_ratio) {
+      acc.overlap_ratio = o.overlap_ratio;
+      acc.overlap_i = o.overlap_i;
+      acc.overlap_other = o.overlap_other;
+    }
+    for (std::size_t k = 0; k < share.contacts.size(); ++k) {
+      const ToolContact& tc = share.contacts[k];
+      const ToolBooking& b = share.bookings[k];
+      tool.force_world -= b.out.force_i;
+      tool.torque_world -= (tc.point_world - origin).cross(b.out.force_i);
+      if constexpr (Law::kHasRolling) tool.torque_world -= b.out.rolling_torque_i;
+      tool.work += b.work;
+      external_work += b.work;
+      if constexpr (kObserve) book_dissipation(acc, b.out);
+      if (b.loaded) {
+        load.normal_impulse[tc.triangle] += b.normal_impulse;
+        load.tangential_impulse[tc.triangle] += b.tangential_impulse;
+        if (tc.sliding) {
+          load.friction_work[tc.triangle] += b.friction_work;
+          load.time_at_limit[tc.triangle] += load_dt;
+        }
+      }
+    }
+    tool.contacts.insert(tool.contacts.end(), share.contacts.begin(), share.contacts.end());
+    tool.contact_history.insert(tool.contact_history.end(), share.history.begin(), share.history.end());
   }
 }
 

@@ -275,20 +275,32 @@ double CavityTest::bulk_volume(const std::vector<Vec3>& centres, const std::vect
   // Erosion: squared distance (voxel units) to the nearest empty voxel of R.
   std::vector<double> d(n);
   for (std::size_t c = 0; c < n; ++c) d[c] = (region_[c] && !occ[c]) ? 0.0 : 1e30;
+  // The lines of a pass are independent, so they run in parallel with the same result at any
+  // thread count. A line of one value is left as it is: all 0 (empty voxels) stays 0, and all
+  // 1e30 (no empty voxel yet) would become 1e30 + q^2, which rounds back to 1e30; in a cavity
+  // with a thin layer of grains most lines are one of the two.
   const int longest = std::max({nx, ny, nz});
-  std::vector<double> f(longest), out(longest), z(longest + 1);
-  std::vector<int> v(longest);
-  auto pass = [&](int len, auto index) {
-    for (int c = 0; c < len; ++c) f[c] = d[index(c)];
-    edt_line(f.data(), len, out.data(), v.data(), z.data());
-    for (int c = 0; c < len; ++c) d[index(c)] = out[c];
+  auto pass = [&](long lines, int len, auto index) {
+#pragma omp parallel
+    {
+      std::vector<double> f(longest), out(longest), z(longest + 1);
+      std::vector<int> v(longest);
+#pragma omp for schedule(static)
+      for (long line = 0; line < lines; ++line) {
+        bool uniform = true;
+        for (int c = 0; c < len; ++c) {
+          f[c] = d[index(line, c)];
+          uniform = uniform && f[c] == f[0];
+        }
+        if (uniform && (f[0] == 0.0 || f[0] == 1e30)) continue;
+        edt_line(f.data(), len, out.data(), v.data(), z.data());
+        for (int c = 0; c < len; ++c) d[index(line, c)] = out[c];
+      }
+    }
   };
-  for (long k = 0; k < nz; ++k)
-    for (long j = 0; j < ny; ++j) pass(nx, [&](int c) { return at(c, j, k); });
-  for (long k = 0; k < nz; ++k)
-    for (long i = 0; i < nx; ++i) pass(ny, [&](int c) { return at(i, c, k); });
-  for (long j = 0; j < ny; ++j)
-    for (long i = 0; i < nx; ++i) pass(nz, [&](int c) { return at(i, j, c); });
+  pass(long(ny) * nz, nx, [&](long line, int c) { return at(c, line % ny, line / ny); });
+  pass(long(nx) * nz, ny, [&](long line, int c) { return at(line % nx, c, line / nx); });
+  pass(long(nx) * ny, nz, [&](long line, int c) { return at(line % nx, line / nx, c); });
   const double e2 = (closing_radius / voxel_) * (closing_radius / voxel_);
   long kept = 0;
   for (std::size_t c = 0; c < n; ++c) kept += (region_[c] && occ[c] && d[c] > e2) ? 1 : 0;
