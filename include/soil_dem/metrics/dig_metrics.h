@@ -53,6 +53,11 @@ struct DigFigures {
 // Work (J) per volume (m^3); NaN when the volume is not positive.
 double energy_per_volume(double work_J, double volume_m3);
 
+// Power (W) of a tool on the soil now: -(F . v + tau . omega), where F and tau (about the body
+// origin, world axes) are the soil's load on the tool and v, omega the body origin's velocity
+// and the angular velocity (world frame): the load on the soil is the opposite of the soil's.
+double tool_power(const Vec3& force_world, const Vec3& torque_world, const Vec3& v_world, const Vec3& w_world);
+
 // Accumulates the force figures of one tool step by step.
 class DigMetrics {
  public:

@@ -57,6 +57,7 @@ ToolSeriesWriter::ToolSeriesWriter(std::int64_t file, const std::string& path, c
       column(f, 3, "N m");
     column("mean_duration", 0, "s");
     column("work", 0, "J");
+    column("power", 0, "W");
     column("fill_count", 0, "1", true);
     column("fill_mass", 0, "kg");
     column("fill_solid_volume", 0, "m^3");
@@ -65,7 +66,16 @@ ToolSeriesWriter::ToolSeriesWriter(std::int64_t file, const std::string& path, c
     column("fill_ratio_heaped", 0, "1");
     column("energy_per_solid_volume", 0, "J/m^3");
     column("energy_per_bulk_volume", 0, "J/m^3");
+    h.attr(t.columns[1].id(), "frame", "world");
     h.attr(t.columns[2].id(), "order", "w x y z");
+    h.attr(t.columns[2].id(), "frame", "world <- body");
+    // The frames in the names; the torques' point stated, since a wrench "in the world frame" is
+    // often taken about the world origin (the ROS node's ~bucket_wrench_world is).
+    for (std::size_t c = 3; c < 11; ++c) {
+      const bool body = (c - 3) % 2 == 1, torque = c >= 7;
+      h.attr(t.columns[c].id(), "frame", body ? "body" : "world");
+      if (torque) h.attr(t.columns[c].id(), "reference_point", "tool body origin (bucket link origin)");
+    }
     m.tools.push_back(std::move(t));
   }
   h.ok(H5Fflush(file, H5F_SCOPE_LOCAL), "H5Fflush");
@@ -84,7 +94,20 @@ void ToolSeriesWriter::accumulate(const Simulation& sim, double dt) {
   }
 }
 
+void ToolSeriesWriter::restart_means() {
+  for (tool::WrenchAverager& a : means_) a.reset();
+}
+
+std::int64_t ToolSeriesWriter::group(std::size_t k) const {
+  if (!impl_ || k >= impl_->tools.size()) throw Error((impl_ ? impl_->hdf.path() : std::string()) + ": no tool series " + std::to_string(k));
+  return impl_->tools[k].group.get();
+}
+
 void ToolSeriesWriter::write(const Simulation& sim) {
+  write(sim, sim.time(), [&sim](std::size_t k) { return sim.tool_fill(k); });
+}
+
+void ToolSeriesWriter::write(const Simulation& sim, double time, const FillOf& fill_of) {
   Impl& m = *impl_;
   if (m.tools.empty() && !means_.empty()) throw Error(m.hdf.path() + ": tool series are closed");
   if (sim.tools().size() != m.tools.size()) throw Error(m.hdf.path() + ": the number of tools changed during the run");
@@ -95,9 +118,11 @@ void ToolSeriesWriter::write(const Simulation& sim) {
     const Eigen::Isometry3d& T = tool.state().T_world_body;
     const Eigen::Matrix3d Rt = T.linear().transpose();
     const Eigen::Quaterniond q(T.linear());
-    const tool::FillResult fill = sim.tool_fill(k);
+    const tool::FillResult fill = fill_of(k);
     auto v3 = [](const Vec3& v) { return std::array<double, 3>{v.x(), v.y(), v.z()}; };
-    const double time = sim.time(), duration = a.duration(), work = tool.work;
+    const double duration = a.duration(), work = tool.work;
+    const double power =
+        metrics::tool_power(tool.force_world, tool.torque_world, tool.state().v_world, tool.state().w_world);
     const std::array<double, 4> quat{q.w(), q.x(), q.y(), q.z()};
     const std::array<std::array<double, 3>, 9> vecs{
         v3(T.translation()),         v3(tool.force_world),        v3(Rt * tool.force_world),
@@ -113,6 +138,7 @@ void ToolSeriesWriter::write(const Simulation& sim) {
     for (int i : {1, 2, 3, 4, 5, 6, 7, 8}) t.columns[c++].append(vecs[i].data());
     t.columns[c++].append(&duration);
     t.columns[c++].append(&work);
+    t.columns[c++].append(&power);
     t.columns[c++].append(&count);
     for (const double v : {fill.mass, fill.solid_volume, fill.bulk_volume, fill.ratio_struck, fill.ratio_heaped,
                            per_solid, per_bulk})

@@ -31,6 +31,10 @@ double energy_per_volume(double work_J, double volume_m3) {
   return volume_m3 > 0 ? work_J / volume_m3 : std::numeric_limits<double>::quiet_NaN();
 }
 
+double tool_power(const Vec3& force_world, const Vec3& torque_world, const Vec3& v_world, const Vec3& w_world) {
+  return -(force_world.dot(v_world) + torque_world.dot(w_world));
+}
+
 DigMetrics::DigMetrics(double interval_s) : interval_(interval_s > 0 ? interval_s : 0.01) { reset(); }
 
 void DigMetrics::reset() {

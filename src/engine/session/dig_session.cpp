@@ -288,8 +288,7 @@ const tool::FillResult& DigSession::fill() const {
 
 double DigSession::bucket_power() const {
   const ToolBody& b = bucket();
-  // force_world is the soil's force on the bucket: the bucket's on the soil is its opposite.
-  return -(b.force_world.dot(b.state().v_world) + b.torque_world.dot(b.state().w_world));
+  return metrics::tool_power(b.force_world, b.torque_world, b.state().v_world, b.state().w_world);
 }
 
 double DigSession::energy_per_solid_volume() const {
