@@ -147,7 +147,13 @@ DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
   for (std::string line; std::getline(preparation, line);) ROS_INFO("soil_dem_node: %s", line.c_str());
   if (!p_.log_file.empty()) {
     try {
-      log_ = std::make_unique<session::DigLog>(p_.log_file, *session_, p_.log_compression, p_.as_read, scene_text_);
+      session::DigLogOptions log_options;
+      log_options.compression = p_.log_compression;
+      log_options.frame_interval = p_.log_interval;
+      log_options.series_interval = 1.0 / p_.log_series_rate;
+      log_options.parameters = p_.as_read;
+      log_options.scene_text = scene_text_;
+      log_ = std::make_unique<session::DigLog>(p_.log_file, *session_, log_options);
     } catch (...) {
       set_status("failed");
       throw;
@@ -182,7 +188,6 @@ DigNode::DigNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
   energy_s_.interval = 1.0 / p_.energy_rate;
   log_frame_s_.interval = p_.log_interval;
   log_series_s_.interval = 1.0 / p_.log_series_rate;
-  log_fill_s_.interval = 1.0 / p_.fill_rate;
   paused_ = p_.start_paused;
   ROS_INFO("soil_dem_node: following %s on '%s' (joints: %s); real-time factor %s%s",
            "trajectory_msgs/JointTrajectory", command_sub_.getTopic().c_str(),
@@ -293,8 +298,7 @@ bool DigNode::on_resume(std_srvs::Trigger::Request&, std_srvs::Trigger::Response
 bool DigNode::on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
   try {
     session_->reset();
-    if (log_) log_->append_reset(*session_);
-    log_average_.reset();
+    if (log_) log_->append_reset();
     joint_average_.reset();
     reanchor();
     publish_due(true);
@@ -351,7 +355,7 @@ void DigNode::step_once() {
   step_seconds_ += (ros::WallTime::now() - t0).toSec();
   ++diag_steps_;
   const ToolBody& b = session_->bucket();
-  log_average_.add(b.force_world, b.torque_world, b.state().T_world_body, session_->dt(), session_->joint_efforts());
+  if (log_) log_->accumulate();
   joint_average_.add(b.force_world, b.torque_world, b.state().T_world_body, session_->dt(), session_->joint_efforts());
 }
 
@@ -363,22 +367,8 @@ void DigNode::publish_due(bool force_all, bool force_log) {
   if (force_all || wrench_s_.due(t, h)) publish_wrench(), wrench_s_.advance(t, h);
   if (force_all || fill_s_.due(t, h)) publish_fill(), fill_s_.advance(t, h);
   if (force_all || energy_s_.due(t, h)) publish_energy(), energy_s_.advance(t, h);
-  if (log_ && (force_log || log_series_s_.due(t, h))) {
-    session::WrenchAverage w = session_->current_wrench();
-    if (log_average_.duration() > 0) {
-      w.force_world = log_average_.mean_force_world();
-      w.torque_world = log_average_.mean_torque_world();
-      w.force_body = log_average_.mean_force_body();
-      w.torque_body = log_average_.mean_torque_body();
-      w.joint_efforts = log_average_.mean_joint_torques();
-      w.duration = log_average_.duration();
-    }
-    log_->append(*session_, w);
-    log_average_.reset();
-    log_series_s_.advance(t, h);
-  }
-  if (log_ && (force_log || log_fill_s_.due(t, h))) log_->append_fill(*session_), log_fill_s_.advance(t, h);
-  if (log_ && (force_log || log_frame_s_.due(t, h))) log_->write_frame(*session_), log_frame_s_.advance(t, h);
+  if (log_ && (force_log || log_series_s_.due(t, h))) log_->append(), log_series_s_.advance(t, h);
+  if (log_ && (force_log || log_frame_s_.due(t, h))) log_->write_frame(), log_frame_s_.advance(t, h);
 }
 
 void DigNode::publish_clock() {

@@ -100,8 +100,7 @@ class DigNode {
   std::string status_;
   ros::ServiceServer pause_srv_, resume_srv_, reset_srv_, step_srv_;
 
-  Schedule clock_s_, joint_s_, wrench_s_, fill_s_, energy_s_, log_frame_s_, log_series_s_, log_fill_s_;
-  tool::WrenchAverager log_average_;  // interval mean for the log rows (its own interval)
+  Schedule clock_s_, joint_s_, wrench_s_, fill_s_, energy_s_, log_frame_s_, log_series_s_;
   tool::WrenchAverager joint_average_;  // joint efforts since the last joint_states message
   bool paused_ = false;
   // Pacing: wall time and simulated time at the anchor.

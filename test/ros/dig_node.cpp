@@ -810,7 +810,7 @@ TEST_F(DigNodeTest, SigintLeavesACompleteLog) {
   std::vector<double> xyz(1000 * 3);
   EXPECT_GE(H5Dread(pos, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, xyz.data()), 0);
   H5Dclose(pos);
-  const hid_t force = H5Dopen2(f, "/series/bucket/force_world", H5P_DEFAULT);
+  const hid_t force = H5Dopen2(f, "/tools/bucket/series/mean_force", H5P_DEFAULT);
   ASSERT_GE(force, 0);
   const hid_t space = H5Dget_space(force);
   hsize_t dims[2] = {0, 0};
@@ -834,7 +834,7 @@ TEST_F(DigNodeTest, SigintLeavesACompleteLog) {
     hsize_t n[2] = {0, 0};
     H5Sget_simple_extent_dims(sp, n, nullptr);
     EXPECT_EQ(n[1], cols) << name;
-    v.resize(n[0] * cols);
+    v.resize(n[0] * (cols ? cols : 1));  // cols 0: one-dimensional
     EXPECT_GE(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), 0) << name;
     H5Sclose(sp);
     H5Dclose(d);
@@ -842,13 +842,17 @@ TEST_F(DigNodeTest, SigintLeavesACompleteLog) {
   };
   const std::vector<double> q_rows = read("/series/joint_states/position", 3);
   const std::vector<double> e_rows = read("/series/joint_states/effort", 3);
-  const std::vector<double> f_rows = read("/series/bucket/force_world", 3);
-  const std::vector<double> m_rows = read("/series/bucket/torque_world", 3);
+  const std::vector<double> f_rows = read("/tools/bucket/series/mean_force", 3);
+  const std::vector<double> m_rows = read("/tools/bucket/series/mean_torque", 3);
+  const std::vector<double> spans = read("/tools/bucket/series/mean_duration", 0);
   ASSERT_EQ(e_rows.size(), q_rows.size());
   ASSERT_EQ(f_rows.size(), q_rows.size());
   ASSERT_EQ(m_rows.size(), q_rows.size());
+  ASSERT_EQ(3 * spans.size(), q_rows.size());
   int loaded = 0;
   for (std::size_t r = 0; r < q_rows.size() / 3; ++r) {
+    // A row without a step since the previous one has no mean (zero) but the current efforts.
+    if (spans[r] == 0) continue;
     const Eigen::Vector3d q = Eigen::Map<const Eigen::Vector3d>(&q_rows[3 * r]);
     const Eigen::Vector3d e = Eigen::Map<const Eigen::Vector3d>(&e_rows[3 * r]);
     const soil_dem::Vec3 F = Eigen::Map<const Eigen::Vector3d>(&f_rows[3 * r]);
@@ -889,6 +893,8 @@ TEST_F(DigNodeTest, SigintLeavesACompleteLog) {
   EXPECT_EQ(reset_rows[0], 3u);
   H5Sclose(resets_space);
   H5Dclose(resets);
+  // The layout of `soil_dem run`'s frames file: closing wrote the bucket's surface loads too.
+  EXPECT_GT(H5Lexists(f, "/tools/bucket/surface", H5P_DEFAULT), 0);
   H5Gclose(frames);
   H5Fclose(f);
 
