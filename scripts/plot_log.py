@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """PNG plots of a ROS dig: wrench, fill and energy vs simulated time, from soil_dem_node's HDF5 log
-or from a rosbag recorded by `roslaunch soil_dem dig.launch record:=true`.
+(or `soil_dem run`'s frames file of a one-tool scene: the same tool series, read with
+scripts/soil_dem_h5.py) or from a rosbag recorded by `roslaunch soil_dem dig.launch record:=true`.
 
 Usage:
-    /usr/bin/python3 scripts/plot_log.py LOG.h5|DIG.bag [--out DIR]
+    /usr/bin/python3 scripts/plot_log.py LOG.h5|FRAMES.h5|DIG.bag [--out DIR]
 
 Writes into DIR (default: beside the input) dig_wrench.png (force of the soil on the bucket, bucket
 frame, and torque about the bucket link origin), dig_fill.png (particles and mass in the bucket)
@@ -23,13 +24,14 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 def from_log(path):
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    import soil_dem_log
-    log = soil_dem_log.read(path)
-    b, f, e = log.series["bucket"], log.series["fill"], log.series["energy"]
+    import soil_dem_h5
+    # The bucket's tool series: the node's log and `soil_dem run`'s frames file hold the same one.
+    b = soil_dem_h5.open(path).tool_series()
+    t = b["time"]
     return {
-        "wrench_t": b["time"], "force": b["force_body"], "torque": b["torque_body"],
-        "fill_t": f["time"], "count": f["count"], "mass": f["mass"],
-        "energy_t": e["time"], "work": e["work"], "epv": e["energy_per_solid_volume"],
+        "wrench_t": t, "force": b["mean_force_body"], "torque": b["mean_torque_body"],
+        "fill_t": t, "count": b["fill_count"], "mass": b["fill_mass"],
+        "energy_t": t, "work": b["work"], "epv": b["energy_per_solid_volume"],
     }
 
 

@@ -1,12 +1,15 @@
 #!/usr/bin/env python3
-"""Turns a soil_dem run's timeseries CSV into PNG plots of its tools.
+"""Turns a soil_dem run's timeseries CSV, or the tool series of an HDF5 file, into PNG plots of its
+tools.
 
 Usage:
     /usr/bin/python3 scripts/plot_run.py RUN [--out DIR]
 
 RUN is a run's output folder (the timeseries file is timeseries.csv, or the one CSV there with a
-time_s column) or the CSV file itself. DIR defaults to the run folder. For each tool NAME found in
-the columns (tool.NAME.fx_N, ... as written by src/engine/io/timeseries_writer.cpp) it writes
+time_s column), the CSV file itself, or an HDF5 file with tool series: `soil_dem run`'s frames
+file or soil_dem_node's log (/tools/NAME/series, read with scripts/soil_dem_h5.py). DIR defaults
+to the run folder. For each tool NAME found in the columns (tool.NAME.fx_N, ... as written by
+src/engine/io/timeseries_writer.cpp; from HDF5, the same quantities of the tool series) it writes
     NAME_forces.png  force of the particles on the tool vs time: world x, y, z components and the
                      horizontal magnitude (the draft force of the run summary); body-frame
                      components below when the run recorded them (tool_forces_body)
@@ -63,6 +66,31 @@ def read_csv(path):
         sys.exit(f"plot_run.py: {path}: no data rows")
     data = np.array([[float(v) for v in r] for r in body], dtype=float)
     return {name: data[:, i] for i, name in enumerate(header)}
+
+
+def read_h5(path):
+    """The tool series of an HDF5 run file as the CSV's columns (one time axis: every tool's series
+    has the same rows)."""
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import soil_dem_h5
+    try:
+        run = soil_dem_h5.open(path)
+        series = {tool: run.tool_series(tool) for tool in run.tools}
+    except (OSError, KeyError) as e:
+        sys.exit(f"plot_run.py: {path}: {e}")
+    if not series:
+        sys.exit(f"plot_run.py: {path}: no tool series (/tools/NAME/series)")
+    cols = {"time_s": next(iter(series.values()))["time"]}
+    for tool, s in series.items():
+        key = f"tool.{tool}."
+        for i, c in enumerate("xyz"):
+            cols[key + f"f{c}_N"] = s["force"][:, i]
+            cols[key + f"body_f{c}_N"] = s["force_body"][:, i]
+        cols[key + "work_J"] = s["work"]
+        cols[key + "fill_count"] = s["fill_count"].astype(float)
+        cols[key + "fill_mass_kg"] = s["fill_mass"]
+        cols[key + "fill_solid_volume_m3"] = s["fill_solid_volume"]
+    return cols
 
 
 def tool_names(columns):
@@ -166,8 +194,9 @@ def main():
     ap.add_argument("--out", help="folder for the PNG files (default: the run folder)")
     args = ap.parse_args()
 
-    path = find_csv(args.run)
-    cols = read_csv(path)
+    is_h5 = os.path.isfile(args.run) and args.run.endswith(".h5")
+    path = args.run if is_h5 else find_csv(args.run)
+    cols = read_h5(path) if is_h5 else read_csv(path)
     if "time_s" not in cols:
         sys.exit(f"plot_run.py: {path}: no time_s column")
     t = cols["time_s"]

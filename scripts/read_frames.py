@@ -3,51 +3,46 @@
 
 Usage:
     /usr/bin/python3 scripts/read_frames.py out/demo-cli/frames.h5   (make demo-cli; the node's log
-    out/demo/dig.h5 holds the same /frames group)
+    out/demo/dig.h5 has the same layout and reads the same)
 
 Needs h5py and numpy (Debian: python3-h5py python3-numpy, installed by scripts/setup.sh).
-The layout is documented in include/soil_dem/io/hdf5_writer.h.
+The file is read with scripts/soil_dem_h5.py; the layout is documented in
+include/soil_dem/io/hdf5_writer.h.
 """
+import os
 import sys
 
-import h5py
 import numpy as np
 
-
-def text(v):
-    return v.decode() if isinstance(v, bytes) else str(v)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import soil_dem_h5  # noqa: E402
 
 
 def summarize(path):
-    with h5py.File(path, "r") as f:
-        fmt = text(f.attrs.get("format", "?"))
-        frames = f["frames"]
-        count = int(frames.attrs["frame_count"])
-        names = sorted(frames.keys())[:count]
-        print(f"file:      {path}")
-        print(f"format:    {fmt}")
-        print(f"scene:     {text(f.attrs.get('scene_name', ''))} ({text(f.attrs.get('scene_source', ''))})")
-        print(f"dt:        {float(f.attrs['dt_s']):.6g} s (critical {float(f.attrs['critical_dt_s']):.6g} s)")
-        materials = [text(m) for m in f.attrs.get("material_names", [])]
-        walls = [text(w) for w in f.attrs.get("wall_names", [])]
-        print(f"materials: {', '.join(materials) or '-'}")
-        print(f"walls:     {', '.join(walls) or '-'}")
-        print(f"particles: {int(f.attrs['particle_count_initial'])} initially")
-        print(f"frames:    {count}")
-        if not names:
-            return
-        first, last = frames[names[0]], frames[names[-1]]
-        print(f"time:      {float(first.attrs['time_s']):.6g} .. {float(last.attrs['time_s']):.6g} s "
-              f"(steps {int(first.attrs['step'])} .. {int(last.attrs['step'])})")
-        n_first, n_last = first["position"].shape[0], last["position"].shape[0]
-        print(f"active:    {n_first} in the first frame, {n_last} in the last")
-        if n_last:
-            x = last["position"][()]
-            v = last["velocity"][()]
-            print(f"last frame: z range {x[:, 2].min():.6g} .. {x[:, 2].max():.6g} m, "
-                  f"max speed {np.linalg.norm(v, axis=1).max():.6g} m/s")
-        if "contacts" in last:
-            print(f"contacts:  {last['contacts/id_i'].shape[0]} in the last frame")
+    run = soil_dem_h5.open(path)
+    a = run.attrs
+    count = run.frame_count
+    print(f"file:      {path}")
+    print(f"format:    {a.get('format', '?')}")
+    print(f"scene:     {a.get('scene_name', '')} ({a.get('scene_source', '')})")
+    print(f"dt:        {float(a['dt_s']):.6g} s (critical {float(a['critical_dt_s']):.6g} s)")
+    print(f"materials: {', '.join(a.get('material_names', [])) or '-'}")
+    print(f"walls:     {', '.join(a.get('wall_names', [])) or '-'}")
+    print(f"particles: {int(a['particle_count_initial'])} initially")
+    print(f"frames:    {count}")
+    if not count:
+        return
+    first, last = run.frame(0), run.frame(count - 1)
+    print(f"time:      {first['time_s']:.6g} .. {last['time_s']:.6g} s "
+          f"(steps {first['step']} .. {last['step']})")
+    n_first, n_last = first["position"].shape[0], last["position"].shape[0]
+    print(f"active:    {n_first} in the first frame, {n_last} in the last")
+    if n_last:
+        x, v = last["position"], last["velocity"]
+        print(f"last frame: z range {x[:, 2].min():.6g} .. {x[:, 2].max():.6g} m, "
+              f"max speed {np.linalg.norm(v, axis=1).max():.6g} m/s")
+    if "contacts/id_i" in last:
+        print(f"contacts:  {last['contacts/id_i'].shape[0]} in the last frame")
 
 
 def main(argv):

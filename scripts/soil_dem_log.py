@@ -1,15 +1,16 @@
 #!/usr/bin/env python3
-"""Reads the HDF5 log of soil_dem_node (layout: include/soil_dem/session/dig_log.h) and prints the
-dig summary that `make demo` shows.
+"""Prints the dig summary of soil_dem_node's HDF5 log that `make demo` shows. The log is read with
+scripts/soil_dem_h5.py, which reads `soil_dem run`'s frames files too (the same layout; the
+node's log adds /series/joint_states, /series/resets and /log: include/soil_dem/session/dig_log.h).
 
 As a module:
     import soil_dem_log
-    log = soil_dem_log.read("out/demo/dig.h5")
-    log.series["bucket"]["force_world"]     # N x 3 numpy array, N (interval means)
-    log.series["joint_states"]["position"]  # N x J, rad; log.joint_names
-    log.series["joint_states"]["effort"]    # N x J, N m: the soil load's joint torques (J^T w)
-    log.frame(10)["position"]               # particles of frame 10 (dict of arrays, and "time_s")
-    log.attrs["param:wrench_rate"]          # node parameters and run summary (strings)
+    log = soil_dem_log.read("out/demo/dig.h5")        # a soil_dem_h5.RunFile
+    log.tool_series("bucket")["mean_force"]          # N x 3 numpy array, N (interval means)
+    log.joint_series()["position"]                   # N x J, rad; log.joint_names
+    log.joint_series()["effort"]                     # N x J, N m: the soil load's joint torques (J^T w)
+    log.frame(10)["position"]                        # particles of frame 10 (dict of arrays, and "time_s")
+    log.log_attrs["param:wrench_rate"]               # node parameters and run summary (strings)
 
 As a command:
     /usr/bin/python3 scripts/soil_dem_log.py LOG.h5 [--bag BAG]
@@ -18,55 +19,36 @@ Needs h5py and numpy (Debian: python3-h5py python3-numpy, installed by scripts/s
 """
 import argparse
 import math
+import os
 import sys
 
-import h5py
-import numpy as np
-
-
-class DigLog:
-    def __init__(self, path):
-        self.path = path
-        with h5py.File(path, "r") as f:
-            self.attrs = {k: _text(v) for k, v in f["log"].attrs.items()}
-            self.series = {}
-            for name, group in f["series"].items():
-                self.series[name] = {k: np.array(d) for k, d in group.items()}
-            self.joint_names = _text(f["series/joint_states"].attrs["joint_names"]).split(",")
-            self.frame_count = int(f["frames"].attrs["frame_count"])
-            self.frame_times = np.array([float(f["frames/%06d" % k].attrs["time_s"]) for k in range(self.frame_count)])
-
-    def frame(self, k):
-        with h5py.File(self.path, "r") as f:
-            g = f["frames/%06d" % k]
-            out = {name: np.array(d) for name, d in g.items() if isinstance(d, h5py.Dataset)}
-            out["time_s"] = float(g.attrs["time_s"])
-            return out
-
-
-def _text(v):
-    return v.decode() if isinstance(v, bytes) else str(v)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import soil_dem_h5  # noqa: E402
 
 
 def read(path):
-    return DigLog(path)
+    log = soil_dem_h5.open(path)
+    if log.kind != "node log":
+        raise KeyError("no /log group: a frames file of soil_dem run, not a node log")
+    return log
 
 
 def summary(log):
     """The dig figures the node computed (include/soil_dem/metrics/dig_metrics.h) and wrote as
     "dig:<name>" attributes of /log at shutdown: read back, not recomputed, so the CLI, the node
     and this script give one figure one definition. Plus the run's timing and the frame count."""
-    figures = {k[len("dig:"):]: float(v) for k, v in log.attrs.items() if k.startswith("dig:")}
+    attrs = log.log_attrs
+    figures = {k[len("dig:"):]: float(v) for k, v in attrs.items() if k.startswith("dig:")}
     if not figures:
         raise KeyError("no dig figures in /log (the node writes them when it shuts down)")
     out = dict(figures)
     out["fill_count"] = int(out.get("fill_count", 0))
     out.update({
-        "real_time_factor": float(log.attrs.get("run_real_time_factor", "nan")),
-        "wall_time_s": float(log.attrs.get("run_wall_time_s", "nan")),
-        "running_wall_time_s": float(log.attrs.get("run_running_wall_time_s", log.attrs.get("run_wall_time_s", "nan"))),
-        "run_simulated_s": float(log.attrs.get("run_simulated_time_s", out.get("simulated_s", "nan"))),
-        "threads": log.attrs.get("run_threads", "?"),
+        "real_time_factor": float(attrs.get("run_real_time_factor", "nan")),
+        "wall_time_s": float(attrs.get("run_wall_time_s", "nan")),
+        "running_wall_time_s": float(attrs.get("run_running_wall_time_s", attrs.get("run_wall_time_s", "nan"))),
+        "run_simulated_s": float(attrs.get("run_simulated_time_s", out.get("simulated_s", "nan"))),
+        "threads": attrs.get("run_threads", "?"),
         "frames": log.frame_count,
     })
     return out
