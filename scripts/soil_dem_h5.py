@@ -144,7 +144,8 @@ def main(argv):
             print("  tool %s: surface %s" % (tool, "written" if run.surface(tool) is not None else "not written"))
         joints = run.joint_series()
         if joints is not None:
-            print("  joints %s: %d rows; %d resets" % (", ".join(run.joint_names), len(joints["time"]), len(run.resets)))
+            print("  joints %s: %d rows; %d resets"
+                  % (", ".join(run.joint_names), len(joints["time"]), len(run.resets)))
     except (OSError, KeyError) as e:
         print("soil_dem_h5: %s: %s" % (argv[1], e), file=sys.stderr)
         return 1

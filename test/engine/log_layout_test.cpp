@@ -240,6 +240,10 @@ TEST_F(LogLayout, NodeLogSharesTheCliLayout) {
   for (const auto& [path, object] : node)
     if (!cli.count(path)) extra.insert(path);
   EXPECT_EQ(extra, node_only);
+  for (const auto& path : extra) {
+    const Object& o = node.at(path);
+    if (o.kind.rfind("dataset float", 0) == 0) EXPECT_TRUE(o.attributes.count("units")) << path << " has no units";
+  }
   // The node's old series are gone: the bucket, its fill and the energy are in the tool series.
   for (const char* old : {"series/bucket", "series/fill", "series/energy"}) EXPECT_FALSE(node.count(old)) << old;
   // The torques say which point they are about (the node's world wrench topic differs).

@@ -99,7 +99,8 @@ void ToolSeriesWriter::restart_means() {
 }
 
 std::int64_t ToolSeriesWriter::group(std::size_t k) const {
-  if (!impl_ || k >= impl_->tools.size()) throw Error((impl_ ? impl_->hdf.path() : std::string()) + ": no tool series " + std::to_string(k));
+  if (k >= impl_->tools.size())
+    throw Error(impl_->hdf.path() + ": no open series of tool " + std::to_string(k) + " (closed, or no such tool)");
   return impl_->tools[k].group.get();
 }
 
