@@ -242,7 +242,9 @@ TEST_F(LogLayout, NodeLogSharesTheCliLayout) {
   EXPECT_EQ(extra, node_only);
   for (const auto& path : extra) {
     const Object& o = node.at(path);
-    if (o.kind.rfind("dataset float", 0) == 0) EXPECT_TRUE(o.attributes.count("units")) << path << " has no units";
+    if (o.kind.rfind("dataset float", 0) == 0) {
+      EXPECT_TRUE(o.attributes.count("units")) << path << " has no units";
+    }
   }
   // The node's old series are gone: the bucket, its fill and the energy are in the tool series.
   for (const char* old : {"series/bucket", "series/fill", "series/energy"}) EXPECT_FALSE(node.count(old)) << old;
