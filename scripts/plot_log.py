@@ -62,7 +62,11 @@ def main():
     ap.add_argument("input")
     ap.add_argument("--out")
     a = ap.parse_args()
-    d = from_bag(a.input) if a.input.endswith(".bag") else from_log(a.input)
+    try:
+        d = from_bag(a.input) if a.input.endswith(".bag") else from_log(a.input)
+    except (OSError, KeyError) as e:
+        print("plot_log: cannot read %s: %s" % (a.input, e), file=sys.stderr)
+        return 1
     out = a.out or os.path.dirname(os.path.abspath(a.input))
     os.makedirs(out, exist_ok=True)
     if len(d["wrench_t"]) == 0:
