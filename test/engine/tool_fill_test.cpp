@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "soil_dem/core/rng.h"
 #include "soil_dem/sim/simulation.h"
 #include "soil_dem/generate/clump_template.h"
 #include "soil_dem/scene/scene_loader.h"
@@ -225,6 +226,31 @@ TEST(ToolFill, BulkVolumeOfALatticePacking) {
   const tool::FillResult none = tool::fill_inside(box, Eigen::Isometry3d::Identity(), ParticleState{});
   EXPECT_EQ(none.bulk_volume, 0.0);
   EXPECT_EQ(none.ratio_heaped, 0.0);
+}
+
+// The distance transform on the marked voxels' bounding box gives the closing's definition,
+// voxel for voxel: random loose heaps (grains inside, above and beside the box), several closing
+// radii, a voxel grid that does not divide the grains.
+TEST(ToolFill, BulkVolumeIsTheClosingByDefinition) {
+  const double lx = 0.3, ly = 0.2, lz = 0.16;
+  const tool::CavityTest box(open_box(lx, ly, lz), Vec3(0, 0, lz), Vec3::UnitZ(), 1e-6, 0.0047);
+  Rng rng(20261217);
+  for (int round = 0; round < 4; ++round) {
+    std::vector<Vec3> centres;
+    std::vector<double> radii;
+    const int n = 20 + 60 * round;
+    for (int k = 0; k < n; ++k) {
+      centres.emplace_back(rng.uniform(-0.02, lx + 0.02), rng.uniform(-0.02, ly + 0.02),
+                           rng.uniform(0.0, lz * (0.3 + 0.3 * round)));
+      radii.push_back(rng.uniform(0.006, 0.015));
+    }
+    for (double closing : {0.003, 0.0094, 0.012}) {
+      const double fast = box.bulk_volume(centres, radii, closing);
+      EXPECT_GT(fast, 0.0);
+      EXPECT_EQ(fast, box.bulk_volume_by_definition(centres, radii, closing))
+          << "round " << round << ", closing radius " << closing;
+    }
+  }
 }
 
 // A small (0.1 scale) plain bucket, mouth up, held still, filled with settled spheres: the soil

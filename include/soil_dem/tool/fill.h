@@ -71,6 +71,10 @@ class CavityTest {
   // walls do not eat into the fill. Builds the voxel mask of R on first use (not thread-safe).
   double bulk_volume(const std::vector<Vec3>& centres_body, const std::vector<double>& radii,
                      double closing_radius) const;
+  // The same closing by its definition, each marked voxel tested against every voxel within the
+  // closing radius (O(voxels r^3)): the reference bulk_volume() is checked against.
+  double bulk_volume_by_definition(const std::vector<Vec3>& centres_body, const std::vector<double>& radii,
+                                   double closing_radius) const;
   double voxel_size() const { return voxel_; }
 
  private:
@@ -96,6 +100,8 @@ class CavityTest {
   std::array<int, 3> vox_dims_{0, 0, 0};
   mutable std::vector<std::uint8_t> region_;  // 1 in R
   void build_region() const;
+  std::vector<std::uint8_t> dilate(const std::vector<Vec3>& centres, const std::vector<double>& radii,
+                                   double closing_radius, long lo[3], long hi[3]) const;
 };
 
 // Counts the moving (not fixed, not removed) particles of `particles` whose centre is inside the

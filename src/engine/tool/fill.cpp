@@ -242,15 +242,14 @@ void CavityTest::build_region() const {
       }
 }
 
-double CavityTest::bulk_volume(const std::vector<Vec3>& centres, const std::vector<double>& radii,
-                               double closing_radius) const {
-  if (centres.empty()) return 0.0;
-  if (region_.empty()) build_region();
-  const int nx = vox_dims_[0], ny = vox_dims_[1], nz = vox_dims_[2];
-  const std::size_t n = region_.size();
+// Voxels whose centres lie within r + closing_radius of a centre; lo/hi bound them (hi < 0: none).
+std::vector<std::uint8_t> CavityTest::dilate(const std::vector<Vec3>& centres, const std::vector<double>& radii,
+                                             double closing_radius, long lo[3], long hi[3]) const {
+  const long nx = vox_dims_[0], ny = vox_dims_[1], nz = vox_dims_[2];
   auto at = [&](long i, long j, long k) { return static_cast<std::size_t>((k * ny + j) * nx + i); };
-  // Dilation: voxel centres within r + closing_radius of a centre.
-  std::vector<std::uint8_t> occ(n, 0);
+  std::vector<std::uint8_t> occ(region_.size(), 0);
+  lo[0] = nx, lo[1] = ny, lo[2] = nz;
+  hi[0] = hi[1] = hi[2] = -1;
   for (std::size_t s = 0; s < centres.size(); ++s) {
     const double R = radii[s] + closing_radius;
     const Vec3 q = (centres[s] - vox_origin_) / voxel_ - Vec3::Constant(0.5);  // in voxel-centre units
@@ -269,18 +268,82 @@ double CavityTest::bulk_volume(const std::vector<Vec3>& centres, const std::vect
         const double w = std::sqrt(rest);
         const long a0 = std::max(i0, static_cast<long>(std::ceil(q.x() - w)));
         const long a1 = std::min(i1, static_cast<long>(std::floor(q.x() + w)));
+        if (a0 > a1) continue;
         for (long i = a0; i <= a1; ++i) occ[at(i, j, k)] = 1;
+        lo[0] = std::min(lo[0], a0), hi[0] = std::max(hi[0], a1);
+        lo[1] = std::min(lo[1], j), hi[1] = std::max(hi[1], j);
+        lo[2] = std::min(lo[2], k), hi[2] = std::max(hi[2], k);
       }
   }
-  // Erosion: squared distance (voxel units) to the nearest empty voxel of R.
-  std::vector<double> d(n);
-  for (std::size_t c = 0; c < n; ++c) d[c] = (region_[c] && !occ[c]) ? 0.0 : 1e30;
+  return occ;
+}
+
+double CavityTest::bulk_volume_by_definition(const std::vector<Vec3>& centres, const std::vector<double>& radii,
+                                             double closing_radius) const {
+  if (centres.empty()) return 0.0;
+  if (region_.empty()) build_region();
+  const long nx = vox_dims_[0], ny = vox_dims_[1], nz = vox_dims_[2];
+  auto at = [&](long i, long j, long k) { return static_cast<std::size_t>((k * ny + j) * nx + i); };
+  long lo[3], hi[3];
+  const std::vector<std::uint8_t> occ = dilate(centres, radii, closing_radius, lo, hi);
+  const double e = closing_radius / voxel_, e2 = e * e;
+  const long reach = static_cast<long>(std::floor(e));
+  long kept = 0;
+  for (long k = 0; k < nz; ++k)
+    for (long j = 0; j < ny; ++j)
+      for (long i = 0; i < nx; ++i) {
+        if (!region_[at(i, j, k)] || !occ[at(i, j, k)]) continue;
+        bool empty_near = false;
+        for (long c = -reach; c <= reach && !empty_near; ++c)
+          for (long b = -reach; b <= reach && !empty_near; ++b)
+            for (long a = -reach; a <= reach && !empty_near; ++a) {
+              const long x = i + a, y = j + b, z = k + c;
+              if (x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz) continue;
+              if (double(a * a + b * b + c * c) > e2) continue;
+              empty_near = region_[at(x, y, z)] && !occ[at(x, y, z)];
+            }
+        kept += empty_near ? 0 : 1;
+      }
+  return static_cast<double>(kept) * voxel_ * voxel_ * voxel_;
+}
+
+double CavityTest::bulk_volume(const std::vector<Vec3>& centres, const std::vector<double>& radii,
+                               double closing_radius) const {
+  if (centres.empty()) return 0.0;
+  if (region_.empty()) build_region();
+  const long nx = vox_dims_[0], ny = vox_dims_[1], nz = vox_dims_[2];
+  auto at = [&](long i, long j, long k) { return static_cast<std::size_t>((k * ny + j) * nx + i); };
+  long lo[3], hi[3];
+  const std::vector<std::uint8_t> occ = dilate(centres, radii, closing_radius, lo, hi);
+  if (hi[0] < 0) return 0.0;
+  // Erosion: a marked voxel is kept when no empty voxel of R lies within closing_radius, i.e.
+  // when its squared distance (voxel units) to the nearest empty voxel exceeds e^2. Such an empty
+  // voxel lies within ceil(e) voxels of the marked ones along every axis, so the distance
+  // transform runs on their bounding box grown by that much: inside it the test has the answer
+  // of the whole grid's transform (a nearer empty voxel outside the box would be farther than e).
+  const double e = closing_radius / voxel_, e2 = e * e;
+  const long pad = static_cast<long>(std::ceil(e)) + 1;
+  const long dims[3] = {nx, ny, nz};
+  long b0[3], len[3];
+  for (int a = 0; a < 3; ++a) {
+    b0[a] = std::max(0L, lo[a] - pad);
+    len[a] = std::min(dims[a] - 1, hi[a] + pad) - b0[a] + 1;
+  }
+  const long sx = len[0], sy = len[1], sz = len[2];
+  auto sub = [&](long i, long j, long k) { return static_cast<std::size_t>((k * sy + j) * sx + i); };
+  auto full = [&](long i, long j, long k) { return at(b0[0] + i, b0[1] + j, b0[2] + k); };
+  std::vector<double> d(static_cast<std::size_t>(sx * sy * sz));
+  for (long k = 0; k < sz; ++k)
+    for (long j = 0; j < sy; ++j)
+      for (long i = 0; i < sx; ++i) {
+        const std::size_t c = full(i, j, k);
+        d[sub(i, j, k)] = (region_[c] && !occ[c]) ? 0.0 : 1e30;
+      }
   // The lines of a pass are independent, so they run in parallel with the same result at any
   // thread count. A line of one value is left as it is: all 0 (empty voxels) stays 0, and all
-  // 1e30 (no empty voxel yet) would become 1e30 + q^2, which rounds back to 1e30; in a cavity
-  // with a thin layer of grains most lines are one of the two.
-  const int longest = std::max({nx, ny, nz});
-  auto pass = [&](long lines, int len, auto index) {
+  // 1e30 (no empty voxel yet) would become 1e30 + q^2, which rounds back to 1e30.
+  const long longest = std::max({sx, sy, sz});
+  auto pass = [&](long lines, long n_line, auto index) {
 #pragma omp parallel
     {
       std::vector<double> f(longest), out(longest), z(longest + 1);
@@ -288,22 +351,26 @@ double CavityTest::bulk_volume(const std::vector<Vec3>& centres, const std::vect
 #pragma omp for schedule(static)
       for (long line = 0; line < lines; ++line) {
         bool uniform = true;
-        for (int c = 0; c < len; ++c) {
+        for (long c = 0; c < n_line; ++c) {
           f[c] = d[index(line, c)];
           uniform = uniform && f[c] == f[0];
         }
         if (uniform && (f[0] == 0.0 || f[0] == 1e30)) continue;
-        edt_line(f.data(), len, out.data(), v.data(), z.data());
-        for (int c = 0; c < len; ++c) d[index(line, c)] = out[c];
+        edt_line(f.data(), static_cast<int>(n_line), out.data(), v.data(), z.data());
+        for (long c = 0; c < n_line; ++c) d[index(line, c)] = out[c];
       }
     }
   };
-  pass(long(ny) * nz, nx, [&](long line, int c) { return at(c, line % ny, line / ny); });
-  pass(long(nx) * nz, ny, [&](long line, int c) { return at(line % nx, c, line / nx); });
-  pass(long(nx) * ny, nz, [&](long line, int c) { return at(line % nx, line / nx, c); });
-  const double e2 = (closing_radius / voxel_) * (closing_radius / voxel_);
+  pass(sy * sz, sx, [&](long line, long c) { return sub(c, line % sy, line / sy); });
+  pass(sx * sz, sy, [&](long line, long c) { return sub(line % sx, c, line / sx); });
+  pass(sx * sy, sz, [&](long line, long c) { return sub(line % sx, line / sx, c); });
   long kept = 0;
-  for (std::size_t c = 0; c < n; ++c) kept += (region_[c] && occ[c] && d[c] > e2) ? 1 : 0;
+  for (long k = 0; k < sz; ++k)
+    for (long j = 0; j < sy; ++j)
+      for (long i = 0; i < sx; ++i) {
+        const std::size_t c = full(i, j, k);
+        kept += (region_[c] && occ[c] && d[sub(i, j, k)] > e2) ? 1 : 0;
+      }
   return static_cast<double>(kept) * voxel_ * voxel_ * voxel_;
 }
 
