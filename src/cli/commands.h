@@ -9,6 +9,7 @@ namespace soil_dem::cli {
 int run_command(const std::vector<std::string>& args);
 int check_command(const std::vector<std::string>& args);
 int bench_command(const std::vector<std::string>& args);
+int labtest_command(const std::vector<std::string>& args);
 
 // Exit codes: 0 ok, 1 usage, 2 bad input (scene, options), 3 run stopped by a guard.
 constexpr int kExitUsage = 1;

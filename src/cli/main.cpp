@@ -14,6 +14,7 @@ void usage(FILE* out) {
       "  soil_dem run SCENE.yaml [--out DIR] [--set key.path=value ...] [--threads N] [--save-bed BED.h5]\n"
       "  soil_dem check SCENE.yaml [--set key.path=value ...]\n"
       "  soil_dem bench settle [--particles N] [--steps S] [--window W] [--threads T]\n"
+      "  soil_dem labtest triaxial|biaxial SCENE.yaml [--out DIR] [--set key.path=value ...] [--threads N]\n"
       "exit codes: 0 ok, 1 usage, 2 bad input, 3 run stopped by a stability guard\n",
       out);
 }
@@ -32,6 +33,7 @@ int main(int argc, char** argv) {
   if (cmd == "run") return soil_dem::cli::run_command(args);
   if (cmd == "check") return soil_dem::cli::check_command(args);
   if (cmd == "bench") return soil_dem::cli::bench_command(args);
+  if (cmd == "labtest") return soil_dem::cli::labtest_command(args);
   std::fprintf(stderr, "soil_dem: unknown command '%s'\n", cmd.c_str());
   usage(stderr);
   return soil_dem::cli::kExitUsage;

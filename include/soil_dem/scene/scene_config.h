@@ -4,12 +4,17 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <optional>
 #include <string>
 #include <variant>
 #include <vector>
 
 #include "soil_dem/core/types.h"
+
+namespace soil_dem::labtest {
+struct LabtestConfig;  // labtest/labtest_config.h: only declared here, so it can change alone
+}
 
 namespace soil_dem::scene {
 
@@ -402,6 +407,8 @@ struct SceneConfig {
   DepositionConfig deposition;
   PreparationConfig preparation;
   OutputConfig outputs;
+  // `labtest:` (docs/lab-tests.md), read by `soil_dem labtest`; null when the scene has none.
+  std::shared_ptr<const labtest::LabtestConfig> labtest;
 };
 
 }  // namespace soil_dem::scene

@@ -20,6 +20,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <unordered_map>
@@ -30,6 +31,7 @@
 #include "soil_dem/generate/particle_generation.h"
 #include "soil_dem/generate/sample_preparation.h"
 #include "soil_dem/io/bed_file.h"
+#include "soil_dem/labtest/labtest_config.h"
 #include "soil_dem/tool/robot_model.h"
 #include "soil_dem/tool/trajectory.h"
 
@@ -1580,6 +1582,78 @@ void read_bed_source(const Value& v, ParseState& state, SceneConfig& scene) {
   }
 }
 
+// ---- labtest (docs/lab-tests.md) ------------------------------------------------------------
+
+std::shared_ptr<const labtest::LabtestConfig> read_labtest(const Value& v) {
+  MapReader m(v);
+  auto c = std::make_shared<labtest::LabtestConfig>();
+  c->kind = m.get("kind").choice<labtest::LabtestKind>(
+      {{"triaxial", labtest::LabtestKind::triaxial}, {"biaxial", labtest::LabtestKind::biaxial}});
+  c->cell = m.get("cell").name();
+  const Value pressures = m.get("confining_pressures");
+  for (const Value& item : pressures.non_empty_list()) {
+    const double p = item.number(Range::greater(0));
+    if (!c->confining_pressures.empty() && p <= c->confining_pressures.back())
+      item.fail("value " + format_number(p) + " must be above the previous pressure (strictly increasing)");
+    c->confining_pressures.push_back(p);
+  }
+  c->axial_strain_rate = m.number("axial_strain_rate", Range::greater(0));
+  c->max_axial_strain = m.number_or("max_axial_strain", c->max_axial_strain, Range::open_closed(0, 0.5));
+  c->record_strain_interval =
+      m.number_or("record_strain_interval", c->record_strain_interval, Range::open_closed(0, 0.1));
+  if (c->record_strain_interval > c->max_axial_strain / 10)
+    (m.find("record_strain_interval") ? *m.find("record_strain_interval") : m.get("max_axial_strain"))
+        .fail("value " + format_number(c->record_strain_interval) + " gives fewer than 10 rows up to max_axial_strain " +
+              format_number(c->max_axial_strain) + " (allowed: at most max_axial_strain / 10)");
+  c->residual_fraction = m.number_or("residual_fraction", c->residual_fraction, Range::open_closed(0, 0.5));
+  c->dilatancy_window = m.number_or("dilatancy_window", c->dilatancy_window, Range::open_closed(0, 0.2));
+  c->inertial_number_limit =
+      m.number_or("inertial_number_limit", c->inertial_number_limit, Range{0.0, 1.0, true, true});
+  c->refuse_dynamic = m.boolean_or("refuse_dynamic", c->refuse_dynamic);
+  if (const auto s = m.find("servo")) {
+    MapReader r(*s);
+    c->servo.fraction = r.number_or("fraction", c->servo.fraction, Range::open_closed(0, 0.5));
+    if (const auto ms = r.find("max_speed")) c->servo.max_speed = ms->number(Range::greater(0));
+    r.finish();
+  }
+  if (const auto s = m.find("consolidation")) {
+    MapReader r(*s);
+    auto& k = c->consolidation;
+    k.tolerance = r.number_or("tolerance", k.tolerance, Range::open_closed(0, 0.2));
+    k.kinetic_ratio = r.number_or("kinetic_ratio", k.kinetic_ratio, Range{0.0, 1.0, true, true});
+    k.max_time = r.number_or("max_time", k.max_time, Range::greater(0));
+    k.check_interval = r.number_or("check_interval", k.check_interval, Range::greater(0));
+    if (const auto f = r.find("friction")) k.friction = f->number(Range::closed(0, 10));
+    if (const auto d = r.find("global_damping")) k.global_damping = d->number(Range::closed_open(0, 1));
+    r.finish();
+  }
+  m.finish();
+  return c;
+}
+
+// The cell must be a box wall with all six faces, left to the test to drive.
+void check_labtest_cell(const SceneConfig& scene) {
+  const labtest::LabtestConfig& c = *scene.labtest;
+  for (const WallConfig& w : scene.walls) {
+    if (w.name != c.cell) continue;
+    const auto* box = std::get_if<BoxWall>(&w.geometry);
+    if (!box || !(box->faces.empty() || box->faces.size() == 6))
+      throw_error(scene.source, "labtest.cell",
+                  "wall '" + c.cell + "' must be a box with all six faces (the sample's cell)");
+    if (!std::holds_alternative<FixedMotion>(w.motion))
+      throw_error(scene.source, "labtest.cell",
+                  "wall '" + c.cell + "' must have no motion: the lab test drives its faces");
+    if (c.kind == labtest::LabtestKind::triaxial && scene.simulation.plane_strain)
+      throw_error(scene.source, "labtest.kind",
+                  "triaxial needs a 3-D sample (simulation.plane_strain is true; use kind: biaxial)");
+    return;
+  }
+  std::vector<std::string> names;
+  for (const WallConfig& w : scene.walls) names.push_back(w.name);
+  throw_error(scene.source, "labtest.cell",
+              "unknown wall '" + c.cell + "' (defined: " + join_quoted(names) + ")");
+}
+
 // "dir/settle.yaml" -> "settle".
 std::string default_name(const std::string& source) {
   const auto slash = source.find_last_of("/\\");
@@ -1619,6 +1693,7 @@ SceneConfig read_scene(const Value& root) {
   std::optional<Value> target_porosity;
   if (const auto v = m.find("preparation")) scene.preparation = read_preparation(*v, target_porosity);
   if (const auto v = m.find("outputs")) scene.outputs = read_outputs(*v);
+  if (const auto v = m.find("labtest")) scene.labtest = read_labtest(*v);
   m.finish();
 
   if (scene.particles.empty() && scene.bed_file.empty())
@@ -1642,6 +1717,7 @@ SceneConfig read_scene(const Value& root) {
   check_spheres_disjoint(scene, state);
   check_plane_strain(scene);
   if (target_porosity) check_target_porosity(scene, *target_porosity);
+  if (scene.labtest) check_labtest_cell(scene);
   return scene;
 }
 

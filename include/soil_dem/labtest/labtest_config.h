@@ -1,0 +1,48 @@
+// The `labtest:` section of a scene (docs/lab-tests.md): which element test the scene's sample is
+// put through, at which confining pressures and loading rate, and how the stress-controlled walls
+// behave. Parsed and validated by the scene loader like every other section.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace soil_dem::labtest {
+
+enum class LabtestKind { triaxial, biaxial };
+
+inline const char* kind_name(LabtestKind k) { return k == LabtestKind::triaxial ? "triaxial" : "biaxial"; }
+
+// Stress-controlled (servo) walls: v = fraction * (sigma_target - sigma) A / (K dt), K the wall's
+// contact stiffness, so one step removes at most `fraction` of the force error.
+struct ServoConfig {
+  double fraction = 0.05;            // -, (0, 0.5]
+  std::optional<double> max_speed;   // m/s, (0, inf); default 1e-4 mean diameters per step
+};
+
+// Isotropic consolidation to each confining pressure before the axial loading.
+struct ConsolidationConfig {
+  double tolerance = 0.01;          // -, (0, 0.2]: |sigma - target| / target on every face
+  double kinetic_ratio = 1e-4;      // -, (0, 1): kinetic / elastic energy for "quasi-static"
+  double max_time = 2.0;            // s, (0, inf): simulated time allowed
+  double check_interval = 1e-3;     // s, (0, inf)
+  std::optional<double> friction;        // mu, [0, 10]: every pair's friction while consolidating
+  std::optional<double> global_damping;  // -, [0, 1): Cundall damping while consolidating
+};
+
+struct LabtestConfig {
+  LabtestKind kind = LabtestKind::triaxial;
+  std::string cell;                         // name of a six-faced box wall around the sample
+  std::vector<double> confining_pressures;  // Pa, each (0, inf), strictly increasing
+  double axial_strain_rate = 0;             // 1/s, (0, inf)
+  double max_axial_strain = 0.15;           // -, (0, 0.5]
+  double record_strain_interval = 1e-3;     // -, (0, 0.1]: axial strain between rows
+  double residual_fraction = 0.2;           // -, (0, 0.5]: last part of the curve that is "residual"
+  double dilatancy_window = 0.01;           // -, (0, 0.2]: axial strain span of the e_v slope fit
+  double inertial_number_limit = 1e-3;      // -, (0, 1): above it the test is dynamic
+  bool refuse_dynamic = false;              // refuse instead of warning above the limit
+  ServoConfig servo;
+  ConsolidationConfig consolidation;
+};
+
+}  // namespace soil_dem::labtest
