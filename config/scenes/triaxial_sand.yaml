@@ -1,6 +1,6 @@
 # Drained triaxial compression of a dense sand-like sample (docs/lab-tests.md):
 #   soil_dem labtest triaxial config/scenes/triaxial_sand.yaml
-# 2000 spheres of 1.6-2.4 mm, generated loose in a 34 mm cubic cell whose six faces then
+# 1000 spheres of 1.6-2.4 mm, generated loose in a 26 mm cubic cell whose six faces then
 # consolidate them (frictionless, for a dense sample) to each confining pressure; the axial
 # loading follows at 2 /s. The size-scaled linear law (Obermayr & Dressler n.d., eq. 1) is scale
 # invariant: the curves depend on the stiffness number E/p and the inertial number, not on the
@@ -21,12 +21,12 @@ domain: {min: [-0.02, -0.02, -0.02], max: [0.054, 0.054, 0.054]}
 particles:
   - random:
       material: sand
-      region: {box: {min: [0.0012, 0.0012, 0.0012], max: [0.0328, 0.0328, 0.0328]}}
+      region: {box: {min: [0.0012, 0.0012, 0.0012], max: [0.0248, 0.0248, 0.0248]}}
       grading: {uniform: {min_diameter: 0.0016, max_diameter: 0.0024}}
-      count: 2000
+      count: 1000
 
 walls:
-  - {name: cell, material: platen, box: {min: [0, 0, 0], max: [0.034, 0.034, 0.034]}}
+  - {name: cell, material: platen, box: {min: [0, 0, 0], max: [0.026, 0.026, 0.026]}}
 
 simulation:
   gravity: [0, 0, 0]
@@ -46,4 +46,5 @@ labtest:
   residual_fraction: 0.2
   dilatancy_window: 0.01
   inertial_number_limit: 1.0e-3
+  servo: {fraction: 0.05, max_speed: 0.25}
   consolidation: {friction: 0.0, global_damping: 0.5, tolerance: 0.01, kinetic_ratio: 1.0e-4, max_time: 1.0}

@@ -1,6 +1,7 @@
 // soil_dem labtest KIND SCENE.yaml: the scene's sample through an element test (triaxial or
 // biaxial) at each confining pressure of its `labtest:` section; prints the fitted properties
 // and writes the curves (docs/lab-tests.md).
+#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -70,17 +71,25 @@ int labtest_command(const std::vector<std::string>& raw) {
       }
       std::printf("%s at sigma3 = %g kPa: consolidating ...\n", kind.c_str(), sigma3 * 1e-3);
       std::fflush(stdout);
-      Progress progress(lt.max_axial_strain / lt.axial_strain_rate, stderr);
+      // The bar covers the loading; it starts with row 0, the consolidated state.
+      const auto start = std::chrono::steady_clock::now();
+      std::unique_ptr<Progress> progress;
+      long steps0 = 0;
       labtest::TestRun run = labtest::run_element_test(sim, lt, sigma3, [&](const labtest::TestRow& r) {
-        progress.update(r.time, sim.step_count());
+        if (!progress) {
+          progress = std::make_unique<Progress>(lt.max_axial_strain / lt.axial_strain_rate, stderr);
+          steps0 = sim.step_count();
+        }
+        progress->update(r.time, sim.step_count() - steps0);
       });
-      progress.done(run.rows.back().time, sim.step_count());
-      wall_total += progress.wall_seconds();
+      progress->done(run.rows.back().time, sim.step_count() - steps0);
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      wall_total += wall;
       std::printf("  consolidated in %.4g s (%ld steps), porosity %.4f, face stresses (%.4g, %.4g, %.4g) kPa;"
-                  " loaded to e1 = %.3g in %ld steps\n",
+                  " loaded to e1 = %.3g in %ld steps; %.1f s of wall time for both\n",
                   run.consolidation.time, run.consolidation.steps, run.consolidation.porosity,
                   run.consolidation.stress.x() * 1e-3, run.consolidation.stress.y() * 1e-3,
-                  run.consolidation.stress.z() * 1e-3, run.rows.back().axial_strain, run.steps);
+                  run.consolidation.stress.z() * 1e-3, lt.max_axial_strain, run.steps, wall);
       runs.push_back(std::move(run));
     }
     const labtest::LabtestResult result = labtest::analyse(lt, std::move(runs));
@@ -91,7 +100,7 @@ int labtest_command(const std::vector<std::string>& raw) {
                    " curves include inertial effects\n",
                    result.max_inertial_number, lt.inertial_number_limit);
     for (const std::string& f : labtest::write_results(out_dir, result)) std::printf("  wrote %s\n", f.c_str());
-    std::printf("  loading wall time %.2f s\n", wall_total);
+    std::printf("  wall time %.1f s (consolidation and loading of every pressure)\n", wall_total);
     return 0;
   } catch (const SimulationError& e) {
     std::fprintf(stderr, "\nsoil_dem labtest: stopped: %s\n", e.what());

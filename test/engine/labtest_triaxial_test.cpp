@@ -22,7 +22,7 @@ constexpr double kDeg = 180.0 / M_PI;
 // inertial number of 1.5e-3 at 40 kPa: a fast test, beyond the 1e-3 of the CLI's warning, but
 // inside the quasi-static regime for the strength (GDR MiDi 2004: the friction coefficient rises
 // by about 0.01 per 0.01 of I).
-std::string sample(double friction) {
+std::string sample(double friction, const std::string& kind = "triaxial") {
   return "name: small_triaxial\n"
          "materials: [{name: g, density: 2650, youngs_modulus: 2e7}, {name: s, density: 7800, youngs_modulus: 2e7}]\n"
          "interactions:\n"
@@ -34,7 +34,7 @@ std::string sample(double friction) {
          "             grading: {uniform: {min_diameter: 0.0016, max_diameter: 0.0024}}, count: 350}\n"
          "walls: [{name: cell, material: s, box: {min: [0, 0, 0], max: [0.02, 0.02, 0.02]}}]\n"
          "simulation: {gravity: [0, 0, 0], duration: 1, threads: 1, seed: 2, global_damping: 0.1}\n"
-         "labtest: {kind: triaxial, cell: cell, confining_pressures: [40e3], axial_strain_rate: 3,\n"
+         "labtest: {kind: " + kind + ", cell: cell, confining_pressures: [40e3], axial_strain_rate: 3,\n"
          "          max_axial_strain: 0.08, record_strain_interval: 0.002, dilatancy_window: 0.01,\n"
          "          servo: {max_speed: 0.2},\n"
          "          consolidation: {friction: 0, global_damping: 0.5, tolerance: 0.01}}\n";
@@ -79,6 +79,37 @@ TEST(LabtestTriaxial, FrictionlessSampleIsFarWeaker) {
   EXPECT_GT(p.phi_residual * kDeg, 2);
   EXPECT_LT(p.phi_residual * kDeg, 13);
   EXPECT_LT(p.phi_peak * kDeg, 15);
+}
+
+TEST(LabtestBiaxial, PlaneStrainLoadingKeepsTheYFacesAndCarriesAnIntermediateStress) {
+  // Only the x faces give way to the dilating sample, twice as fast as in the triaxial test: at
+  // half the triaxial test's rate they trail as little.
+  const auto cfg = scene::parse_scene_text(sample(0.5, "biaxial"), "small_biaxial.yaml", {"labtest.axial_strain_rate=1.5"});
+  Simulation sim(cfg);
+  const auto faces = labtest::find_cell_faces(sim.walls(), "cell");
+  double ly = 0;  // the consolidated width, seen with row 0
+  std::vector<labtest::TestRun> runs;
+  runs.push_back(labtest::run_element_test(sim, *cfg.labtest, 40e3, [&](const labtest::TestRow& row) {
+    if (row.axial_strain == 0) ly = labtest::measure_cell(sim.walls(), faces).length.y();
+  }));
+  const labtest::LabtestResult r = labtest::analyse(*cfg.labtest, std::move(runs));
+  const labtest::CurveProperties& p = r.properties.at(0);
+  RecordProperty("phi_peak_deg", std::to_string(p.phi_peak * kDeg));
+  RecordProperty("phi_residual_deg", std::to_string(p.phi_residual * kDeg));
+  RecordProperty("psi_deg", std::to_string(p.psi * kDeg));
+  EXPECT_EQ(labtest::measure_cell(sim.walls(), faces).length.y(), ly);  // e2 = 0 exactly
+  EXPECT_GT(p.phi_peak * kDeg, 18);
+  EXPECT_LT(p.phi_peak * kDeg, 45);
+  // Its lateral expansion keeps accelerating while it dilates, which integral action follows
+  // with a lag (labtest/servo.h): 3 % after the start.
+  for (const labtest::TestRow& row : r.runs[0].rows) {
+    EXPECT_NEAR(row.s3 / 40e3, 1.0, row.axial_strain < 0.03 ? 0.05 : 0.03) << "at e1 " << row.axial_strain;
+    // The restrained direction carries a stress between the other two once the sample is loaded.
+    if (row.axial_strain > 0.01) {
+      EXPECT_GT(row.s2, row.s3 * 1.02) << "at e1 " << row.axial_strain;
+      EXPECT_LT(row.s2, row.s1) << "at e1 " << row.axial_strain;
+    }
+  }
 }
 
 TEST(LabtestTriaxial, SameSceneGivesTheSameCurve) {

@@ -2,7 +2,9 @@
 // consolidated isotropically to a confining pressure by stress-controlled faces, then loaded
 // along z at a constant axial strain rate while the lateral faces hold the confining stress.
 // Triaxial: the four lateral faces are servo-held. Biaxial (plane strain, the seed 001
-// calibration test): the y faces never move, x is servo-held.
+// calibration test): the y faces stop for the loading (a 3-D sample is consolidated
+// isotropically first; plane-strain discs never touch them, so there they never move), x is
+// servo-held.
 #pragma once
 
 #include <functional>

@@ -139,9 +139,11 @@ std::string fmt(double v) {
 }
 
 ConsolidationReport consolidate_with(Simulation& sim, CellDriver& d, const LabtestConfig& cfg, double confining) {
-  const bool biaxial = cfg.kind == LabtestKind::biaxial;
+  // A 3-D sample is consolidated isotropically in either test; plane-strain discs never touch
+  // the y faces, which therefore stay where they are.
+  const bool fixed_y = cfg.kind == LabtestKind::biaxial && sim.scene().simulation.plane_strain;
   for (int f = 0; f < 6; ++f) {
-    if (biaxial && f / 2 == 1)
+    if (fixed_y && f / 2 == 1)
       d.set_fixed(f);
     else
       d.set_servo(f, confining);
@@ -233,8 +235,12 @@ TestRun run_element_test(Simulation& sim, const LabtestConfig& cfg, double confi
   const bool biaxial = cfg.kind == LabtestKind::biaxial;
   const double h0 = d.cell().length.z(), v0 = d.cell().volume;
   // The lateral faces follow the sample's dilation: integral action removes their lag.
-  for (int f = 0; f < 4; ++f)
-    if (!(biaxial && f / 2 == 1)) d.set_servo(f, confining, true);
+  for (int f = 0; f < 4; ++f) {
+    if (biaxial && f / 2 == 1)
+      d.set_fixed(f);  // plane strain: e2 = 0
+    else
+      d.set_servo(f, confining, true);
+  }
   // Both end faces move, each at half the rate: the sample's middle stays put.
   d.set_strain(4, 0.5 * cfg.axial_strain_rate * h0);
   d.set_strain(5, 0.5 * cfg.axial_strain_rate * h0);

@@ -1601,10 +1601,14 @@ std::shared_ptr<const labtest::LabtestConfig> read_labtest(const Value& v) {
   c->max_axial_strain = m.number_or("max_axial_strain", c->max_axial_strain, Range::open_closed(0, 0.5));
   c->record_strain_interval =
       m.number_or("record_strain_interval", c->record_strain_interval, Range::open_closed(0, 0.1));
-  if (c->record_strain_interval > c->max_axial_strain / 10)
-    (m.find("record_strain_interval") ? *m.find("record_strain_interval") : m.get("max_axial_strain"))
-        .fail("value " + format_number(c->record_strain_interval) + " gives fewer than 10 rows up to max_axial_strain " +
-              format_number(c->max_axial_strain) + " (allowed: at most max_axial_strain / 10)");
+  if (c->record_strain_interval > c->max_axial_strain / 10) {
+    if (const auto given = m.find("record_strain_interval"))
+      given->fail("value " + format_number(c->record_strain_interval) + " gives fewer than 10 rows up to max_axial_strain " +
+                  format_number(c->max_axial_strain) + " (allowed: at most max_axial_strain / 10)");
+    m.get("max_axial_strain")
+        .fail("value " + format_number(c->max_axial_strain) + " gives fewer than 10 rows of record_strain_interval " +
+              format_number(c->record_strain_interval) + " (allowed: at least 10 record_strain_interval)");
+  }
   c->residual_fraction = m.number_or("residual_fraction", c->residual_fraction, Range::open_closed(0, 0.5));
   c->dilatancy_window = m.number_or("dilatancy_window", c->dilatancy_window, Range::open_closed(0, 0.2));
   c->inertial_number_limit =
