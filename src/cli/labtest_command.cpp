@@ -90,6 +90,13 @@ int labtest_command(const std::vector<std::string>& raw) {
                   run.consolidation.time, run.consolidation.steps, run.consolidation.porosity,
                   run.consolidation.stress.x() * 1e-3, run.consolidation.stress.y() * 1e-3,
                   run.consolidation.stress.z() * 1e-3, lt.max_axial_strain, run.steps, wall);
+      std::printf("  contact (Love-Weber) stress check: consolidated (%.4g, %.4g, %.4g) kPa; at the end faces"
+                  " (%.4g, %.4g, %.4g), contacts (%.4g, %.4g, %.4g) kPa\n",
+                  run.consolidation.contact_stress.x() * 1e-3, run.consolidation.contact_stress.y() * 1e-3,
+                  run.consolidation.contact_stress.z() * 1e-3, run.final_face_stress.x() * 1e-3,
+                  run.final_face_stress.y() * 1e-3, run.final_face_stress.z() * 1e-3,
+                  run.final_contact_stress.x() * 1e-3, run.final_contact_stress.y() * 1e-3,
+                  run.final_contact_stress.z() * 1e-3);
       runs.push_back(std::move(run));
     }
     const labtest::LabtestResult result = labtest::analyse(lt, std::move(runs));

@@ -69,6 +69,13 @@ TEST(LabtestTriaxial, FrictionalSampleHasAPeakAndASaneFrictionAngle) {
   for (const labtest::TestRow& row : r.runs[0].rows)
     EXPECT_NEAR(row.s3 / 40e3, 1.0, row.axial_strain < 0.03 ? 0.05 : 0.02) << "at e1 " << row.axial_strain;
   EXPECT_LT(r.max_inertial_number, 2e-3);
+  // The faces' stresses are those of the contacts inside (Love-Weber): the sample is in
+  // equilibrium when consolidated and still close to it while loaded.
+  const labtest::TestRun& run0 = r.runs[0];
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(run0.consolidation.contact_stress[a] / run0.consolidation.stress[a], 1.0, 0.01) << "axis " << a;
+    EXPECT_NEAR(run0.final_contact_stress[a] / run0.final_face_stress[a], 1.0, 0.03) << "axis " << a;
+  }
 }
 
 TEST(LabtestTriaxial, FrictionlessSampleIsFarWeaker) {

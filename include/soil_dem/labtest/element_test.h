@@ -22,6 +22,7 @@ struct ConsolidationReport {
   double kinetic_ratio = 0;  // -, kinetic over elastic energy at the end
   Vec3 stress = Vec3::Zero();  // Pa, per axis at the end
   double porosity = 0;       // -, 1 - solid volume / cell volume
+  Vec3 contact_stress = Vec3::Zero();  // Pa, diagonal of the Love-Weber stress (contact_stress.h)
 };
 
 // One row of a test: means over the steps since the previous row (row 0: the consolidated state).
@@ -44,6 +45,10 @@ struct TestRun {
   ConsolidationReport consolidation;
   std::vector<TestRow> rows;
   long steps = 0;  // of the loading
+  // At the last step, not averaged: the faces' stresses and the Love-Weber stress of the contacts
+  // (the check: equal in equilibrium), Pa per axis.
+  Vec3 final_face_stress = Vec3::Zero();
+  Vec3 final_contact_stress = Vec3::Zero();
 };
 
 // I = rate * d * sqrt(rho / p) (GDR MiDi 2004): the ratio of the grains' rearrangement time to the

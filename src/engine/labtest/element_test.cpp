@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "soil_dem/labtest/contact_stress.h"
 #include "soil_dem/labtest/servo.h"
 
 namespace soil_dem::labtest {
@@ -168,6 +169,7 @@ ConsolidationReport consolidate_with(Simulation& sim, CellDriver& d, const Labte
   rep.time = sim.time() - t0;
   rep.stress = d.cell().stress;
   rep.porosity = d.porosity();
+  rep.contact_stress = contact_stress(sim, d.cell().volume).diagonal();
   if (!done)
     throw Error("labtest.consolidation.max_time: the sample did not consolidate to " + fmt(confining) +
                 " Pa within " + fmt(c.max_time) + " s: largest face stress error " + fmt(rep.max_error) +
@@ -281,7 +283,11 @@ TestRun run_element_test(Simulation& sim, const LabtestConfig& cfg, double confi
       acc = RowAccumulator{};
       next += cfg.record_strain_interval;
     }
-    if (r.axial_strain >= cfg.max_axial_strain) break;
+    if (r.axial_strain >= cfg.max_axial_strain) {
+      run.final_face_stress = d.cell().stress;
+      run.final_contact_stress = contact_stress(sim, d.cell().volume).diagonal();
+      break;
+    }
     if (run.steps > max_steps)
       throw Error("labtest: the axial strain reached only " + fmt(r.axial_strain) + " after " +
                   std::to_string(run.steps) + " steps (the end faces are driven at the axial strain rate)");

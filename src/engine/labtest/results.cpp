@@ -112,7 +112,11 @@ std::string format_properties(const LabtestResult& r) {
     o << buf;
   }
   const CriticalStateLine& c = r.critical_state;
-  std::snprintf(buf, sizeof buf, "  critical state: M %.4f (phi_cs %.2f deg)", c.m, c.phi * kDeg);
+  // sin phi = 3M / (6 + M) holds for axisymmetric compression only.
+  if (r.kind == LabtestKind::triaxial)
+    std::snprintf(buf, sizeof buf, "  critical state: M %.4f (phi_cs %.2f deg)", c.m, c.phi * kDeg);
+  else
+    std::snprintf(buf, sizeof buf, "  critical state: M %.4f (q/p in plane strain; phi: the residual angles above)", c.m);
   o << buf;
   if (c.has_void_line) {
     std::snprintf(buf, sizeof buf, "; e = %.4f - %.4f ln(p / 1 kPa)", c.gamma, c.lambda);
