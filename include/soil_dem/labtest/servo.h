@@ -6,8 +6,10 @@
 // normal tangent stiffnesses of its contacts, the load changes by at most K v dt (the grains
 // behind those contacts yield too: the sample is a spring in series with them, softer than K).
 // With v = fraction * (F_target - F) / (K dt) the error therefore shrinks each step by a factor in
-// [1 - fraction, 1): monotone while fraction <= 1; the loader allows (0, 0.5] to leave room for
-// the one-step lag of the measured force and for the stiffening of Hertz contacts.
+// [1 - fraction, 1): monotone while fraction <= 1 for a massless sample. The grains touching the
+// wall have mass and ring at about a fifteenth of the step frequency, so the loop must stay far
+// slower than that: the loader allows (0, 0.5], the default 0.05 (and the gain is refreshed as
+// contacts form and Hertz contacts stiffen).
 #pragma once
 
 #include "soil_dem/contact/pair_params.h"

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "soil_dem/labtest/contact_stress.h"
@@ -21,7 +22,7 @@ enum class FaceMode { fixed, servo, strain };
 // Drives the six faces through wall controllers for its lifetime.
 class CellDriver {
  public:
-  CellDriver(Simulation& sim, const LabtestConfig& cfg) : sim_(sim), cfg_(cfg) {
+  CellDriver(Simulation& sim, const LabtestConfig& cfg) : sim_(sim) {
     faces_ = find_cell_faces(sim.walls(), cfg.cell);
     cell_ = measure_cell(sim.walls(), faces_);
     grains_ = grain_stats(sim.particles(), sim.scene().simulation.plane_strain, cell_.length.y());
@@ -94,7 +95,6 @@ class CellDriver {
   }
 
   Simulation& sim_;
-  const LabtestConfig& cfg_;
   std::array<std::size_t, 6> faces_{};
   std::array<FaceMode, 6> mode_{};
   std::array<StressServo, 6> servo_{};
