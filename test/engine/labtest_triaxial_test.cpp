@@ -119,6 +119,45 @@ TEST(LabtestBiaxial, PlaneStrainLoadingKeepsTheYFacesAndCarriesAnIntermediateStr
   }
 }
 
+TEST(LabtestBiaxial, PlaneStrainDiscsConsolidateInPlaneAndShear) {
+  // 180 discs (spheres on y = 0) in a 40 mm square cell 2.5 mm thick: the y faces never touch.
+  const std::string text =
+      "name: discs\n"
+      "materials: [{name: g, density: 2650, youngs_modulus: 2e7}, {name: s, density: 7800, youngs_modulus: 2e7}]\n"
+      "interactions:\n"
+      "  - {materials: [g, g], normal: scaled_linear, restitution: 0.3, friction: 0.5}\n"
+      "  - {materials: [g, s], normal: scaled_linear, restitution: 0.3, friction: 0.0}\n"
+      "domain: {min: [-0.02, -0.02, -0.02], max: [0.06, 0.02, 0.06]}\n"
+      "particles:\n"
+      "  - random: {material: g, region: {box: {min: [0.0012, -0.001, 0.0012], max: [0.0388, 0.001, 0.0388]}},\n"
+      "             grading: {uniform: {min_diameter: 0.0016, max_diameter: 0.0024}}, count: 180}\n"
+      "walls: [{name: cell, material: s, box: {min: [0, -0.00125, 0], max: [0.04, 0.00125, 0.04]}}]\n"
+      "simulation: {gravity: [0, 0, 0], duration: 1, threads: 1, seed: 2, global_damping: 0.1, plane_strain: true}\n"
+      "labtest: {kind: biaxial, cell: cell, confining_pressures: [40e3], axial_strain_rate: 2,\n"
+      "          max_axial_strain: 0.08, record_strain_interval: 0.002, servo: {max_speed: 0.2},\n"
+      "          consolidation: {friction: 0, global_damping: 0.5}}\n";
+  const auto cfg = scene::parse_scene_text(text, "discs.yaml");
+  Simulation sim(cfg);
+  const auto faces = labtest::find_cell_faces(sim.walls(), "cell");
+  std::vector<labtest::TestRun> runs;
+  runs.push_back(labtest::run_element_test(sim, *cfg.labtest, 40e3));
+  const labtest::LabtestResult r = labtest::analyse(*cfg.labtest, std::move(runs));
+  const labtest::CurveProperties& p = r.properties.at(0);
+  RecordProperty("phi_peak_deg", std::to_string(p.phi_peak * kDeg));
+  RecordProperty("porosity", std::to_string(r.runs[0].consolidation.porosity));
+  EXPECT_EQ(labtest::measure_cell(sim.walls(), faces).length.y(), 0.0025);  // never moved
+  // Dense discs: an area porosity well below the 0.25 of the loosest random packings of discs.
+  EXPECT_LT(r.runs[0].consolidation.porosity, 0.22);
+  EXPECT_NEAR(r.runs[0].consolidation.stress.x() / 40e3, 1.0, 0.01);
+  EXPECT_NEAR(r.runs[0].consolidation.stress.z() / 40e3, 1.0, 0.01);
+  EXPECT_GT(p.phi_peak * kDeg, 15);
+  EXPECT_LT(p.phi_peak * kDeg, 40);
+  for (const labtest::TestRow& row : r.runs[0].rows) {
+    EXPECT_EQ(row.s2, 0.0);
+    EXPECT_DOUBLE_EQ(row.p, 0.5 * (row.s1 + row.s3));
+  }
+}
+
 TEST(LabtestTriaxial, SameSceneGivesTheSameCurve) {
   const auto cfg = scene::parse_scene_text(sample(0.5), "small_triaxial.yaml");
   labtest::LabtestConfig lt = *cfg.labtest;

@@ -31,7 +31,7 @@ struct TestRow {
   double volumetric_strain = 0;  // -, ev = (V0 - V) / V0, compression positive
   double s1 = 0, s2 = 0, s3 = 0;  // Pa: axial (z), y, lateral (triaxial: mean of x and y; biaxial: x)
   double q = 0;                  // Pa, s1 - s3
-  double p = 0;                  // Pa, (s1 + s2 + s3) / 3
+  double p = 0;                  // Pa, (s1 + s2 + s3) / 3; plane-strain discs: (s1 + s3) / 2
   double inertial_number = 0;    // -, rate * d_mean * sqrt(rho / p)
   double porosity = 0;           // -
   double time = 0;               // s since the loading began

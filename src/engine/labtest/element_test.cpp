@@ -259,10 +259,13 @@ TestRun run_element_test(Simulation& sim, const LabtestConfig& cfg, double confi
     r.time = sim.time() - t0;
     return r;
   };
+  const bool discs = sim.scene().simulation.plane_strain;
   auto finish_row = [&](TestRow r) {
     if (!biaxial) r.s2 = r.s3;
     r.q = r.s1 - r.s3;
-    r.p = (r.s1 + r.s2 + r.s3) / 3.0;
+    // Plane-strain discs carry no out-of-plane stress (s2 = 0 on the untouched y faces): their
+    // mean stress is the in-plane one.
+    r.p = discs ? 0.5 * (r.s1 + r.s3) : (r.s1 + r.s2 + r.s3) / 3.0;
     r.inertial_number = r.p > 0 ? inertial_number(cfg.axial_strain_rate, run.grains.mean_diameter,
                                                  run.grains.density, r.p)
                                 : std::numeric_limits<double>::infinity();
