@@ -79,6 +79,10 @@ contact::ContactSprings contact_springs(const PairParams& p, double m_eff, doubl
                                         double velocity_scale);
 using contact::ContactSprings;
 
+// Tangent stiffness dF/d(delta) of the pair's normal spring at an overlap, N/m (Luding's on its
+// loading branch, k1): what a wall servo sees of one contact.
+double normal_stiffness(const PairParams& p, double r_eff, double r_scale, double overlap);
+
 // The contact law a pair actually uses, as its roles with their parameters, e.g.
 // "HertzNormal(E*=5.5e+06 Pa) + ViscousDamping(e=0.5, zeta=0.22) + CoulombTangential(mu=0.5)"
 // (soil_dem check).

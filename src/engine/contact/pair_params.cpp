@@ -1,5 +1,7 @@
 #include "soil_dem/contact/pair_params.h"
 
+#include "soil_dem/contact/contact_law.h"
+
 #include <map>
 
 namespace soil_dem {
@@ -38,6 +40,19 @@ ContactSprings contact_springs(const PairParams& p, double me, double r_eff, dou
     if (p.uses<Role>()) Role::bound(p.get<Role>(), q, s);
   });
   return s;
+}
+
+double normal_stiffness(const PairParams& p, double r_eff, double r_scale, double overlap) {
+  contact::ContactInput c{};
+  c.overlap = overlap;
+  c.r_eff = r_eff;
+  c.r_scale = r_scale;
+  c.dt = 0;
+  if (p.uses<contact::LudingNormal>()) {
+    const double delta_max = overlap;  // at its largest yet: the loading branch
+    return contact::LudingNormal::respond_const(p.get<contact::LudingNormal>(), c, &delta_max).stiffness;
+  }
+  return contact::MixedNormal::respond(p, c).stiffness;
 }
 
 std::string describe_pair(const PairParams& p) {

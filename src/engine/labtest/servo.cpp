@@ -6,17 +6,16 @@
 namespace soil_dem::labtest {
 
 double contact_normal_stiffness(const PairParams& p, double radius, double overlap) {
-  if (p.law == scene::NormalLaw::hertz)
-    return 2.0 * p.e_star * std::sqrt(radius * std::max(overlap, 0.0));
-  // A wall counts as infinitely large: the contact radius of the scaled law is the sphere's.
-  return p.kn_const + p.kn_per_radius * radius;
+  // A wall counts as infinitely large: R* and the scaled law's radius are the sphere's.
+  return normal_stiffness(p, radius, radius, std::max(overlap, 0.0));
 }
 
 double share_stiffness(const PairParams& p, double radius, double stress) {
-  if (p.law != scene::NormalLaw::hertz) return contact_normal_stiffness(p, radius, 0);
+  if (!p.uses<contact::HertzNormal>()) return contact_normal_stiffness(p, radius, 0);
   // F = 4/3 E* sqrt(r) delta^1.5 carrying sigma pi r^2.
   const double force = stress * M_PI * radius * radius;
-  const double overlap = std::cbrt(std::pow(force / (4.0 / 3.0 * p.e_star * std::sqrt(radius)), 2));
+  const double e_star = p.get<contact::HertzNormal>().e_star;
+  const double overlap = std::cbrt(std::pow(force / (4.0 / 3.0 * e_star * std::sqrt(radius)), 2));
   return contact_normal_stiffness(p, radius, overlap);
 }
 
