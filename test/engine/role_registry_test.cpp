@@ -166,6 +166,15 @@ TEST(RoleRegistry, TheCompiledLawHasExactlyTheRolesTheScenesPairsUse) {
   EXPECT_EQ(Simulation(c).contact_law_name(), "HertzNormal + CoulombTangential");
   c.interactions = {test_scenes::hertz("glass", "glass", 0.7, 0.5, 0.1)};
   EXPECT_EQ(Simulation(c).contact_law_name(), "HertzNormal + CoulombTangential + SpringRolling");
+  // A capillary bridge without Luding's law carries no Luding history slot.
+  scene::InteractionConfig wet = test_scenes::hertz("glass", "glass", 0.7, 0.5);
+  wet.cohesion.model = scene::CohesionModel::capillary;
+  wet.cohesion.max_force = 1e-3;
+  wet.cohesion.rupture_distance = 1e-4;
+  c.interactions = {wet};
+  const Simulation capillary(c);
+  EXPECT_EQ(capillary.contact_law_name(), "MixedNormal(Hertz|Linear) + CoulombTangential + LinearCapillary");
+  EXPECT_EQ(capillary.neighbors().history_stride, CoulombTangential::kHistory);
 }
 
 // A role the engine does not have, registered in a list of its own: the machinery gives it its

@@ -10,8 +10,9 @@
 namespace soil_dem::detail {
 
 // Rolling resistance needs the tangential spring (its stiffness), so there are three
-// tangential/rolling variants per normal law: nine dry kernels, and six cohesive ones (with and
-// without the capillary bridge), fifteen in all.
+// tangential/rolling variants per normal law: nine dry kernels, three Luding ones, three with
+// Luding and the capillary bridge, and three with the bridge alone (no Luding history slot), on
+// the per-pair choice of the dry laws: eighteen in all.
 using LawVariant = std::variant<
     contact::ContactLaw<contact::LinearNormal, contact::NoTangential, contact::NoRolling>,
     contact::ContactLaw<contact::LinearNormal, contact::CoulombTangential, contact::NoRolling>,
@@ -31,6 +32,11 @@ using LawVariant = std::variant<
     contact::ContactLaw<contact::CohesiveNormal, contact::CoulombTangential, contact::NoRolling,
                         contact::LinearCapillary>,
     contact::ContactLaw<contact::CohesiveNormal, contact::CoulombTangential, contact::SpringRolling,
+                        contact::LinearCapillary>,
+    contact::ContactLaw<contact::MixedNormal, contact::NoTangential, contact::NoRolling, contact::LinearCapillary>,
+    contact::ContactLaw<contact::MixedNormal, contact::CoulombTangential, contact::NoRolling,
+                        contact::LinearCapillary>,
+    contact::ContactLaw<contact::MixedNormal, contact::CoulombTangential, contact::SpringRolling,
                         contact::LinearCapillary>>;
 
 struct CompiledLaw {

@@ -30,7 +30,8 @@ LawVariant select_law(const PairTable& pairs) {
   const bool rolling = pairs.any_uses<SpringRolling>();
   const bool luding = pairs.any_uses<LudingNormal>();
   const bool capillary = pairs.any_uses<LinearCapillary>();
-  if (capillary) return pick_tangential<CohesiveNormal, LinearCapillary>(friction, rolling);
+  if (capillary && luding) return pick_tangential<CohesiveNormal, LinearCapillary>(friction, rolling);
+  if (capillary) return pick_tangential<MixedNormal, LinearCapillary>(friction, rolling);
   if (luding) return pick_tangential<CohesiveNormal>(friction, rolling);
   if (hertz && linear) return pick_tangential<MixedNormal>(friction, rolling);
   if (linear) return pick_tangential<LinearNormal>(friction, rolling);
