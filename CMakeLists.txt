@@ -20,6 +20,12 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 option(SOIL_DEM_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
 
 add_compile_options(-Wall -Wextra)
+# No contraction of a * b + c into fused multiply-adds across the code's own roundings: with GCC's
+# default (-ffp-contract=fast) the compiler fuses differently in each instantiation of a kernel, so
+# a run that books its energy terms parted from the same run that does not after a few hundred
+# steps (test Determinism.ObservingTheEnergyDoesNotChangeTheRun), and moving code changed results.
+# Measured cost: 2 % on the settle benchmark (bench/ab_settle.sh, 4 pairs, 2026-12-17 14:50 UTC).
+add_compile_options(-ffp-contract=off)
 if(SOIL_DEM_NATIVE)
   include(CheckCXXCompilerFlag)
   check_cxx_compiler_flag(-march=native SOIL_DEM_HAVE_MARCH_NATIVE)

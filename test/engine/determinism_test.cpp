@@ -98,9 +98,10 @@ tool::TriangleMesh plate(double half_width, double half_height) {
 
 struct Runner {
   std::unique_ptr<Simulation> sim;
-  Runner(const scene::SceneConfig& sc, int threads, bool tool) {
+  Runner(const scene::SceneConfig& sc, int threads, bool tool, bool observe = true) {
     RunOptions o;
     o.threads = threads;
+    o.track_dissipation = observe;
     sim = std::make_unique<Simulation>(sc, o);
     if (tool) {
       // A vertical plate swept through the box along x at 1.5 m/s, turning slowly about z.
@@ -221,6 +222,23 @@ TEST(Determinism, BondedBlockIsBitIdenticalAtTwoThreadsAndAgreesWithOne) {
     EXPECT_GT(s.bonds().broken, 100) << "few bonds broke: the test would miss the break path";
     EXPECT_GT(s.bonds().bonds.size(), 30u) << "no bonds left to load";
   });
+}
+
+// Booking the energy terms must not change the run: the kernels that observe them do the same
+// arithmetic on the forces as those that do not. (With the compiler's default contraction of
+// a * b + c into fused multiply-adds, the two instantiations fused differently and parted after
+// a few hundred steps; the package builds with -ffp-contract=off.)
+TEST(Determinism, ObservingTheEnergyDoesNotChangeTheRun) {
+  for (bool tool : {false, true}) {
+    Runner watched(gas_box(), 1, tool, true), plain(gas_box(), 1, tool, false);
+    watched.steps(600);
+    plain.steps(600);
+    const ParticleState &p = watched.sim->particles(), &q = plain.sim->particles();
+    EXPECT_TRUE(same_bits(p.position, q.position)) << (tool ? "with the plate" : "gas");
+    EXPECT_TRUE(same_bits(p.velocity, q.velocity)) << (tool ? "with the plate" : "gas");
+    EXPECT_TRUE(same_bits(p.angular_velocity, q.angular_velocity)) << (tool ? "with the plate" : "gas");
+    EXPECT_GT(watched.sim->energies().friction_dissipation, 0.0) << "the watched run books its dissipation";
+  }
 }
 
 }  // namespace
