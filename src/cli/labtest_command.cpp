@@ -1,12 +1,14 @@
 // soil_dem labtest KIND SCENE.yaml: the scene's sample through an element test (triaxial or
-// biaxial) at each confining pressure of its `labtest:` section; prints the fitted properties
-// and writes the curves (docs/lab-tests.md).
+// biaxial) at each confining pressure of its `labtest:` section, or the confined compression
+// (oedometer, labtest_oedometer.cpp); prints the fitted properties and writes the curves
+// (docs/lab-tests.md).
 #include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
 
 #include "commands.h"
+#include "labtest_oedometer.h"
 #include "options.h"
 #include "progress.h"
 #include "soil_dem/labtest/element_test.h"
@@ -22,9 +24,10 @@ int labtest_command(const std::vector<std::string>& raw) {
   try {
     args = parse_args(raw, {"out", "set", "threads"});
     if (args.positional.size() != 2)
-      throw std::invalid_argument("labtest needs KIND (triaxial or biaxial) and SCENE.yaml");
-    if (args.positional[0] != "triaxial" && args.positional[0] != "biaxial")
-      throw std::invalid_argument("unknown lab test '" + args.positional[0] + "' (allowed: triaxial, biaxial)");
+      throw std::invalid_argument("labtest needs KIND (triaxial, biaxial or oedometer) and SCENE.yaml");
+    if (args.positional[0] != "triaxial" && args.positional[0] != "biaxial" && args.positional[0] != "oedometer")
+      throw std::invalid_argument("unknown lab test '" + args.positional[0] +
+                                  "' (allowed: triaxial, biaxial, oedometer)");
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "soil_dem labtest: %s\n", e.what());
     return kExitUsage;
@@ -43,6 +46,7 @@ int labtest_command(const std::vector<std::string>& raw) {
     opt.threads = static_cast<int>(args.integer("threads", 0, 0));
     opt.track_dissipation = false;
     const std::string out_dir = args.value("out", "out/" + (cfg.name.empty() ? "labtest" : cfg.name));
+    if (lt.kind == labtest::LabtestKind::oedometer) return labtest_oedometer(cfg, path, out_dir, opt);
     std::vector<labtest::TestRun> runs;
     double wall_total = 0;
     for (std::size_t k = 0; k < lt.confining_pressures.size(); ++k) {

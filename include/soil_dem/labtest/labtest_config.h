@@ -1,4 +1,4 @@
-// The `labtest:` section of a scene (docs/lab-tests.md): which element test the scene's sample is
+// The `labtest:` section of a scene (docs/lab-tests.md): which lab test the scene's sample is
 // put through, at which confining pressures and loading rate, and how the stress-controlled walls
 // behave. Parsed and validated by the scene loader like every other section.
 #pragma once
@@ -7,11 +7,20 @@
 #include <string>
 #include <vector>
 
+#include "soil_dem/labtest/oedometer_config.h"
+
 namespace soil_dem::labtest {
 
-enum class LabtestKind { triaxial, biaxial };
+enum class LabtestKind { triaxial, biaxial, oedometer };
 
-inline const char* kind_name(LabtestKind k) { return k == LabtestKind::triaxial ? "triaxial" : "biaxial"; }
+inline const char* kind_name(LabtestKind k) {
+  switch (k) {
+    case LabtestKind::triaxial: return "triaxial";
+    case LabtestKind::biaxial: return "biaxial";
+    case LabtestKind::oedometer: return "oedometer";
+  }
+  return "?";
+}
 
 // Stress-controlled (servo) walls: v = fraction * (sigma_target - sigma) A / (K dt), K the wall's
 // contact stiffness, so one step removes at most `fraction` of the force error.
@@ -42,7 +51,10 @@ struct LabtestConfig {
   double inertial_number_limit = 1e-3;      // -, (0, 1): above it the test is dynamic
   bool refuse_dynamic = false;              // refuse instead of warning above the limit
   ServoConfig servo;
-  ConsolidationConfig consolidation;
+  ConsolidationConfig consolidation;  // oedometer: the seating phase
+  // kind oedometer only: its own keys; cell, confining_pressures and the axial strain keys are
+  // the element tests' and unused by it.
+  OedometerConfig oedometer;
 };
 
 }  // namespace soil_dem::labtest

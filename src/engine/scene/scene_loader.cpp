@@ -1584,11 +1584,50 @@ void read_bed_source(const Value& v, ParseState& state, SceneConfig& scene) {
 
 // ---- labtest (docs/lab-tests.md) ------------------------------------------------------------
 
+// The keys every lab test shares: the dynamic-loading check and the stress-controlled walls.
+void read_labtest_common(MapReader& m, labtest::LabtestConfig& c);
+
+// Confined compression (docs/lab-tests.md): the walls of the cell, the plate's speed and force,
+// the fit's windows.
+void read_oedometer(MapReader& m, labtest::LabtestConfig& c) {
+  labtest::OedometerConfig& o = c.oedometer;
+  o.cylinder = m.get("cylinder").name();
+  o.bottom = m.get("bottom").name();
+  o.top = m.get("top").name();
+  o.plate_speed = m.number("plate_speed", Range::greater(0));
+  o.target_force = m.number("target_force", Range::greater(0));
+  o.seating_force_fraction =
+      m.number_or("seating_force_fraction", o.seating_force_fraction, Range::open_closed(0, 0.5));
+  o.unload_force_fraction =
+      m.number_or("unload_force_fraction", o.unload_force_fraction, Range::open_closed(0, 0.5));
+  o.record_strain_interval =
+      m.number_or("record_strain_interval", o.record_strain_interval, Range::open_closed(0, 0.01));
+  if (const auto t = m.find("tangent_stress_fractions")) {
+    o.tangent_stress_fractions.clear();
+    for (const Value& item : t->non_empty_list()) {
+      const double f = item.number(Range{0.0, 1.0, true, true});
+      if (!o.tangent_stress_fractions.empty() && f <= o.tangent_stress_fractions.back())
+        item.fail("value " + format_number(f) + " must be above the previous fraction (strictly increasing)");
+      o.tangent_stress_fractions.push_back(f);
+    }
+  }
+  o.modulus_window = m.number_or("modulus_window", o.modulus_window, Range::open_closed(0, 0.5));
+  o.unload_window = m.number_or("unload_window", o.unload_window, Range::open_closed(0, 1));
+  o.k0_stress_fraction = m.number_or("k0_stress_fraction", o.k0_stress_fraction, Range::closed_open(0, 1));
+  read_labtest_common(m, c);
+}
+
 std::shared_ptr<const labtest::LabtestConfig> read_labtest(const Value& v) {
   MapReader m(v);
   auto c = std::make_shared<labtest::LabtestConfig>();
-  c->kind = m.get("kind").choice<labtest::LabtestKind>(
-      {{"triaxial", labtest::LabtestKind::triaxial}, {"biaxial", labtest::LabtestKind::biaxial}});
+  c->kind = m.get("kind").choice<labtest::LabtestKind>({{"triaxial", labtest::LabtestKind::triaxial},
+                                                         {"biaxial", labtest::LabtestKind::biaxial},
+                                                         {"oedometer", labtest::LabtestKind::oedometer}});
+  if (c->kind == labtest::LabtestKind::oedometer) {
+    read_oedometer(m, *c);
+    m.finish();
+    return c;
+  }
   c->cell = m.get("cell").name();
   const Value pressures = m.get("confining_pressures");
   for (const Value& item : pressures.non_empty_list()) {
@@ -1611,6 +1650,13 @@ std::shared_ptr<const labtest::LabtestConfig> read_labtest(const Value& v) {
   }
   c->residual_fraction = m.number_or("residual_fraction", c->residual_fraction, Range::open_closed(0, 0.5));
   c->dilatancy_window = m.number_or("dilatancy_window", c->dilatancy_window, Range::open_closed(0, 0.2));
+  read_labtest_common(m, *c);
+  m.finish();
+  return c;
+}
+
+void read_labtest_common(MapReader& m, labtest::LabtestConfig& lc) {
+  labtest::LabtestConfig* c = &lc;
   c->inertial_number_limit =
       m.number_or("inertial_number_limit", c->inertial_number_limit, Range{0.0, 1.0, true, true});
   c->refuse_dynamic = m.boolean_or("refuse_dynamic", c->refuse_dynamic);
@@ -1631,13 +1677,58 @@ std::shared_ptr<const labtest::LabtestConfig> read_labtest(const Value& v) {
     if (const auto d = r.find("global_damping")) k.global_damping = d->number(Range::closed_open(0, 1));
     r.finish();
   }
-  m.finish();
-  return c;
+}
+
+Vec3 to_vec3(const Vec3Config& v) { return Vec3(v.x, v.y, v.z); }
+
+const WallConfig* find_wall(const SceneConfig& scene, const std::string& name) {
+  for (const WallConfig& w : scene.walls)
+    if (w.name == name) return &w;
+  return nullptr;
+}
+
+// The oedometer's cell: a cylinder closed by two planes normal to its axis, facing each other,
+// none with a motion of its own (the test drives the top plate).
+void check_oedometer_walls(const SceneConfig& scene) {
+  const labtest::OedometerConfig& o = scene.labtest->oedometer;
+  std::vector<std::string> names;
+  for (const WallConfig& w : scene.walls) names.push_back(w.name);
+  auto get = [&](const std::string& key, const std::string& name) -> const WallConfig& {
+    const WallConfig* w = find_wall(scene, name);
+    if (!w)
+      throw_error(scene.source, "labtest." + key, "unknown wall '" + name + "' (defined: " + join_quoted(names) + ")");
+    if (!std::holds_alternative<FixedMotion>(w->motion))
+      throw_error(scene.source, "labtest." + key, "wall '" + name + "' must have no motion: the lab test drives the plate");
+    return *w;
+  };
+  const WallConfig& cyl = get("cylinder", o.cylinder);
+  const auto* c = std::get_if<CylinderWall>(&cyl.geometry);
+  if (!c) throw_error(scene.source, "labtest.cylinder", "wall '" + o.cylinder + "' must be a cylinder");
+  if (scene.simulation.plane_strain)
+    throw_error(scene.source, "labtest.kind", "oedometer needs a 3-D sample (simulation.plane_strain is true)");
+  const Vec3 axis = to_vec3(c->axis_direction);
+  for (const char* key : {"bottom", "top"}) {
+    const std::string& name = std::string(key) == "bottom" ? o.bottom : o.top;
+    const auto* p = std::get_if<PlaneWall>(&get(key, name).geometry);
+    if (!p) throw_error(scene.source, std::string("labtest.") + key, "wall '" + name + "' must be a plane");
+    if (std::abs(std::abs(to_vec3(p->normal).dot(axis)) - 1) > 1e-9)
+      throw_error(scene.source, std::string("labtest.") + key,
+                  "plane '" + name + "' must be normal to the axis of cylinder '" + o.cylinder + "'");
+  }
+  const PlaneWall& top = std::get<PlaneWall>(find_wall(scene, o.top)->geometry);
+  const PlaneWall& bottom = std::get<PlaneWall>(find_wall(scene, o.bottom)->geometry);
+  const Vec3 n_bottom = to_vec3(bottom.normal);
+  if (n_bottom.dot(to_vec3(top.normal)) > 0 ||
+      (to_vec3(top.point) - to_vec3(bottom.point)).dot(n_bottom) <= 0)
+    throw_error(scene.source, "labtest.top",
+                "plane '" + o.top + "' must face plane '" + o.bottom + "' across the sample (normals opposite, "
+                "each pointing into the sample)");
 }
 
 // The cell must be a box wall with all six faces, left to the test to drive.
 void check_labtest_cell(const SceneConfig& scene) {
   const labtest::LabtestConfig& c = *scene.labtest;
+  if (c.kind == labtest::LabtestKind::oedometer) return check_oedometer_walls(scene);
   for (const WallConfig& w : scene.walls) {
     if (w.name != c.cell) continue;
     const auto* box = std::get_if<BoxWall>(&w.geometry);
