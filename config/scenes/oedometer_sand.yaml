@@ -1,11 +1,12 @@
 # Confined (oedometric) compression of a sand-like sample (docs/lab-tests.md, seed 003):
 #   soil_dem labtest oedometer config/scenes/oedometer_sand.yaml
-# 600 spheres of 1.6-2.4 mm generated loose in a cylinder of 20 mm diameter, seated by the top
-# plate (frictionless, for a dense sample) at 2 % of the target force, then loaded at 30 mm/s to
-# 300 N (955 kPa) and unloaded at the same speed. The size-scaled linear law is scale invariant
-# (seed 000): the curve depends on the stiffness number E/p and the inertial number, not on the
-# grain size, so the small grains stand for a sand of any size with the same E/p. The seed's
-# 600 kN act on a rock aggregate in a far larger cylinder; only the stress and E/p carry over.
+# 400 spheres of 1.6-2.4 mm generated loose in a cylinder of 20 mm diameter, seated by the top
+# plate at 2 % of the target force (with the grains' friction, damping 0.5: a loose sample), then
+# loaded at 20 mm/s to 300 N (955 kPa, E/p about 520) and unloaded at the same speed. The
+# size-scaled linear law is scale invariant (seed 000): the curve depends on the stiffness number
+# E/p and the inertial number, not on the grain size, so the small grains stand for a sand of any
+# size with the same E/p. The seed's 600 kN act on a rock aggregate in a far larger cylinder;
+# only the stress and E/p carry over.
 name: oedometer_sand
 
 materials:
@@ -22,14 +23,14 @@ domain: {min: [-0.02, -0.02, -0.01], max: [0.02, 0.02, 0.05]}
 particles:
   - random:
       material: sand
-      region: {cylinder: {base_center: [0, 0, 0.0012], radius: 0.0088, height: 0.0346}}
+      region: {cylinder: {base_center: [0, 0, 0.0012], radius: 0.0088, height: 0.0236}}
       grading: {uniform: {min_diameter: 0.0016, max_diameter: 0.0024}}
-      count: 600
+      count: 400
 
 walls:
   - {name: ring, material: steel, cylinder: {axis_point: [0, 0, 0], axis_direction: [0, 0, 1], radius: 0.010}}
   - {name: base, material: steel, plane: {point: [0, 0, 0], normal: [0, 0, 1]}}
-  - {name: plate, material: steel, plane: {point: [0, 0, 0.037], normal: [0, 0, -1]}}
+  - {name: plate, material: steel, plane: {point: [0, 0, 0.026], normal: [0, 0, -1]}}
 
 simulation:
   gravity: [0, 0, 0]
@@ -44,7 +45,7 @@ labtest:
   cylinder: ring
   bottom: base
   top: plate
-  plate_speed: 0.03          # m/s (30 mm/s)
+  plate_speed: 0.02          # m/s (20 mm/s)
   target_force: 300.0        # N
   seating_force_fraction: 0.02
   unload_force_fraction: 0.01
