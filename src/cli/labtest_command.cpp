@@ -40,7 +40,8 @@ int labtest_command(const std::vector<std::string>& raw) {
     if (!cfg.labtest) throw Error(path + ": labtest: the scene has no labtest section (docs/lab-tests.md)");
     const labtest::LabtestConfig& lt = *cfg.labtest;
     if (kind != labtest::kind_name(lt.kind))
-      throw Error(path + ": labtest.kind: the scene describes a " + labtest::kind_name(lt.kind) +
+      throw Error(path + ": labtest.kind: the scene describes " +
+                  (lt.kind == labtest::LabtestKind::oedometer ? "an " : "a ") + labtest::kind_name(lt.kind) +
                   " test, not " + kind);
     RunOptions opt;
     opt.threads = static_cast<int>(args.integer("threads", 0, 0));

@@ -1,11 +1,17 @@
 // Confined (oedometric) compression (labtest/oedometer.h): the scene section's messages (file,
 // key, allowed range), the fit against a synthetic curve whose moduli, K0 and residual strain are
-// known, and a small run that loads to the target force, unloads to near zero, and shows the
-// granular hysteresis (stiffer on unloading than the loading secant) with K0 in (0, 1).
+// known, a small run that loads to the target force, unloads to near zero, and shows the
+// granular hysteresis (stiffer on unloading than the loading secant) with K0 in (0, 1), and the
+// same through `soil_dem labtest oedometer` (files, report, the dynamic-rate refusal).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <stdlib.h>
+#include <sys/wait.h>
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "soil_dem/labtest/labtest_config.h"
@@ -14,6 +20,10 @@
 #include "soil_dem/labtest/oedometer_results.h"
 #include "soil_dem/scene/scene_loader.h"
 #include "soil_dem/sim/simulation.h"
+
+#ifndef SOIL_DEM_CLI
+#error "SOIL_DEM_CLI must name the built soil_dem tool"
+#endif
 
 namespace soil_dem {
 namespace {
@@ -170,6 +180,7 @@ TEST(LabtestOedometer, LoadsToTheTargetAndUnloadsWithHysteresis) {
   const labtest::OedometerResult r = labtest::analyse_oedometer(*cfg.labtest, std::move(run));
   const labtest::OedometerProperties& p = r.properties;
   RecordProperty("initial_inertial_number", std::to_string(i0));
+  RecordProperty("max_inertial_number", std::to_string(r.max_inertial_number));
   RecordProperty("secant_modulus_MPa", std::to_string(p.secant_modulus * 1e-6));
   RecordProperty("unloading_modulus_MPa", std::to_string(p.unloading_modulus * 1e-6));
   RecordProperty("k0", std::to_string(p.k0));
@@ -194,8 +205,55 @@ TEST(LabtestOedometer, LoadsToTheTargetAndUnloadsWithHysteresis) {
   EXPECT_LT(p.residual_strain, p.peak_strain);
   EXPECT_GT(p.k0, 0.1);
   EXPECT_LT(p.k0, 1.0);
+  // 20 mm/s on a sample of 7-8 diameters' height: I about 1e-3 (a fast test). The CLI's
+  // pre-check, made before the seated height is known, is the same figure within a factor 2.
   EXPECT_LT(r.max_inertial_number, 2e-3);
-  EXPECT_LT(i0, 1e-3);
+  EXPECT_GT(i0 / r.max_inertial_number, 0.5) << i0 << " vs " << r.max_inertial_number;
+  EXPECT_LT(i0 / r.max_inertial_number, 2.0) << i0 << " vs " << r.max_inertial_number;
+}
+
+int run_cli(const std::string& args, std::string& output) {
+  const std::string cmd = std::string("'") + SOIL_DEM_CLI + "' " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return -1;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) output.append(buf, n);
+  const int status = pclose(pipe);
+  return status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(LabtestOedometerCli, WritesTheCurveAndRefusesADynamicSpeed) {
+  namespace fs = std::filesystem;
+  std::string dir = (fs::temp_directory_path() / "soil_dem_oedometer_XXXXXX").string();
+  ASSERT_NE(mkdtemp(dir.data()), nullptr);
+  std::ofstream(dir + "/oed.yaml") << scene_with(
+      kHead + "plate_speed: 0.02, target_force: 80, record_strain_interval: 1e-4,\n"
+              "  servo: {max_speed: 0.5}, consolidation: {global_damping: 0.5, tolerance: 0.1, kinetic_ratio: 1e-2, check_interval: 2e-4}}\n");
+  std::string out;
+  ASSERT_EQ(run_cli("labtest oedometer " + dir + "/oed.yaml --out " + dir + "/out", out), 0) << out;
+  EXPECT_THAT(out, HasSubstr("constrained modulus M: secant over the loading"));
+  EXPECT_THAT(out, HasSubstr("K0 = s_lateral / s_axial while loading: 0."));
+  EXPECT_THAT(out, HasSubstr("residual (plastic) strain"));
+  for (const char* f : {"oedometer.csv", "oedometer_properties.csv", "oedometer.h5"})
+    EXPECT_TRUE(fs::exists(dir + "/out/" + f)) << f;
+  std::ifstream csv(dir + "/out/oedometer.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header,
+            "phase,displacement_m,axial_strain,top_force_N,bottom_force_N,axial_stress_Pa,lateral_stress_Pa,"
+            "inertial_number,porosity,time_s");
+  // 100 times the speed: I about 100 times the quasi-static figure of the run above.
+  out.clear();
+  EXPECT_EQ(run_cli("labtest oedometer " + dir + "/oed.yaml --set labtest.plate_speed=2 --set labtest.refuse_dynamic=true", out), 2)
+      << out;
+  EXPECT_THAT(out, HasSubstr("labtest.plate_speed: the loading is dynamic: inertial number"));
+  EXPECT_THAT(out, HasSubstr("quasi-static below a plate speed of"));
+  out.clear();
+  EXPECT_EQ(run_cli("labtest triaxial " + dir + "/oed.yaml", out), 2) << out;
+  EXPECT_THAT(out, HasSubstr("labtest.kind: the scene describes an oedometer test, not triaxial"));
+  std::error_code ec;
+  fs::remove_all(dir, ec);
 }
 
 }  // namespace

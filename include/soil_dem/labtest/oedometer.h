@@ -48,7 +48,8 @@ struct OedometerRun {
 };
 
 // The figure the CLI checks before a run: I at a mean stress of kInertialStressFraction of the
-// target axial stress, for the plate speed over the sample's initial height. Below that stress
+// target axial stress, for the plate speed over the smaller of the initial height and the
+// height of the grains at random close packing (0.64; the seated height is not known yet). Below that stress
 // the sample is barely loaded and the inertial number of any finite speed is large; the moduli
 // are fitted above it.
 constexpr double kInertialStressFraction = 0.1;

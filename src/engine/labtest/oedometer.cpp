@@ -16,6 +16,8 @@ namespace {
 constexpr long kGainInterval = 10;
 // The lateral load needs the contact list, which costs about a step to build: sampled this often.
 constexpr long kLateralInterval = 10;
+// Random close packing of spheres: no sample seats denser.
+constexpr double kCloseSolidFraction = 0.64;
 
 std::string fmt(double v) {
   std::ostringstream s;
@@ -218,9 +220,12 @@ double oedometer_inertial_number(const Simulation& sim, const LabtestConfig& cfg
   const double r = walls[wall_index(walls, o.cylinder, WallKind::cylinder, "cylinder")].radius;
   const Wall& bottom = walls[wall_index(walls, o.bottom, WallKind::plane, "bottom")];
   const Wall& top = walls[wall_index(walls, o.top, WallKind::plane, "top")];
-  const double h = (top.point - bottom.point).dot(bottom.normal);
   const GrainStats g = grain_stats(sim.particles(), false, 0);
-  const double p = kInertialStressFraction * o.target_force / (M_PI * r * r);
+  // The seated height is not known before seating; the height of the grains at random close
+  // packing bounds it from below, and so the strain rate from above.
+  const double area = M_PI * r * r;
+  const double h = std::min((top.point - bottom.point).dot(bottom.normal), g.solid_volume / (kCloseSolidFraction * area));
+  const double p = kInertialStressFraction * o.target_force / area;
   return inertial_number(o.plate_speed / h, g.mean_diameter, g.density, p);
 }
 
