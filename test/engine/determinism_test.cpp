@@ -199,8 +199,10 @@ void check(const scene::SceneConfig& sc, bool tool, long bit_steps, long short_s
   EXPECT_LT(d.t, tolerance);
 }
 
-// The tolerance: 1 vs 2 threads measured at most 1.6e-14 (torque, plate) after 300 steps.
-constexpr double kRoundOff = 5e-14;
+// The tolerance: 1 vs 2 threads measured at most 1.3e-13 (positions, 5e-16 m; built with
+// -ffp-contract=off, 2026-12-17) after 300 steps; 1.6e-14 with fused multiply-adds, which round
+// once where the unfused code rounds twice.
+constexpr double kRoundOff = 5e-13;
 
 TEST(Determinism, FrictionalGasIsBitIdenticalAtTwoThreadsAndAgreesWithOne) {
   check(gas_box(), false, 800, 300, kRoundOff, "frictional gas", [](const Simulation& s) {

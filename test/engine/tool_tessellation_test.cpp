@@ -335,8 +335,13 @@ TEST(ToolTessellation, RoundedCurvatureUsesTheSpheroRadiusAtEdgesAndVertices) {
   pr = probe(m, Vec3(L, 0.01, L) + d * Vec3(1, 0, 1).normalized(), rounded);
   EXPECT_NEAR(pr.force.norm(), 4.0 / 3.0 * pr.e_star * std::sqrt(std::sqrt(kR * r_star)) * std::pow(delta, 1.5),
               1e-9 * pr.force.norm());
-  // A face is flat either way.
+  // A face is flat either way, also over the diagonal between its two triangles, where the
+  // closest point lies on an edge (or not) as the rounding falls.
   pr = probe(m, Vec3(L + d, 0.0, 0.0), rounded);
+  EXPECT_NEAR(pr.force.norm(), plane_force(pr.e_star, delta), 1e-9 * pr.force.norm());
+  // So is the hub of a flat fan, a vertex all of whose edges join coplanar triangles.
+  pr = probe(fan(7, 0.03), Vec3(0, 0, d), rounded);
+  ASSERT_EQ(pr.contacts, 1u);
   EXPECT_NEAR(pr.force.norm(), plane_force(pr.e_star, delta), 1e-9 * pr.force.norm());
 }
 

@@ -167,6 +167,9 @@ class ToolBody {
   std::vector<std::uint32_t> edge_face_start_;
   std::vector<Vec3> edge_face_dirs_;
   std::vector<std::uint32_t> vertex_edge_start_;
+  // Edges between coplanar faces, and vertices all of whose edges are such: flat surface, where a
+  // contact is a face contact whichever triangle's edge the closest point fell on.
+  std::vector<std::uint8_t> edge_flat_, vertex_flat_;
   std::vector<Vec3> vertex_edge_dirs_;
   Vec3 bound_centre_ = Vec3::Zero();
   double bound_radius_ = 0;

@@ -176,6 +176,9 @@ void ToolBody::build_topology() {
   });
   edge_face_start_.assign(1, 0);
   edge_face_dirs_.clear();
+  edge_flat_.clear();
+  vertex_flat_.assign(nv, 1);
+  std::vector<std::uint8_t> vertex_has_edge(nv, 0);
   std::vector<std::vector<Vec3>> vertex_dirs(nv);
   for (std::size_t u = 0; u < uses.size();) {
     std::size_t w = u;
@@ -183,9 +186,16 @@ void ToolBody::build_topology() {
     const Vec3 p = mesh_.vertices[uses[u].lo], q = mesh_.vertices[uses[u].hi];
     const Vec3 along = q - p;
     const double len = along.norm();
+    int faces = 0;
+    bool coplanar = true;
+    Vec3 first_normal = Vec3::Zero();
     for (; w < uses.size() && uses[w].lo == uses[u].lo && uses[w].hi == uses[u].hi; ++w) {
       const EdgeUse& e = uses[w];
       triangle_edges_[e.tri][e.local] = edge;
+      if (!face_normal_[e.tri].isZero()) {
+        if (faces++ == 0) first_normal = face_normal_[e.tri];
+        else coplanar = coplanar && face_normal_[e.tri].dot(first_normal) > 1.0 - 1e-12;
+      }
       if (face_normal_[e.tri].isZero() || !(len > 0)) continue;
       // In the face's plane, normal to the edge, away from the face: from the opposite vertex's
       // foot on the edge line outwards.
@@ -195,12 +205,19 @@ void ToolBody::build_topology() {
       if (inward.norm() > 0) edge_face_dirs_.push_back(-inward.normalized());
     }
     edge_face_start_.push_back(static_cast<std::uint32_t>(edge_face_dirs_.size()));
+    const bool flat = faces >= 2 && coplanar;
+    edge_flat_.push_back(flat ? 1 : 0);
+    for (const std::uint32_t v : {uses[u].lo, uses[u].hi}) {
+      vertex_has_edge[v] = 1;
+      if (!flat) vertex_flat_[v] = 0;
+    }
     if (len > 0) {
       vertex_dirs[uses[u].lo].push_back(along / len);
       vertex_dirs[uses[u].hi].push_back(-along / len);
     }
     u = w;
   }
+  for (std::size_t v = 0; v < nv; ++v) vertex_flat_[v] = vertex_flat_[v] && vertex_has_edge[v];
   vertex_edge_start_.assign(1, 0);
   vertex_edge_dirs_.clear();
   for (std::size_t v = 0; v < nv; ++v) {
@@ -313,6 +330,7 @@ void ToolBody::sphere_contacts(const Vec3& c, double radius, const std::uint32_t
           inside = u.dot(vertex_edge_dirs_[e]) <= kBoundaryTol;
       }
       if (!inside) continue;
+      if (edge ? edge_flat_[v.id] : vertex_flat_[v.id]) v.k.feature = MeshFeature::face;
     }
     valid.push_back(v);
   }
@@ -334,9 +352,18 @@ void ToolBody::sphere_contacts(const Vec3& c, double radius, const std::uint32_t
       }
   thread_local std::vector<std::size_t> deepest;
   deepest.assign(n, n);
+  // Members as deep as each other to round-off are one point of the surface: a face holds it if
+  // any member is a face, so a point on the edge between two coplanar triangles is a flat contact
+  // (the rounded curvature would otherwise follow whichever distance the rounding made smaller).
+  const double tie = 1e-12 * reach;
   for (std::size_t a = 0; a < n; ++a) {
     const std::size_t g = root(a);
-    if (deepest[g] == n || valid[a].k.distance < valid[deepest[g]].k.distance) deepest[g] = a;
+    if (deepest[g] == n) {
+      deepest[g] = a;
+      continue;
+    }
+    const double da = valid[a].k.distance, db = valid[deepest[g]].k.distance;
+    if (da < db - tie || (da <= db + tie && valid[a].kind < valid[deepest[g]].kind)) deepest[g] = a;
   }
   for (std::size_t a = 0; a < n; ++a)
     if (deepest[a] < n) out.push_back(valid[deepest[a]].k);
