@@ -24,7 +24,8 @@ add_compile_options(-Wall -Wextra)
 # default (-ffp-contract=fast) the compiler fuses differently in each instantiation of a kernel, so
 # a run that books its energy terms parted from the same run that does not after a few hundred
 # steps (test Determinism.ObservingTheEnergyDoesNotChangeTheRun), and moving code changed results.
-# Measured cost: 2 % on the settle benchmark (bench/ab_settle.sh, 4 pairs, 2026-12-17 14:50 UTC).
+# Measured cost: 2 % on the settle benchmark (bench/ab_settle.sh, 4 pairs, 2026-12-17 14:50 UTC),
+# 6 % on the small dig (bench/ab_dig.sh, 2 pairs at 2 threads, 15:30 UTC).
 add_compile_options(-ffp-contract=off)
 if(SOIL_DEM_NATIVE)
   include(CheckCXXCompilerFlag)
