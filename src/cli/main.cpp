@@ -11,7 +11,7 @@ namespace {
 void usage(FILE* out) {
   std::fputs(
       "usage:\n"
-      "  soil_dem run SCENE.yaml [--out DIR] [--set key.path=value ...] [--threads N] [--save-bed BED.h5]\n"
+      "  soil_dem run SCENE.yaml [--out DIR] [--set key.path=value ...] [--threads N] [--save-bed BED.h5] [--resume]\n"
       "  soil_dem check SCENE.yaml [--set key.path=value ...]\n"
       "  soil_dem bench settle [--particles N] [--steps S] [--window W] [--threads T]\n"
       "  soil_dem labtest triaxial|biaxial|oedometer SCENE.yaml [--out DIR] [--set key.path=value ...] [--threads N]\n"

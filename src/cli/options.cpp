@@ -4,7 +4,8 @@
 
 namespace soil_dem::cli {
 
-ParsedArgs parse_args(const std::vector<std::string>& args, const std::vector<std::string>& known) {
+ParsedArgs parse_args(const std::vector<std::string>& args, const std::vector<std::string>& known,
+                      const std::vector<std::string>& flags) {
   ParsedArgs out;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -13,6 +14,10 @@ ParsedArgs parse_args(const std::vector<std::string>& args, const std::vector<st
       continue;
     }
     std::string name = a.substr(2), val;
+    if (std::find(flags.begin(), flags.end(), name) != flags.end()) {
+      out.options[name].push_back("");
+      continue;
+    }
     const auto eq = name.find('=');
     if (eq != std::string::npos && name.substr(0, eq) != "set") {
       val = name.substr(eq + 1);

@@ -21,6 +21,8 @@ struct ParsedArgs {
 };
 
 // Throws std::invalid_argument naming the option when an option is unknown or lacks its value.
-ParsedArgs parse_args(const std::vector<std::string>& args, const std::vector<std::string>& known);
+// `known` options take a value; `flags` take none (has() tells whether they were given).
+ParsedArgs parse_args(const std::vector<std::string>& args, const std::vector<std::string>& known,
+                      const std::vector<std::string>& flags = {});
 
 }  // namespace soil_dem::cli

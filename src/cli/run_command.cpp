@@ -1,7 +1,9 @@
 // soil_dem run: load a scene, optionally deposit it under gravity, step it to its duration while
 // writing the requested outputs, and print a summary.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
+#include <optional>
 
 #include <cmath>
 
@@ -10,6 +12,7 @@
 #include "progress.h"
 #include "soil_dem/sim/simulation.h"
 #include "soil_dem/generate/bed_preparation.h"
+#include "soil_dem/io/checkpoint.h"
 #include "soil_dem/io/dig_summary.h"
 #include "soil_dem/io/output_set.h"
 #include "soil_dem/metrics/dig_metrics.h"
@@ -30,11 +33,11 @@ bool needs_dissipation(const scene::OutputConfig& out) {
   return false;
 }
 
-void print_summary(const Simulation& sim, double wall, const io::OutputSet* outputs,
+void print_summary(const Simulation& sim, double wall, long steps_run, const io::OutputSet* outputs,
                    const std::vector<metrics::DigFigures>& dig) {
   const EnergyReport e = sim.energies();
   const ContactStats cs = sim.contact_stats();
-  const double pss = wall > 0 ? static_cast<double>(sim.particles().size()) * sim.step_count() / wall : 0;
+  const double pss = wall > 0 ? static_cast<double>(sim.particles().size()) * steps_run / wall : 0;
   std::printf("summary:\n");
   std::printf("  particles        %zu (removed after leaving the domain: %ld)\n",
               sim.particles().size() - sim.removed_particles(), sim.removed_particles());
@@ -77,12 +80,36 @@ void print_summary(const Simulation& sim, double wall, const io::OutputSet* outp
     for (const auto& f : outputs->files()) std::printf("  wrote            %s\n", f.c_str());
 }
 
+// The checkpoint `--resume` reads: the scene's outputs.checkpoint in the run's output folder,
+// refused unless it was written by this scene file with these overrides.
+io::Checkpoint open_checkpoint(scene::SceneConfig& cfg, const std::string& scene_path, const std::string& out_dir,
+                               const std::vector<std::string>& overrides) {
+  if (!cfg.outputs.checkpoint)
+    throw Error(cfg.source + ": --resume needs outputs.checkpoint: this scene writes no checkpoint to resume from");
+  const std::string path =
+      (std::filesystem::path(out_dir) / cfg.outputs.checkpoint->file).lexically_normal().string();
+  io::Checkpoint c = io::read_checkpoint(path);
+  if (c.origin.scene_hash != io::file_hash(scene_path))
+    throw Error(path + ": written by another version of the scene file (" + c.origin.scene_source + " then, " +
+                scene_path + " now): a changed scene would continue a run that never was; resume with the "
+                "scene that wrote it, or start afresh");
+  if (c.origin.overrides != overrides) {
+    std::string then;
+    for (const auto& o : c.origin.overrides) then += " --set " + o;
+    throw Error(path + ": written with other overrides (" + (then.empty() ? std::string(" none") : then) +
+                "); resume with the same --set options");
+  }
+  // The bed part of the checkpoint brings the particles, their contact history, clumps and bonds.
+  cfg.bed_file = path;
+  return c;
+}
+
 }  // namespace
 
 int run_command(const std::vector<std::string>& raw) {
   ParsedArgs args;
   try {
-    args = parse_args(raw, {"out", "set", "threads", "save-bed"});
+    args = parse_args(raw, {"out", "set", "threads", "save-bed"}, {"resume"});
     if (args.positional.size() != 1) throw std::invalid_argument("run needs exactly one SCENE.yaml");
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "soil_dem run: %s\n", e.what());
@@ -91,8 +118,13 @@ int run_command(const std::vector<std::string>& raw) {
   std::unique_ptr<Simulation> sim;
   std::unique_ptr<io::OutputSet> outputs;
   try {
-    const scene::SceneConfig cfg = scene::load_scene_file(
-        args.positional[0], args.has("set") ? args.options.at("set") : std::vector<std::string>{});
+    const std::string& scene_path = args.positional[0];
+    const std::vector<std::string> overrides = args.has("set") ? args.options.at("set") : std::vector<std::string>{};
+    scene::SceneConfig cfg = scene::load_scene_file(scene_path, overrides);
+    const std::string out_dir = args.value("out", "out/" + (cfg.name.empty() ? "run" : cfg.name));
+    const bool resume = args.has("resume");
+    std::optional<io::Checkpoint> checkpoint;
+    if (resume) checkpoint = open_checkpoint(cfg, scene_path, out_dir, overrides);
     RunOptions opt;
     opt.threads = static_cast<int>(args.integer("threads", 0, 0));
     opt.track_dissipation = needs_dissipation(cfg.outputs);
@@ -103,19 +135,43 @@ int run_command(const std::vector<std::string>& raw) {
     std::printf("scene %s: %zu particles, %zu walls, %zu tools, dt %.4g s (critical %.4g s: %s), %d threads\n",
                 cfg.name.c_str(), sim->particles().size(), sim->walls().size(), sim->tools().size(), sim->dt(),
                 sim->time_step().critical, sim->time_step().critical_source.c_str(), sim->threads());
-    const BedPreparationResult prepared = prepare_bed(*sim, cfg);
-    phases->done();
-    std::fputs(prepared.summary.c_str(), stdout);
-    const std::string out_dir = args.value("out", "out/" + (cfg.name.empty() ? "run" : cfg.name));
-    outputs = std::make_unique<io::OutputSet>(cfg.outputs, out_dir, *sim);
-    outputs->on_step(*sim);
-    Progress progress(cfg.simulation.duration, stderr);
     std::vector<metrics::DigMetrics> dig(sim->tools().size());
+    if (resume) {
+      if (sim->dt() != checkpoint->dt)
+        throw Error(cfg.source + ": resume: the time step would be " + std::to_string(sim->dt()) +
+                    " s, the checkpoint's run had " + std::to_string(checkpoint->dt) +
+                    " s; set simulation.time_step.dt to it to resume");
+      if (checkpoint->dig.size() != dig.size())
+        throw Error(cfg.source + ": resume: the checkpoint has dig figures of " + std::to_string(checkpoint->dig.size()) +
+                    " tools, the scene " + std::to_string(dig.size()));
+      sim->resume(checkpoint->run);
+      for (std::size_t k = 0; k < dig.size(); ++k) dig[k].restore(checkpoint->dig[k]);
+      std::printf("resumed from %s at t = %.6g s (step %ld)\n", cfg.bed_file.c_str(), sim->time(), sim->step_count());
+      if (checkpoint->origin.threads != sim->threads())
+        std::fprintf(stderr,
+                     "soil_dem run: warning: resumed at %d threads, the checkpoint's run had %d: it goes on "
+                     "correctly but not bit for bit as that run would have\n",
+                     sim->threads(), checkpoint->origin.threads);
+      outputs = std::make_unique<io::OutputSet>(cfg.outputs, out_dir, *sim, checkpoint->outputs);
+    } else {
+      const BedPreparationResult prepared = prepare_bed(*sim, cfg);
+      phases->done();
+      std::fputs(prepared.summary.c_str(), stdout);
+      outputs = std::make_unique<io::OutputSet>(cfg.outputs, out_dir, *sim);
+      outputs->on_step(*sim);
+    }
+    const io::CheckpointOrigin origin{scene_path, io::file_hash(scene_path), overrides, sim->threads()};
+    const long first_step = sim->step_count();
+    Progress progress(cfg.simulation.duration, stderr);
     while (sim->time() < cfg.simulation.duration - 0.5 * sim->dt()) {
       sim->step();
       for (std::size_t k = 0; k < sim->tools().size(); ++k)
         dig[k].sample(sim->time(), sim->dt(), sim->tools()[k].force_world, !sim->tools()[k].contacts.empty());
       outputs->on_step(*sim);
+      if (outputs->checkpoint_due(*sim)) {
+        outputs->checkpoint_written(*sim);
+        io::write_checkpoint(outputs->checkpoint_path(), *sim, origin, outputs->resume_point(), dig);
+      }
       progress.update(sim->time(), sim->step_count());
     }
     outputs->finish(*sim);
@@ -126,7 +182,7 @@ int run_command(const std::vector<std::string>& raw) {
       figures.push_back(dig[k].figures(sim->tools()[k].work, sim->tool_fill(k)));
       tool_names.push_back(sim->tools()[k].name());
     }
-    print_summary(*sim, progress.wall_seconds(), outputs.get(), figures);
+    print_summary(*sim, progress.wall_seconds(), sim->step_count() - first_step, outputs.get(), figures);
     if (!figures.empty()) {
       const std::string path = out_dir + "/dig_summary.yaml";
       io::write_dig_summary(path, tool_names, figures);

@@ -34,6 +34,9 @@ class Hdf5FrameWriter {
   // Creates (truncates) `path` and writes the root attributes. Throws soil_dem::Error naming
   // the file and the HDF5 operation on failure.
   Hdf5FrameWriter(const scene::FrameOutput& cfg, const std::string& path, const Simulation& sim);
+  // Resumes a run (io/checkpoint.h): reopens `path`, keeps its first `frames` frames and drops
+  // any written after the checkpoint.
+  Hdf5FrameWriter(const scene::FrameOutput& cfg, const std::string& path, const Simulation& sim, long frames);
   ~Hdf5FrameWriter();
   Hdf5FrameWriter(const Hdf5FrameWriter&) = delete;
   Hdf5FrameWriter& operator=(const Hdf5FrameWriter&) = delete;

@@ -13,6 +13,7 @@
 // on_step, so call it after every step.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -36,7 +37,29 @@ class OutputSet {
   // taken relative to out_dir. Throws soil_dem::Error on an invalid interval, two outputs with
   // the same file, an unknown traced id or a file that cannot be created.
   OutputSet(const scene::OutputConfig& cfg, const std::string& out_dir, const Simulation& sim);
+
+  // Where every file stood when a checkpoint was written (io/checkpoint.h), and the schedule.
+  struct ResumePoint {
+    long long timeseries_bytes = -1, traces_bytes = -1;  // -1: no such output
+    long timeseries_rows = 0, traces_rows = 0, frames = 0, tool_series_rows = 0;
+    std::array<long, 5> next_k{};     // timeseries, traces, frames, tool series, checkpoint
+    std::array<long, 5> last_step{};  // the same order
+    long fed_step = 0;
+    double fed_time = 0;  // s
+  };
+  // Resumes: reopens the files of `cfg` in out_dir as they stood at `resume`, cutting what was
+  // written after it. Throws soil_dem::Error naming a file that is missing or shorter.
+  OutputSet(const scene::OutputConfig& cfg, const std::string& out_dir, const Simulation& sim,
+            const ResumePoint& resume);
   ~OutputSet();
+  ResumePoint resume_point() const;
+
+  // outputs.checkpoint: due at its interval, at the first step after it where every writer that
+  // averages over steps (timeseries, tool series) has just written its row, so that a resumed run
+  // loses no partial mean. checkpoint_written() moves the schedule on.
+  bool checkpoint_due(const Simulation& sim) const;
+  void checkpoint_written(const Simulation& sim);
+  const std::string& checkpoint_path() const { return checkpoint_path_; }  // "" without one
   OutputSet(const OutputSet&) = delete;
   OutputSet& operator=(const OutputSet&) = delete;
 
@@ -60,12 +83,16 @@ class OutputSet {
   };
   template <class Writer>
   void write_if_due(Writer& w, Slot& slot, const Simulation& sim);
+  void open(const scene::OutputConfig& cfg, const std::string& out_dir, const Simulation& sim,
+            const ResumePoint* resume);
+  std::array<Slot*, 5> slots() { return {&timeseries_slot_, &traces_slot_, &frames_slot_, &tool_series_slot_, &checkpoint_slot_}; }
 
   std::unique_ptr<TimeSeriesWriter> timeseries_;
   std::unique_ptr<TraceWriter> traces_;
   std::unique_ptr<Hdf5FrameWriter> frames_;
   std::unique_ptr<ToolSeriesWriter> tool_series_;  // after frames_: closed before its file
-  Slot timeseries_slot_, traces_slot_, frames_slot_, tool_series_slot_;
+  Slot timeseries_slot_, traces_slot_, frames_slot_, tool_series_slot_, checkpoint_slot_;
+  std::string checkpoint_path_;
   long fed_step_ = 0;    // step of the last wrench fed to the means
   double fed_time_ = 0;  // s, its time
   std::vector<std::string> files_;

@@ -22,6 +22,9 @@ class TimeSeriesWriter {
   // Opens (truncates) `path` and writes the header. Throws soil_dem::Error if the file cannot be
   // written or the quantity list is empty.
   TimeSeriesWriter(const scene::TimeSeriesOutput& cfg, const std::string& path, const Simulation& sim);
+  // Resumes a run (io/checkpoint.h): reopens `path` cut to `bytes`, which held `rows` rows.
+  TimeSeriesWriter(const scene::TimeSeriesOutput& cfg, const std::string& path, const Simulation& sim,
+                   long long bytes, long rows);
   ~TimeSeriesWriter();
   TimeSeriesWriter(const TimeSeriesWriter&) = delete;
   TimeSeriesWriter& operator=(const TimeSeriesWriter&) = delete;
@@ -35,6 +38,7 @@ class TimeSeriesWriter {
   const std::string& path() const { return path_; }
   const std::vector<std::string>& columns() const { return columns_; }
   long rows() const { return rows_; }
+  long long bytes() const;  // written so far
 
   // The header names for `quantities` (wall_forces expands to three columns per wall, in wall
   // order).

@@ -41,6 +41,8 @@ class ToolSeriesWriter {
   // errors; `interval`: s between rows, stored as interval_s. Creates the groups of every tool of
   // `sim`. Throws soil_dem::Error on failure.
   ToolSeriesWriter(std::int64_t file, const std::string& path, const Simulation& sim, double interval);
+  // Resumes a run (io/checkpoint.h): opens the existing groups, each series cut to `rows` rows.
+  ToolSeriesWriter(std::int64_t file, const std::string& path, const Simulation& sim, long rows);
   ~ToolSeriesWriter();
   ToolSeriesWriter(const ToolSeriesWriter&) = delete;
   ToolSeriesWriter& operator=(const ToolSeriesWriter&) = delete;

@@ -24,6 +24,9 @@ class TraceWriter {
   // Throws soil_dem::Error naming the id and the valid id range if a traced id does not exist,
   // or if the file cannot be written.
   TraceWriter(const scene::TraceOutput& cfg, const std::string& path, const Simulation& sim);
+  // Resumes a run (io/checkpoint.h): reopens `path` cut to `bytes`, which held `rows` rows.
+  TraceWriter(const scene::TraceOutput& cfg, const std::string& path, const Simulation& sim, long long bytes,
+              long rows);
   ~TraceWriter();
   TraceWriter(const TraceWriter&) = delete;
   TraceWriter& operator=(const TraceWriter&) = delete;
@@ -33,6 +36,7 @@ class TraceWriter {
 
   const std::string& path() const { return path_; }
   long rows() const { return rows_; }
+  long long bytes() const;  // written so far
 
   static const char* header();
 

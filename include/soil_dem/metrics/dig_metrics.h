@@ -69,6 +69,11 @@ class DigMetrics {
   // The force figures so far, with the work and fill given (the tool's state at the end).
   DigFigures figures(double work_J, const tool::FillResult& fill) const;
   double interval() const { return interval_; }
+  // What sample() has gathered, as (name, value) in a fixed order, so a checkpoint
+  // (io/checkpoint.h) carries it and restore() puts it back exactly. restore() throws
+  // soil_dem::Error when the names are not those of running_sums().
+  std::vector<std::pair<std::string, double>> running_sums() const;
+  void restore(const std::vector<std::pair<std::string, double>>& sums);
 
  private:
   double interval_;
@@ -80,6 +85,7 @@ class DigMetrics {
   double bin_sum_ = 0;         // N s in the current interval
   double bin_time_ = 0;        // s sampled in the current interval
   void close_bin();
+  std::vector<std::pair<const char*, double*>> fields();  // of running_sums(), but the bin index
 };
 
 }  // namespace soil_dem::metrics

@@ -385,10 +385,18 @@ struct FrameOutput {
   int compression = 4;    // gzip level, [0, 9]
 };
 
+// A restart file rewritten at intervals (io/checkpoint.h), so that a long run stopped on the way
+// continues with `soil_dem run --resume` exactly as it would have run on.
+struct CheckpointOutput {
+  std::string file = "checkpoint.h5";
+  double interval = 0;  // s of simulated time, > 0
+};
+
 struct OutputConfig {
   std::optional<TimeSeriesOutput> timeseries;
   std::optional<TraceOutput> traces;
   std::optional<FrameOutput> frames;
+  std::optional<CheckpointOutput> checkpoint;
 };
 
 struct SceneConfig {

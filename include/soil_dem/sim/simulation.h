@@ -17,6 +17,7 @@
 #include "soil_dem/scene/scene_config.h"
 #include "soil_dem/sim/phase.h"
 #include "soil_dem/sim/reports.h"
+#include "soil_dem/sim/run_record.h"
 #include "soil_dem/sim/scene_model.h"
 #include "soil_dem/sim/simulation_state.h"
 #include "soil_dem/sim/step.h"
@@ -65,6 +66,12 @@ class Simulation {
   ClumpState& mutable_clumps() { return state_.clumps; }
   // Writes the current state with its contact history to an HDF5 bed (io/bed_file.h).
   void save_bed(const std::string& path) const;
+  // The run's clock, ledger, walls and tools (sim/run_record.h), for a checkpoint; resume() puts
+  // them back into a simulation made from the checkpoint's bed and the same scene, which then
+  // continues bit for bit. resume() throws Error when the record does not fit this scene (other
+  // walls or tools, contacts with particles it does not have).
+  RunRecord run_record() const;
+  void resume(const RunRecord& record);
   const std::vector<Wall>& walls() const { return state_.walls; }
   void set_wall_controller(std::size_t wall, WallController controller);
   const NeighborList& neighbors() const { return state_.neighbors; }

@@ -56,9 +56,7 @@ void File::ok(herr_t r, const std::string& call, const std::string& object) cons
        (desc.empty() ? "" : ": " + desc));
 }
 
-Id File::create(Caches caches) const {
-  Id fcpl(check(H5Pcreate(H5P_FILE_CREATE), "H5Pcreate"), H5Pclose);
-  ok(H5Pset_obj_track_times(fcpl, false), "H5Pset_obj_track_times");
+Id File::access_properties(Caches caches) const {
   Id fapl(check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate"), H5Pclose);
   if (caches == Caches::streaming) {
     H5AC_cache_config_t mdc;
@@ -71,6 +69,13 @@ Id File::create(Caches caches) const {
     ok(H5Pset_mdc_config(fapl, &mdc), "H5Pset_mdc_config");
     ok(H5set_free_list_limits(1 << 20, 1 << 18, 1 << 20, 1 << 18, 1 << 20, 1 << 18), "H5set_free_list_limits");
   }
+  return fapl;
+}
+
+Id File::create(Caches caches) const {
+  Id fcpl(check(H5Pcreate(H5P_FILE_CREATE), "H5Pcreate"), H5Pclose);
+  ok(H5Pset_obj_track_times(fcpl, false), "H5Pset_obj_track_times");
+  Id fapl = access_properties(caches);
   const hid_t f = H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, fcpl, fapl);
   if (f < 0) {
     last_error();
@@ -88,11 +93,12 @@ Id File::open_read() const {
   return Id(f, H5Fclose);
 }
 
-Id File::open_write() const {
+Id File::open_write(Caches caches) const {
   std::FILE* probe = std::fopen(path_.c_str(), "rb");
-  if (!probe) return create();
+  if (!probe) return create(caches);
   std::fclose(probe);
-  const hid_t f = H5Fopen(path_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  Id fapl = access_properties(caches);
+  const hid_t f = H5Fopen(path_.c_str(), H5F_ACC_RDWR, fapl);
   if (f < 0) {
     last_error();
     fail("cannot open the file for writing as HDF5 (not an HDF5 file, or open elsewhere)");
@@ -299,6 +305,18 @@ Column::Column(const File& file, hid_t group, const std::string& name, hsize_t c
                            "H5Dcreate2", name),
                 H5Dclose);
   if (!units.empty()) file.attr(dataset_, "units", units);
+}
+
+Column::Column(const File& file, hid_t group, const std::string& name, hsize_t cols, hsize_t rows, bool integer)
+    : file_(&file), name_(name), cols_(cols), mem_type_(integer ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE) {
+  const hsize_t have = file.rows(group, name, cols);
+  if (have < rows)
+    file.fail("cannot resume '" + name + "': the checkpoint has " + std::to_string(rows) + " rows, the file " +
+              std::to_string(have));
+  dataset_ = Id(file.check(H5Dopen2(group, name.c_str(), H5P_DEFAULT), "H5Dopen2", name), H5Dclose);
+  const hsize_t dims[2] = {rows, cols};
+  file.ok(H5Dset_extent(dataset_, dims), "H5Dset_extent", name);
+  rows_ = rows;
 }
 
 void Column::append(const void* row) {

@@ -74,7 +74,7 @@ class File {
   Id create(Caches caches = Caches::library_default) const;
   Id open_read() const;
   // Opens for writing, creating the file when it does not exist.
-  Id open_write() const;
+  Id open_write(Caches caches = Caches::library_default) const;
   // A group; `name` may be a path whose missing parents are made too.
   Id create_group(hid_t parent, const std::string& name) const;
   Id open_group(hid_t parent, const std::string& name) const;
@@ -121,6 +121,7 @@ class File {
 
  private:
   std::string missing(const std::string& what, bool complete) const;
+  Id access_properties(Caches caches) const;
   std::string path_;
   std::string kind_;
 };
@@ -131,6 +132,8 @@ class Column {
   Column() = default;
   Column(const File& file, hid_t group, const std::string& name, hsize_t cols, const std::string& units,
          bool integer = false, hsize_t chunk_rows = 256);
+  // An existing column (a resumed run, io/checkpoint.h), cut to its first `rows` rows.
+  Column(const File& file, hid_t group, const std::string& name, hsize_t cols, hsize_t rows, bool integer);
   // Appends one row of cols values (one value when one-dimensional).
   void append(const void* row);
   hsize_t rows() const { return rows_; }

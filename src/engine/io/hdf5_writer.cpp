@@ -99,6 +99,36 @@ Hdf5FrameWriter::Hdf5FrameWriter(const scene::FrameOutput& cfg, const std::strin
   h.ok(H5Fflush(m.file, H5F_SCOPE_GLOBAL), "H5Fflush");
 }
 
+Hdf5FrameWriter::Hdf5FrameWriter(const scene::FrameOutput& cfg, const std::string& path, const Simulation& sim,
+                                 long frames)
+    : path_(path), xdmf_path_(xdmf_path_for(path)), frames_(frames), impl_(std::make_unique<Impl>(path)) {
+  Impl& m = *impl_;
+  const h5::File& h = m.hdf;
+  m.cfg = cfg;
+  m.wall_count = sim.walls().size();
+  m.file = h.open_write(h5::Caches::streaming);
+  m.frames_group = h.open_group(m.file, "frames");
+  long long stored = 0;
+  h.read_attr(m.frames_group, "frame_count", H5T_NATIVE_LLONG, &stored);
+  if (stored < frames)
+    h.fail("cannot resume: the checkpoint has " + std::to_string(frames) + " frames, the file " +
+           std::to_string(stored));
+  char name[32];
+  for (long long k = frames; k < stored; ++k) {
+    std::snprintf(name, sizeof name, "%06lld", k);
+    if (h.exists(m.frames_group, name)) h.ok(H5Ldelete(m.frames_group, name, H5P_DEFAULT), "H5Ldelete", name);
+  }
+  m.frame_count_attr = h.counter(m.frames_group, "frame_count", frames);
+  for (long k = 0; k < frames; ++k) {
+    std::snprintf(name, sizeof name, "%06ld", k);
+    h5::Id g = h.open_group(m.frames_group, name);
+    double time_s = 0;
+    h.read_attr(g, "time_s", H5T_NATIVE_DOUBLE, &time_s);
+    m.xdmf_frames.push_back({"/frames/" + std::string(name), time_s, h.rows(g, "position", 3)});
+  }
+  h.ok(H5Fflush(m.file, H5F_SCOPE_GLOBAL), "H5Fflush");
+}
+
 Hdf5FrameWriter::~Hdf5FrameWriter() {
   try {
     close();

@@ -28,6 +28,16 @@ void check_interval(double interval, const char* what) {
 }  // namespace
 
 OutputSet::OutputSet(const scene::OutputConfig& cfg, const std::string& out_dir, const Simulation& sim) {
+  open(cfg, out_dir, sim, nullptr);
+}
+
+OutputSet::OutputSet(const scene::OutputConfig& cfg, const std::string& out_dir, const Simulation& sim,
+                     const ResumePoint& resume) {
+  open(cfg, out_dir, sim, &resume);
+}
+
+void OutputSet::open(const scene::OutputConfig& cfg, const std::string& out_dir, const Simulation& sim,
+                     const ResumePoint* resume) {
   const fs::path dir(out_dir.empty() ? "." : out_dir);
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -48,34 +58,118 @@ OutputSet::OutputSet(const scene::OutputConfig& cfg, const std::string& out_dir,
     files_.push_back(p);
     return p;
   };
+  // A resumed run must have what the checkpoint says it had.
+  const auto expect = [&](bool present, long long bytes_or_rows, const char* what) {
+    if (resume && present != (bytes_or_rows >= 0))
+      throw Error(std::string("outputs.") + what + ": the checkpoint was written " +
+                  (present ? "without" : "with") + " this output; resume with the scene that wrote it");
+  };
 
   if (cfg.timeseries) {
     check_interval(cfg.timeseries->interval, "timeseries");
-    timeseries_ = std::make_unique<TimeSeriesWriter>(*cfg.timeseries, path_of(cfg.timeseries->file, "timeseries"), sim);
+    const std::string p = path_of(cfg.timeseries->file, "timeseries");
+    expect(true, resume ? resume->timeseries_bytes : 0, "timeseries");
+    timeseries_ = resume ? std::make_unique<TimeSeriesWriter>(*cfg.timeseries, p, sim, resume->timeseries_bytes,
+                                                              resume->timeseries_rows)
+                         : std::make_unique<TimeSeriesWriter>(*cfg.timeseries, p, sim);
     timeseries_slot_.interval = cfg.timeseries->interval;
+  } else {
+    expect(false, resume ? resume->timeseries_bytes : -1, "timeseries");
   }
   if (cfg.traces) {
     check_interval(cfg.traces->interval, "traces");
-    traces_ = std::make_unique<TraceWriter>(*cfg.traces, path_of(cfg.traces->file, "traces"), sim);
+    const std::string p = path_of(cfg.traces->file, "traces");
+    expect(true, resume ? resume->traces_bytes : 0, "traces");
+    traces_ = resume ? std::make_unique<TraceWriter>(*cfg.traces, p, sim, resume->traces_bytes, resume->traces_rows)
+                     : std::make_unique<TraceWriter>(*cfg.traces, p, sim);
     traces_slot_.interval = cfg.traces->interval;
+  } else {
+    expect(false, resume ? resume->traces_bytes : -1, "traces");
   }
   if (cfg.frames) {
     check_interval(cfg.frames->interval, "frames");
-    frames_ = std::make_unique<Hdf5FrameWriter>(*cfg.frames, path_of(cfg.frames->file, "frames"), sim);
+    const std::string p = path_of(cfg.frames->file, "frames");
+    frames_ = resume ? std::make_unique<Hdf5FrameWriter>(*cfg.frames, p, sim, resume->frames)
+                     : std::make_unique<Hdf5FrameWriter>(*cfg.frames, p, sim);
     frames_slot_.interval = cfg.frames->interval;
   }
   if (frames_ && !sim.tools().empty()) {
     tool_series_slot_.interval = cfg.timeseries ? cfg.timeseries->interval : cfg.frames->interval;
-    tool_series_ = std::make_unique<ToolSeriesWriter>(frames_->file_id(), frames_->path(), sim, tool_series_slot_.interval);
+    tool_series_ = resume ? std::make_unique<ToolSeriesWriter>(frames_->file_id(), frames_->path(), sim,
+                                                               resume->tool_series_rows)
+                          : std::make_unique<ToolSeriesWriter>(frames_->file_id(), frames_->path(), sim,
+                                                               tool_series_slot_.interval);
+  }
+  if (cfg.checkpoint) {
+    check_interval(cfg.checkpoint->interval, "checkpoint");
+    if (cfg.checkpoint->file.empty()) throw Error("outputs.checkpoint.file: empty file name");
+    checkpoint_path_ = (dir / cfg.checkpoint->file).lexically_normal().string();
+    for (const auto& other : files_)
+      if (other == checkpoint_path_)
+        throw Error("outputs.checkpoint.file: '" + checkpoint_path_ + "' is also written by another output");
+    checkpoint_slot_.interval = cfg.checkpoint->interval;
+  }
+  if (resume) {
+    const std::array<Slot*, 5> all = slots();
+    for (std::size_t k = 0; k < all.size(); ++k) {
+      all[k]->next_k = resume->next_k[k];
+      all[k]->last_step = resume->last_step[k];
+    }
+    fed_step_ = resume->fed_step;
+    fed_time_ = resume->fed_time;
+    return;
   }
   fed_step_ = sim.step_count();
   fed_time_ = sim.time();
   // The schedule starts at the simulation's current time (normally 0).
   const double t0 = sim.time();
-  for (Slot* s : {&timeseries_slot_, &traces_slot_, &frames_slot_, &tool_series_slot_}) {
+  for (Slot* s : slots()) {
     if (s->interval > 0) s->next_k = static_cast<long>(std::ceil(t0 / s->interval - 0.5 * sim.dt() / s->interval - 1e-9));
     if (s->next_k < 0) s->next_k = 0;
   }
+  // The first checkpoint comes one interval in: the start is what the scene makes anyway.
+  if (checkpoint_slot_.interval > 0 && checkpoint_slot_.next_k == 0) checkpoint_slot_.next_k = 1;
+}
+
+OutputSet::ResumePoint OutputSet::resume_point() const {
+  ResumePoint r;
+  if (timeseries_) {
+    r.timeseries_bytes = timeseries_->bytes();
+    r.timeseries_rows = timeseries_->rows();
+  }
+  if (traces_) {
+    r.traces_bytes = traces_->bytes();
+    r.traces_rows = traces_->rows();
+  }
+  if (frames_) r.frames = frames_->frames();
+  if (tool_series_) r.tool_series_rows = tool_series_->rows();
+  const std::array<const Slot*, 5> all{&timeseries_slot_, &traces_slot_, &frames_slot_, &tool_series_slot_,
+                                       &checkpoint_slot_};
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    r.next_k[k] = all[k]->next_k;
+    r.last_step[k] = all[k]->last_step;
+  }
+  r.fed_step = fed_step_;
+  r.fed_time = fed_time_;
+  return r;
+}
+
+bool OutputSet::checkpoint_due(const Simulation& sim) const {
+  if (finished_ || checkpoint_slot_.interval <= 0) return false;
+  if (sim.time() < static_cast<double>(checkpoint_slot_.next_k) * checkpoint_slot_.interval - 0.5 * sim.dt())
+    return false;
+  const long step = sim.step_count();
+  if (timeseries_ && timeseries_slot_.last_step != step) return false;
+  if (tool_series_ && tool_series_slot_.last_step != step) return false;
+  return true;
+}
+
+void OutputSet::checkpoint_written(const Simulation& sim) {
+  const double half = 0.5 * sim.dt();
+  checkpoint_slot_.last_step = sim.step_count();
+  do {
+    ++checkpoint_slot_.next_k;
+  } while (sim.time() >= static_cast<double>(checkpoint_slot_.next_k) * checkpoint_slot_.interval - half);
 }
 
 OutputSet::~OutputSet() = default;

@@ -2,6 +2,8 @@
 
 #include "soil_dem/metrics/dig_metrics.h"
 
+#include "append_file.h"
+
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -156,6 +158,24 @@ TimeSeriesWriter::TimeSeriesWriter(const scene::TimeSeriesOutput& cfg, const std
     throw Error(path_ + ": cannot write timeseries header: " + why);
   }
 }
+
+TimeSeriesWriter::TimeSeriesWriter(const scene::TimeSeriesOutput& cfg, const std::string& path,
+                                   const Simulation& sim, long long bytes, long rows)
+    : quantities_(cfg.quantities),
+      path_(path),
+      wall_count_(sim.walls().size()),
+      tool_count_(sim.tools().size()),
+      rows_(rows),
+      means_(sim.tools().size()) {
+  for (const SeriesQuantity q : quantities_) {
+    needs_energies_ = needs_energies_ || is_energy(q);
+    needs_contacts_ = needs_contacts_ || is_contact(q);
+  }
+  columns_ = column_names(quantities_, sim);
+  file_ = reopen_at(path_, bytes, "timeseries");
+}
+
+long long TimeSeriesWriter::bytes() const { return written_bytes(file_); }
 
 TimeSeriesWriter::~TimeSeriesWriter() { close(); }
 

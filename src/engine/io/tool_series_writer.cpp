@@ -28,6 +28,47 @@ struct ToolSeriesWriter::Impl {
   std::vector<Tool> tools;
 };
 
+namespace {
+
+struct ColumnSpec {
+  const char* name;
+  hsize_t cols;
+  const char* units;
+  bool integer;
+};
+
+// The series' columns in the order of write().
+const std::vector<ColumnSpec>& column_specs() {
+  static const std::vector<ColumnSpec> specs = {
+      {"time", 0, "s", false},
+      {"position", 3, "m", false},
+      {"orientation", 4, "1", false},
+      {"force", 3, "N", false},
+      {"force_body", 3, "N", false},
+      {"mean_force", 3, "N", false},
+      {"mean_force_body", 3, "N", false},
+      {"torque", 3, "N m", false},
+      {"torque_body", 3, "N m", false},
+      {"mean_torque", 3, "N m", false},
+      {"mean_torque_body", 3, "N m", false},
+      {"mean_duration", 0, "s", false},
+      {"work", 0, "J", false},
+      {"power", 0, "W", false},
+      {"fill_count", 0, "1", true},
+      {"fill_mass", 0, "kg", false},
+      {"fill_solid_volume", 0, "m^3", false},
+      {"fill_bulk_volume", 0, "m^3", false},
+      {"fill_ratio_struck", 0, "1", false},
+      {"fill_ratio_heaped", 0, "1", false},
+      {"energy_per_solid_volume", 0, "J/m^3", false},
+      {"energy_per_bulk_volume", 0, "J/m^3", false}};
+  return specs;
+}
+
+std::string series_group(const ToolBody& tool) { return "/tools/" + tool.name() + "/series"; }
+
+}  // namespace
+
 ToolSeriesWriter::ToolSeriesWriter(std::int64_t file, const std::string& path, const Simulation& sim, double interval)
     : impl_(std::make_unique<Impl>(path)), means_(sim.tools().size()) {
   Impl& m = *impl_;
@@ -35,37 +76,15 @@ ToolSeriesWriter::ToolSeriesWriter(std::int64_t file, const std::string& path, c
   m.file = file;
   for (std::size_t k = 0; k < sim.tools().size(); ++k) {
     const ToolBody& tool = sim.tools()[k];
-    const std::string name = "/tools/" + tool.name() + "/series";
     Impl::Tool t;
-    t.group = h.create_group(file, name);
+    t.group = h.create_group(file, series_group(tool));
     h.attr(t.group, "interval_s", interval);
     const tool::CavityTest* cavity = sim.tool_cavity(k);
     const double struck = cavity ? cavity->struck_capacity() : 0.0, heaped = cavity ? cavity->heaped_capacity() : 0.0;
     h.attr(t.group, "struck_capacity_m3", struck);
     h.attr(t.group, "heaped_capacity_m3", heaped);
     t.row_count = h.counter(t.group, "row_count");
-    const auto column = [&](const char* column_name, hsize_t cols, const char* units, bool integer = false) {
-      t.columns.emplace_back(h, t.group, column_name, cols, units, integer);
-    };
-    // The order here is the order of write().
-    column("time", 0, "s");
-    column("position", 3, "m");
-    column("orientation", 4, "1");
-    for (const char* f : {"force", "force_body", "mean_force", "mean_force_body"})
-      column(f, 3, "N");
-    for (const char* f : {"torque", "torque_body", "mean_torque", "mean_torque_body"})
-      column(f, 3, "N m");
-    column("mean_duration", 0, "s");
-    column("work", 0, "J");
-    column("power", 0, "W");
-    column("fill_count", 0, "1", true);
-    column("fill_mass", 0, "kg");
-    column("fill_solid_volume", 0, "m^3");
-    column("fill_bulk_volume", 0, "m^3");
-    column("fill_ratio_struck", 0, "1");
-    column("fill_ratio_heaped", 0, "1");
-    column("energy_per_solid_volume", 0, "J/m^3");
-    column("energy_per_bulk_volume", 0, "J/m^3");
+    for (const ColumnSpec& c : column_specs()) t.columns.emplace_back(h, t.group, c.name, c.cols, c.units, c.integer);
     h.attr(t.columns[1].id(), "frame", "world");
     h.attr(t.columns[2].id(), "order", "w x y z");
     h.attr(t.columns[2].id(), "frame", "world <- body");
@@ -76,6 +95,22 @@ ToolSeriesWriter::ToolSeriesWriter(std::int64_t file, const std::string& path, c
       h.attr(t.columns[c].id(), "frame", body ? "body" : "world");
       if (torque) h.attr(t.columns[c].id(), "reference_point", "tool body origin (bucket link origin)");
     }
+    m.tools.push_back(std::move(t));
+  }
+  h.ok(H5Fflush(file, H5F_SCOPE_LOCAL), "H5Fflush");
+}
+
+ToolSeriesWriter::ToolSeriesWriter(std::int64_t file, const std::string& path, const Simulation& sim, long rows)
+    : impl_(std::make_unique<Impl>(path)), means_(sim.tools().size()), rows_(rows) {
+  Impl& m = *impl_;
+  const h5::File& h = m.hdf;
+  m.file = file;
+  for (const ToolBody& tool : sim.tools()) {
+    Impl::Tool t;
+    t.group = h.open_group(file, series_group(tool));
+    t.row_count = h.counter(t.group, "row_count", rows);
+    for (const ColumnSpec& c : column_specs())
+      t.columns.emplace_back(h, t.group, c.name, c.cols, static_cast<hsize_t>(rows), c.integer);
     m.tools.push_back(std::move(t));
   }
   h.ok(H5Fflush(file, H5F_SCOPE_LOCAL), "H5Fflush");

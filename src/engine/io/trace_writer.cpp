@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "soil_dem/sim/simulation.h"
+#include "append_file.h"
 
 namespace soil_dem::io {
 
@@ -38,6 +39,15 @@ TraceWriter::TraceWriter(const scene::TraceOutput& cfg, const std::string& path,
     throw Error(path_ + ": cannot write trace header: " + why);
   }
 }
+
+TraceWriter::TraceWriter(const scene::TraceOutput& cfg, const std::string& path, const Simulation& sim,
+                         long long bytes, long rows)
+    : ids_(cfg.ids.begin(), cfg.ids.end()), path_(path), rows_(rows) {
+  rebuild_index(sim.particles());
+  file_ = reopen_at(path_, bytes, "trace file");
+}
+
+long long TraceWriter::bytes() const { return written_bytes(file_); }
 
 TraceWriter::~TraceWriter() { close(); }
 

@@ -86,6 +86,44 @@ void DigMetrics::sample(double t_s, double dt_s, const Vec3& force_world, bool i
   bin_time_ += dt_s;
 }
 
+// Every member sample() changes, in the order of running_sums(); the bin index follows them as a
+// double (it holds an integer exactly).
+std::vector<std::pair<const char*, double*>> DigMetrics::fields() {
+  return {{"draft_peak_step_N", &f_.draft_peak_step_N},
+          {"draft_peak_step_time_s", &f_.draft_peak_step_time_s},
+          {"draft_peak_interval_N", &f_.draft_peak_interval_N},
+          {"draft_peak_interval_time_s", &f_.draft_peak_interval_time_s},
+          {"time_in_soil_s", &f_.time_in_soil_s},
+          {"vertical_peak_step_N", &f_.vertical_peak_step_N},
+          {"simulated_s", &f_.simulated_s},
+          {"sum_in_soil_N_s", &sum_in_soil_},
+          {"t_begin_s", &t_begin_},
+          {"bin_start_s", &bin_start_},
+          {"bin_sum_N_s", &bin_sum_},
+          {"bin_time_s", &bin_time_}};
+}
+
+std::vector<std::pair<std::string, double>> DigMetrics::running_sums() const {
+  DigMetrics copy = *this;
+  std::vector<std::pair<std::string, double>> out;
+  for (const auto& [name, p] : copy.fields()) out.emplace_back(name, *p);
+  out.emplace_back("bin", static_cast<double>(bin_));
+  return out;
+}
+
+void DigMetrics::restore(const std::vector<std::pair<std::string, double>>& sums) {
+  const auto fields = this->fields();
+  if (sums.size() != fields.size() + 1) throw Error("dig metrics: " + std::to_string(sums.size()) + " running sums, expected " + std::to_string(fields.size() + 1));
+  for (std::size_t k = 0; k < fields.size(); ++k) {
+    if (sums[k].first != fields[k].first)
+      throw Error("dig metrics: running sum " + std::to_string(k) + " is '" + sums[k].first + "', expected '" +
+                  fields[k].first + "'");
+    *fields[k].second = sums[k].second;
+  }
+  if (sums.back().first != "bin") throw Error("dig metrics: the last running sum is '" + sums.back().first + "', expected 'bin'");
+  bin_ = static_cast<long>(sums.back().second);
+}
+
 DigFigures DigMetrics::figures(double work_J, const tool::FillResult& fill) const {
   DigMetrics open = *this;  // the current interval counts as if it closed now
   open.close_bin();

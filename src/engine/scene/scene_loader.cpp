@@ -1378,12 +1378,22 @@ FrameOutput read_frames(const Value& v) {
   return o;
 }
 
+CheckpointOutput read_checkpoint(const Value& v) {
+  MapReader m(v);
+  CheckpointOutput o;
+  o.file = read_file_name(m, o.file);
+  o.interval = m.number("interval", Range::greater(0));
+  m.finish();
+  return o;
+}
+
 OutputConfig read_outputs(const Value& v) {
   MapReader m(v);
   OutputConfig o;
   if (const auto x = m.find("timeseries")) o.timeseries = read_timeseries(*x);
   if (const auto x = m.find("traces")) o.traces = read_traces(*x);
   if (const auto x = m.find("frames")) o.frames = read_frames(*x);
+  if (const auto x = m.find("checkpoint")) o.checkpoint = read_checkpoint(*x);
   m.finish();
   return o;
 }

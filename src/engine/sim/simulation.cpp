@@ -188,6 +188,7 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   m.domain_min = to_vec(m.scene.domain.min);
   m.domain_max = to_vec(m.scene.domain.max);
   for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (!ps.active(i)) continue;  // a bed's particles that left the domain stay where they left it
     const Vec3& x = ps.position[i];
     if (!std::isfinite(x.sum() + ps.velocity[i].sum() + ps.angular_velocity[i].sum()))
       throw Error(m.scene.source + ": particle " + std::to_string(ps.id[i]) +
@@ -356,5 +357,105 @@ EnergyReport Simulation::energies() const { return soil_dem::energies(*model_, p
 ContactStats Simulation::contact_stats() const { return soil_dem::contact_stats(state_); }
 std::vector<ContactRecord> Simulation::contacts() const { return contact_records(*model_, phase_, state_); }
 std::size_t Simulation::memory_bytes() const { return soil_dem::memory_bytes(state_, *workspace_); }
+
+}  // namespace soil_dem
+
+namespace soil_dem {
+
+RunRecord Simulation::run_record() const {
+  const SimulationState& s = state_;
+  RunRecord r;
+  r.time = s.time;
+  r.steps = s.steps;
+  r.removed = s.removed;
+  r.removed_clumps = s.removed_clumps;
+  r.neighbor_builds = s.neighbors.builds;
+  r.force_rebuild = s.force_rebuild;
+  r.ledger = s.ledger;
+  for (const Wall& w : s.walls)
+    r.walls.push_back({w.name, w.point, w.normal, w.velocity, w.force, w.displacement, w.work});
+  for (const ToolBody& t : s.tools) {
+    ToolRecord tr;
+    tr.name = t.name();
+    tr.state = t.state();
+    tr.force = t.force_world;
+    tr.torque = t.torque_world;
+    tr.work = t.work;
+    tr.contacts = t.contacts;
+    tr.contact_history = t.contact_history;
+    tr.surface_load = t.surface_load;
+    tr.displacement_bound = t.displacement_bound;
+    tr.candidates = t.candidates;
+    tr.candidate_triangle_start = t.candidate_triangle_start;
+    tr.candidate_triangles = t.candidate_triangles;
+    r.tools.push_back(std::move(tr));
+  }
+  return r;
+}
+
+void Simulation::resume(const RunRecord& r) {
+  SimulationState& s = state_;
+  const std::string where = model_->scene.source + ": resume: ";
+  if (r.walls.size() != s.walls.size())
+    throw Error(where + "the checkpoint has " + std::to_string(r.walls.size()) + " walls, the scene " +
+                std::to_string(s.walls.size()));
+  if (r.tools.size() != s.tools.size())
+    throw Error(where + "the checkpoint has " + std::to_string(r.tools.size()) + " tools, the scene " +
+                std::to_string(s.tools.size()));
+  const std::size_t n = s.particles.size();
+  const std::size_t stride = static_cast<std::size_t>(s.neighbors.history_stride);
+  for (std::size_t k = 0; k < r.walls.size(); ++k)
+    if (r.walls[k].name != s.walls[k].name)
+      throw Error(where + "wall " + std::to_string(k) + " is '" + r.walls[k].name + "' in the checkpoint, '" +
+                  s.walls[k].name + "' in the scene");
+  for (std::size_t k = 0; k < r.tools.size(); ++k) {
+    const ToolRecord& t = r.tools[k];
+    const ToolBody& body = s.tools[k];
+    if (t.name != body.name())
+      throw Error(where + "tool " + std::to_string(k) + " is '" + t.name + "' in the checkpoint, '" + body.name() +
+                  "' in the scene");
+    const std::size_t triangles = body.mesh().triangles.size();
+    bool fits = t.contact_history.size() == t.contacts.size() * stride &&
+                t.surface_load.normal_impulse.size() == body.surface_load.normal_impulse.size();
+    for (const ToolContact& c : t.contacts) fits = fits && c.particle < n && c.triangle < triangles;
+    for (const ParticleIndex p : t.candidates) fits = fits && p < n;
+    for (const std::uint32_t tri : t.candidate_triangles) fits = fits && tri < triangles;
+    if (!fits)
+      throw Error(where + "tool '" + t.name + "': the checkpoint's contacts or candidates do not fit this scene's " +
+                  std::to_string(n) + " particles and " + std::to_string(triangles) + " triangles");
+  }
+  s.time = r.time;
+  s.steps = r.steps;
+  s.removed = r.removed;
+  s.removed_clumps = r.removed_clumps;
+  s.neighbors.builds = r.neighbor_builds;
+  s.force_rebuild = r.force_rebuild;
+  s.ledger = r.ledger;
+  for (std::size_t k = 0; k < r.walls.size(); ++k) {
+    Wall& w = s.walls[k];
+    const WallRecord& wr = r.walls[k];
+    w.point = wr.point;
+    w.normal = wr.normal;
+    w.velocity = wr.velocity;
+    w.force = wr.force;
+    w.displacement = wr.displacement;
+    w.work = wr.work;
+  }
+  for (std::size_t k = 0; k < r.tools.size(); ++k) {
+    ToolBody& t = s.tools[k];
+    const ToolRecord& tr = r.tools[k];
+    t.set_state(tr.state);
+    t.force_world = tr.force;
+    t.torque_world = tr.torque;
+    t.work = tr.work;
+    t.contacts = tr.contacts;
+    t.contact_history = tr.contact_history;
+    t.surface_load = tr.surface_load;
+    t.displacement_bound = tr.displacement_bound;
+    t.candidates = tr.candidates;
+    t.candidate_triangle_start = tr.candidate_triangle_start;
+    t.candidate_triangles = tr.candidate_triangles;
+  }
+}
 
 }  // namespace soil_dem
