@@ -7,17 +7,19 @@
 #include <string>
 #include <vector>
 
+#include "soil_dem/labtest/footing_config.h"
 #include "soil_dem/labtest/oedometer_config.h"
 
 namespace soil_dem::labtest {
 
-enum class LabtestKind { triaxial, biaxial, oedometer };
+enum class LabtestKind { triaxial, biaxial, oedometer, footing };
 
 inline const char* kind_name(LabtestKind k) {
   switch (k) {
     case LabtestKind::triaxial: return "triaxial";
     case LabtestKind::biaxial: return "biaxial";
     case LabtestKind::oedometer: return "oedometer";
+    case LabtestKind::footing: return "footing";
   }
   return "?";
 }
@@ -55,6 +57,8 @@ struct LabtestConfig {
   // kind oedometer only: its own keys; cell, confining_pressures and the axial strain keys are
   // the element tests' and unused by it.
   OedometerConfig oedometer;
+  // kind footing only: its own keys, with inertial_number_limit and refuse_dynamic.
+  FootingConfig footing;
 };
 
 }  // namespace soil_dem::labtest

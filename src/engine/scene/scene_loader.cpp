@@ -1617,12 +1617,54 @@ void read_oedometer(MapReader& m, labtest::LabtestConfig& c) {
   read_labtest_common(m, c);
 }
 
-std::shared_ptr<const labtest::LabtestConfig> read_labtest(const Value& v) {
+// The shallow strip footing (docs/lab-tests.md): the bin, the footing's material, width, speed
+// and settlement, the ultimate-load criterion and what q_u is compared with. It shares only the
+// dynamic-loading check with the other tests (it has no servo and no consolidation).
+void read_footing(MapReader& m, ParseState& state, labtest::LabtestConfig& c) {
+  labtest::FootingConfig& f = c.footing;
+  f.bin = m.get("bin").name();
+  f.material = read_material_ref(m.get("material"), state);
+  add_unique(state.tool_materials, f.material);
+  f.width = m.number("width", Range::greater(0));
+  f.speed = m.number("speed", Range::greater(0));
+  f.max_settlement = m.number_or("max_settlement", f.max_settlement, Range::open_closed(0, 1));
+  f.record_interval = m.number_or("record_interval", f.record_interval, Range::open_closed(0, 0.05));
+  if (f.record_interval > f.max_settlement / 10) {
+    const auto given = m.find("record_interval");
+    (given ? *given : m.get("max_settlement"))
+        .fail("record_interval " + format_number(f.record_interval) + " gives fewer than 10 rows up to max_settlement " +
+              format_number(f.max_settlement) + " (allowed: record_interval at most max_settlement / 10)");
+  }
+  f.ultimate_settlement =
+      m.number_or("ultimate_settlement", f.ultimate_settlement, Range::open_closed(0, f.max_settlement));
+  f.peak_drop = m.number_or("peak_drop", f.peak_drop, Range{0.0, 0.5, true, true});
+  const auto phi = m.find("friction_angle");
+  const auto from = m.find("friction_angle_from");
+  if (phi && from) from->fail("give friction_angle or friction_angle_from, not both");
+  if (phi) f.friction_angle = phi->number(Range{0.0, 60.0, true, true}) * M_PI / 180;
+  if (from) f.friction_angle_from = read_existing_file(*from, state);
+  if (const auto n = m.find("n_gamma"))
+    f.n_gamma = n->choice<labtest::NGammaFormula>({{"meyerhof", labtest::NGammaFormula::meyerhof},
+                                                   {"hansen", labtest::NGammaFormula::hansen},
+                                                   {"vesic", labtest::NGammaFormula::vesic}});
+  f.grid_cell = m.number_or("grid_cell", f.grid_cell, Range::at_least(0));
+  c.inertial_number_limit =
+      m.number_or("inertial_number_limit", c.inertial_number_limit, Range{0.0, 1.0, true, true});
+  c.refuse_dynamic = m.boolean_or("refuse_dynamic", c.refuse_dynamic);
+}
+
+std::shared_ptr<const labtest::LabtestConfig> read_labtest(const Value& v, ParseState& state) {
   MapReader m(v);
   auto c = std::make_shared<labtest::LabtestConfig>();
   c->kind = m.get("kind").choice<labtest::LabtestKind>({{"triaxial", labtest::LabtestKind::triaxial},
                                                          {"biaxial", labtest::LabtestKind::biaxial},
-                                                         {"oedometer", labtest::LabtestKind::oedometer}});
+                                                         {"oedometer", labtest::LabtestKind::oedometer},
+                                                         {"footing", labtest::LabtestKind::footing}});
+  if (c->kind == labtest::LabtestKind::footing) {
+    read_footing(m, state, *c);
+    m.finish();
+    return c;
+  }
   if (c->kind == labtest::LabtestKind::oedometer) {
     read_oedometer(m, *c);
     m.finish();
@@ -1725,10 +1767,56 @@ void check_oedometer_walls(const SceneConfig& scene) {
                 "each pointing into the sample)");
 }
 
+// The footing's bin: a box wall left to the test, open at the top, that leaves at least B of bed
+// on each side of the footing (closer, the walls carry part of the failure mechanism); gravity
+// down the z axis, and a bed that is prepared before the footing comes.
+void check_footing(const SceneConfig& scene) {
+  const labtest::FootingConfig& f = scene.labtest->footing;
+  const WallConfig* w = find_wall(scene, f.bin);
+  if (!w) {
+    std::vector<std::string> names;
+    for (const WallConfig& k : scene.walls) names.push_back(k.name);
+    throw_error(scene.source, "labtest.bin", "unknown wall '" + f.bin + "' (defined: " + join_quoted(names) + ")");
+  }
+  const auto* box = std::get_if<BoxWall>(&w->geometry);
+  if (!box) throw_error(scene.source, "labtest.bin", "wall '" + f.bin + "' must be a box (the bed's bin)");
+  if (!std::holds_alternative<FixedMotion>(w->motion))
+    throw_error(scene.source, "labtest.bin", "wall '" + f.bin + "' must have no motion");
+  const bool plane = scene.simulation.plane_strain;
+  auto has = [&](BoxFace face) {
+    return box->faces.empty() || std::find(box->faces.begin(), box->faces.end(), face) != box->faces.end();
+  };
+  if (!has(BoxFace::xmin) || !has(BoxFace::xmax) || !has(BoxFace::zmin) ||
+      (!plane && (!has(BoxFace::ymin) || !has(BoxFace::ymax))))
+    throw_error(scene.source, "labtest.bin",
+                "box '" + f.bin + "' must have the faces xmin, xmax, zmin" +
+                    (plane ? std::string() : std::string(", ymin, ymax (3-D: the strip footing spans y)")));
+  if (has(BoxFace::zmax))
+    throw_error(scene.source, "labtest.bin",
+                "box '" + f.bin + "' must be open at the top: list its faces without zmax");
+  const double bin_width = box->max.x - box->min.x;
+  const double clearance = 0.5 * (bin_width - f.width);
+  if (clearance < f.width)
+    throw_error(scene.source, "labtest.width",
+                "footing width " + format_number(f.width) + " m leaves " + format_number(clearance) +
+                    " m to each wall of bin '" + f.bin + "' (x from " + format_number(box->min.x) + " to " +
+                    format_number(box->max.x) + " m); at least B on each side is needed (allowed: width at most " +
+                    format_number(bin_width / 3) + " m, a third of the bin's width)");
+  const Vec3Config& g = scene.simulation.gravity;
+  if (!(g.x == 0 && g.y == 0 && g.z < 0))
+    throw_error(scene.source, "simulation.gravity",
+                "the footing test needs gravity along -z (the bed's own weight sets q_u = 0.5 gamma B N_gamma); got " +
+                    format_vec3(g));
+  if (!scene.deposition.enabled && !scene.preparation.enabled && scene.bed_file.empty())
+    throw_error(scene.source, "labtest.kind",
+                "footing needs a prepared bed: a deposition or preparation section, or particles from a bed file");
+}
+
 // The cell must be a box wall with all six faces, left to the test to drive.
 void check_labtest_cell(const SceneConfig& scene) {
   const labtest::LabtestConfig& c = *scene.labtest;
   if (c.kind == labtest::LabtestKind::oedometer) return check_oedometer_walls(scene);
+  if (c.kind == labtest::LabtestKind::footing) return check_footing(scene);
   for (const WallConfig& w : scene.walls) {
     if (w.name != c.cell) continue;
     const auto* box = std::get_if<BoxWall>(&w.geometry);
@@ -1788,7 +1876,7 @@ SceneConfig read_scene(const Value& root) {
   std::optional<Value> target_porosity;
   if (const auto v = m.find("preparation")) scene.preparation = read_preparation(*v, target_porosity);
   if (const auto v = m.find("outputs")) scene.outputs = read_outputs(*v);
-  if (const auto v = m.find("labtest")) scene.labtest = read_labtest(*v);
+  if (const auto v = m.find("labtest")) scene.labtest = read_labtest(*v, state);
   m.finish();
 
   if (scene.particles.empty() && scene.bed_file.empty())
