@@ -154,5 +154,105 @@ TEST(LabtestFooting, SceneSectionNamesKeyAndRange) {
   EXPECT_THAT(load_error(undeposited), HasSubstr("labtest.kind: footing needs a prepared bed"));
 }
 
+
+// The bed of 400 discs (8-12 mm, about 0.16 m deep in a bin 0.24 m wide) and a footing of B = 0.06 m
+// (B / d = 6), every length times `scale`: with the contact stiffness times scale^2, the energy
+// threshold times scale^4, times and speeds times sqrt(scale), the larger bed is the smaller one
+// magnified (the same packing, the same dimensionless dynamics: gravity is the same).
+std::string similar_bed(double scale) {
+  auto n = [&](double v, double power = 1) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g", v * std::pow(scale, power));
+    return std::string(buf);
+  };
+  return "name: similar\n"
+         "materials:\n"
+         "  - {name: grain, density: 2600, youngs_modulus: 5.0e7, poisson_ratio: 0.25}\n"
+         "  - {name: steel, density: 7800, youngs_modulus: 2.0e11, poisson_ratio: 0.3}\n"
+         "interactions:\n"
+         "  - {materials: [grain, grain], normal: linear, normal_stiffness: " + n(4e4, 2) +
+         ", restitution: 0.3, friction: 0.5, rolling_friction: 0.1}\n"
+         "  - {materials: [grain, steel], normal: linear, normal_stiffness: " + n(4e4, 2) +
+         ", restitution: 0.3, friction: 0.5}\n"
+         "domain: {min: [" + n(-0.01) + ", " + n(-0.05) + ", " + n(-0.01) + "], max: [" + n(0.25) + ", " + n(0.05) +
+         ", " + n(0.6) + "]}\n"
+         "particles:\n"
+         "  - random: {material: grain, region: {box: {min: [0, " + n(-0.01) + ", 0], max: [" + n(0.24) + ", " +
+         n(0.01) + ", " + n(0.5) + "]}},\n"
+         "             grading: {uniform: {min_diameter: " + n(0.008) + ", max_diameter: " + n(0.012) +
+         "}}, count: 400}\n"
+         "walls:\n"
+         "  - {name: bin, material: steel, box: {min: [0, " + n(-1) + ", 0], max: [" + n(0.24) + ", " + n(1) + ", " +
+         n(2) + "], faces: [xmin, xmax, zmin]}}\n"
+         "simulation: {duration: 1, plane_strain: true, seed: 3, threads: 1, global_damping: 0.1}\n"
+         "deposition: {kinetic_energy_per_particle: " + n(1e-7, 4) + ", max_time: " + n(3, 0.5) +
+         ", check_interval: " + n(0.02, 0.5) + ", friction: 0.1}\n"
+         "labtest: {kind: footing, bin: bin, material: steel, width: " + n(0.06) + ", speed: " + n(0.02, 0.5) +
+         ", max_settlement: 0.15, record_interval: 0.01, friction_angle: 35}\n";
+}
+
+labtest::FootingResult run_bed(const std::string& text) {
+  const auto cfg = scene::parse_scene_text(text, "similar.yaml");
+  RunOptions opt;
+  opt.track_dissipation = false;
+  opt.tool_speed_bound = cfg.labtest->footing.speed;
+  Simulation sim(cfg, opt);
+  prepare_bed(sim, cfg);
+  return labtest::analyse_footing(*cfg.labtest, labtest::run_footing(sim, *cfg.labtest));
+}
+
+// Mean of a field component over the cells whose centres lie in [x0, x1] x [z0, z1], by grains.
+double field_mean(const labtest::DisplacementField& f, const std::vector<double>& u, double x0, double x1, double z0,
+                  double z1) {
+  double sum = 0;
+  long n = 0;
+  for (int k = 0; k < f.nz; ++k)
+    for (int i = 0; i < f.nx; ++i) {
+      const double x = f.x0 + (i + 0.5) * f.cell, z = f.z0 + (k + 0.5) * f.cell;
+      const int c = k * f.nx + i;
+      if (x < x0 || x > x1 || z < z0 || z > z1 || f.count[c] == 0) continue;
+      sum += u[c] * f.count[c];
+      n += f.count[c];
+    }
+  return n ? sum / static_cast<double>(n) : 0.0;
+}
+
+TEST(LabtestFooting, UltimateLoadGrowsAsGammaBNGammaBetweenSimilarBeds) {
+  // Terzaghi's q_u = 0.5 gamma B N_gamma with N_gamma a function of the soil alone: a bed four
+  // times larger in every length (B too) carries four times the pressure, so q_u(4B) / q_u(B) = 4.
+  // The figure is 30 %; the similar beds meet it to within 1 %, and N_gamma is the same:
+  // the engine and the test have no length scale of their own (at a fixed grain size q_u grows
+  // far less than B at these B / d; docs/lab-tests.md).
+  const labtest::FootingResult small = run_bed(similar_bed(1));
+  const labtest::FootingResult large = run_bed(similar_bed(4));
+  const double ratio = large.ultimate.q / small.ultimate.q;
+  EXPECT_NEAR(ratio / 4, 1.0, 0.3);
+  EXPECT_NEAR(ratio / 4, 1.0, 0.01) << small.ultimate.q << " Pa, " << large.ultimate.q << " Pa";
+  EXPECT_NEAR(large.n_gamma / small.n_gamma, 1.0, 0.01);
+  EXPECT_NEAR(large.run.bed.unit_weight / small.run.bed.unit_weight, 1.0, 1e-9);
+  for (const labtest::FootingResult* r : {&small, &large}) {
+    const auto& rows = r->run.rows;
+    const double b = r->run.width;
+    // Frictional discs (mu 0.5, rolling 0.1): N_gamma of a dense sand, 20 to 45 degrees by Meyerhof.
+    EXPECT_GT(r->n_gamma, labtest::bearing_factor_ngamma(labtest::NGammaFormula::meyerhof, 20 * kRad));
+    EXPECT_LT(r->n_gamma, labtest::bearing_factor_ngamma(labtest::NGammaFormula::meyerhof, 45 * kRad));
+    // Set on the highest grain, the footing starts unloaded; q then rises monotonically until it
+    // first carries a quarter of q_u (beyond, six grains under the footing give way in slips).
+    EXPECT_EQ(rows.front().force, 0.0);
+    ASSERT_GE(rows.size(), 3u);
+    EXPECT_GT(rows[1].pressure, 0.0);
+    for (std::size_t k = 1; k < rows.size() && rows[k - 1].pressure < 0.25 * r->ultimate.q; ++k)
+      EXPECT_GT(rows[k].pressure, rows[k - 1].pressure) << "s/B = " << rows[k].relative_settlement;
+    // The mechanism at q_u: the grains under the footing go down with it, those beside it are
+    // pushed outward (general shear: Prandtl's wedge and the passive zones).
+    const labtest::DisplacementField& f = r->run.fields.at(r->ultimate.row);
+    const double xc = r->run.centre, zb = r->run.bed.contact_level;
+    const double s = rows.at(r->ultimate.row).settlement;
+    EXPECT_LT(field_mean(f, f.uz, xc - 0.5 * b, xc + 0.5 * b, zb - 0.5 * b, zb), -0.1 * s);
+    EXPECT_GT(field_mean(f, f.ux, xc + 0.5 * b, xc + 1.5 * b, zb - 0.5 * b, zb), 0.1 * s);
+    EXPECT_LT(field_mean(f, f.ux, xc - 1.5 * b, xc - 0.5 * b, zb - 0.5 * b, zb), -0.1 * s);
+  }
+}
+
 }  // namespace
 }  // namespace soil_dem
