@@ -71,7 +71,7 @@ TEST(LabtestFootingCli, WritesCurveAndMechanismAndRefusesBadInput) {
   std::getline(csv, header);
   std::getline(csv, first);
   EXPECT_EQ(header, "settlement_m,settlement_over_B,force_N,horizontal_force_N,q_Pa,q_over_gamma_B,time_s");
-  EXPECT_EQ(first, "0,0,0,0,0,0,0");  // set on the highest grain: no load yet
+  EXPECT_EQ(first, "0,0,0,0,0,0,0");  // the step before the first contact: no load
   // The plot script reads what the run wrote (skipped where matplotlib or h5py is missing).
   const std::string plot = std::string("/usr/bin/python3 '") + SOIL_DEM_SOURCE_DIR + "/scripts/plot_footing.py' '" + dir + "/out' > /dev/null";
   if (std::system("/usr/bin/python3 -c 'import h5py, matplotlib' 2>/dev/null") == 0) {

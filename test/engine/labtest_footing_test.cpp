@@ -119,6 +119,8 @@ TEST(LabtestFooting, SceneSectionNamesKeyAndRange) {
   EXPECT_DOUBLE_EQ(cfg.labtest->footing.max_settlement, 0.2);
   EXPECT_EQ(cfg.labtest->footing.n_gamma, labtest::NGammaFormula::meyerhof);
   EXPECT_FALSE(cfg.labtest->footing.friction_angle);
+  // A third of the bin's width is allowed (0.36 m - 0.12 m, halved, is not exactly 0.12 m in binary).
+  EXPECT_EQ(load_error(bed_scene(kHead + "width: 0.12, speed: 0.01}\n")), "(no error)");
   // Wider than the bin, or too close to its walls: the figures are named.
   EXPECT_THAT(load_error(bed_scene(kHead + "width: 0.4, speed: 0.01}\n")),
               HasSubstr("footing.yaml: labtest.width: footing width 0.4 m leaves -0.02 m to each wall of bin 'bin'"
@@ -236,7 +238,7 @@ TEST(LabtestFooting, UltimateLoadGrowsAsGammaBNGammaBetweenSimilarBeds) {
     // Frictional discs (mu 0.5, rolling 0.1): N_gamma of a dense sand, 20 to 45 degrees by Meyerhof.
     EXPECT_GT(r->n_gamma, labtest::bearing_factor_ngamma(labtest::NGammaFormula::meyerhof, 20 * kRad));
     EXPECT_LT(r->n_gamma, labtest::bearing_factor_ngamma(labtest::NGammaFormula::meyerhof, 45 * kRad));
-    // Set on the highest grain, the footing starts unloaded; q then rises monotonically until it
+    // From its first contact, q rises monotonically until it
     // first carries a quarter of q_u (beyond, six grains under the footing give way in slips).
     EXPECT_EQ(rows.front().force, 0.0);
     ASSERT_GE(rows.size(), 3u);
@@ -246,7 +248,7 @@ TEST(LabtestFooting, UltimateLoadGrowsAsGammaBNGammaBetweenSimilarBeds) {
     // The mechanism at q_u: the grains under the footing go down with it, those beside it are
     // pushed outward (general shear: Prandtl's wedge and the passive zones).
     const labtest::DisplacementField& f = r->run.fields.at(r->ultimate.row);
-    const double xc = r->run.centre, zb = r->run.bed.contact_level;
+    const double xc = r->run.centre, zb = r->run.base_level;
     const double s = rows.at(r->ultimate.row).settlement;
     EXPECT_LT(field_mean(f, f.uz, xc - 0.5 * b, xc + 0.5 * b, zb - 0.5 * b, zb), -0.1 * s);
     EXPECT_GT(field_mean(f, f.ux, xc + 0.5 * b, xc + 1.5 * b, zb - 0.5 * b, zb), 0.1 * s);

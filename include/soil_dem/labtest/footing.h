@@ -13,9 +13,10 @@
 
 namespace soil_dem::labtest {
 
-// One row: means over the steps since the previous row (row 0: the footing set on the bed).
+// One row: means over the steps since the previous row (row 0: the step before the footing's first
+// contact with a grain, no load).
 struct FootingRow {
-  double settlement = 0;           // m, s: the base below the top of the highest grain under it
+  double settlement = 0;           // m, s: the base below its height at the first contact
   double relative_settlement = 0;  // -, s / B
   double force = 0;                // N, vertical load of the grains on the footing (up positive)
   double horizontal_force = 0;     // N, x component (zero for a symmetric mechanism)
@@ -41,7 +42,7 @@ struct FootingBed {
   double porosity = 0;      // -, in the window (plane strain: area porosity)
   double x_min = 0, x_max = 0, floor = 0;  // m, the bin's inner faces
   double surface = 0;       // m, mean height of the bed's top across the bin
-  double contact_level = 0; // m, top of the highest grain under the footing: s = 0 there
+  double contact_level = 0; // m, where the base or a corner touches the highest grain under it
 };
 
 struct FootingRun {
@@ -49,6 +50,8 @@ struct FootingRun {
   double width = 0;            // m, B
   double speed = 0;            // m/s
   double centre = 0;           // m, x of the footing's axis
+  double base_level = 0;       // m, z of the base at s = 0: the step before the first contact
+  double approach = 0;         // m, travel from the highest grain's top to the first contact
   double inertial_number = 0;  // -, (v / B) d sqrt(rho_s / (gamma B)): gamma B the overburden at depth B
   double froude = 0;           // -, v / sqrt(g B)
   long steps = 0;

@@ -199,6 +199,22 @@ FootingRun run_footing(Simulation& sim, const LabtestConfig& cfg,
   });
   // The neighbour list's tool candidates are gathered at a rebuild: one now, with the footing in.
   sim.particles_edited();
+  // The approach: the highest grain may be a rattler that rolls aside, or one still hopping
+  // after the deposition, so the settlement counts from the first contact, not from the level
+  // measured. The state of the step before it is s = 0, with no load.
+  const double dt = sim.dt();
+  for (;;) {
+    if (!sim.tools()[tool].contacts.empty()) break;
+    if (z_start - sim.tools()[tool].state().T_world_body.translation().z() > f.max_settlement * f.width)
+      throw Error("labtest.width: the footing touched no grain within " + fmt(f.max_settlement * f.width) +
+                  " m (max_settlement) below the top of the highest grain under it");
+    sim.step();
+    ++run.steps;
+  }
+  const double z_first = sim.tools()[tool].state().T_world_body.translation().z() + v * dt;
+  const double t_first = sim.time() - dt;
+  run.approach = z_start - z_first;
+  run.base_level = z_first;
 
   // Grid of the displacement field, over the bin and the bed's depth.
   DisplacementField grid;
@@ -246,13 +262,13 @@ FootingRun run_footing(Simulation& sim, const LabtestConfig& cfg,
   auto now = [&] {
     FootingRow r;
     const ToolBody& t = sim.tools()[tool];
-    r.settlement = z_start - t.state().T_world_body.translation().z();
+    r.settlement = z_first - t.state().T_world_body.translation().z();
     r.force = t.force_world.z();
     r.horizontal_force = t.force_world.x();
-    r.time = sim.time() - t0;
+    r.time = sim.time() - t_first;
     return r;
   };
-  finish(now());
+  finish(FootingRow{});
 
   RowSums acc;
   double last = 0;

@@ -86,8 +86,10 @@ std::string format_footing(const FootingResult& r) {
                 (bed.surface - bed.floor) * 1e3, bed.thickness * 1e3);
   o << buf;
   std::snprintf(buf, sizeof buf,
-                "  footing B %.4g mm at %.4g mm/s: inertial number %.3g, v/sqrt(gB) %.3g; %zu rows, %ld steps\n",
-                run.width * 1e3, run.speed * 1e3, run.inertial_number, run.froude, run.rows.size(), run.steps);
+                "  footing B %.4g mm at %.4g mm/s: inertial number %.3g, v/sqrt(gB) %.3g; first contact %.3g mm below"
+                " the highest grain's top; %zu rows, %ld steps\n",
+                run.width * 1e3, run.speed * 1e3, run.inertial_number, run.froude, run.approach * 1e3, run.rows.size(),
+                run.steps);
   o << buf;
   std::snprintf(buf, sizeof buf, "  q_u %.5g kPa (%s at s/B = %.4f), q_u/(gamma B) %.4g\n", r.ultimate.q * 1e-3,
                 r.ultimate.peak ? "peak" : "no peak: q", r.ultimate.settlement,
@@ -140,6 +142,7 @@ std::vector<std::string> write_footing(const std::string& dir, const FootingResu
     out << "unit_weight," << bed.unit_weight << ",N/m^3\n";
     out << "porosity," << bed.porosity << ",1\n";
     out << "bed_depth," << bed.surface - bed.floor << ",m\n";
+    out << "approach," << run.approach << ",m\n";
     out << "q_u," << r.ultimate.q << ",Pa\n";
     out << "settlement_over_B_at_q_u," << r.ultimate.settlement << ",1\n";
     out << "q_u_is_peak," << (r.ultimate.peak ? 1 : 0) << ",1\n";
@@ -198,7 +201,7 @@ std::vector<std::string> write_footing(const std::string& dir, const FootingResu
     f.attr(g, "settlement_m", run.rows.at(r.ultimate.row).settlement);
     f.attr(g, "cell_m", d.cell);
     f.attr(g, "footing_centre_x_m", run.centre);
-    f.attr(g, "footing_base_z_m", bed.contact_level);
+    f.attr(g, "footing_base_z_m", run.base_level);
     f.attr(g, "description", "mean grain displacement since the loading began, by grain position then");
     std::vector<double> x, z, count;
     for (int i = 0; i < d.nx; ++i) x.push_back(d.x0 + (i + 0.5) * d.cell);

@@ -1796,7 +1796,8 @@ void check_footing(const SceneConfig& scene) {
                 "box '" + f.bin + "' must be open at the top: list its faces without zmax");
   const double bin_width = box->max.x - box->min.x;
   const double clearance = 0.5 * (bin_width - f.width);
-  if (clearance < f.width)
+  // A relative tolerance: 0.3 m less 0.1 m, halved, is 0.0999... m in binary.
+  if (clearance < f.width * (1 - 1e-9))
     throw_error(scene.source, "labtest.width",
                 "footing width " + format_number(f.width) + " m leaves " + format_number(clearance) +
                     " m to each wall of bin '" + f.bin + "' (x from " + format_number(box->min.x) + " to " +
