@@ -37,10 +37,11 @@ struct DisplacementField {
 // The prepared bed as the footing finds it.
 struct FootingBed {
   GrainStats grains;
-  double thickness = 0;     // m, t: plane strain the mean grain diameter, 3-D the bin's y extent
+  double thickness = 0;     // m, t: plane strain the mean grain diameter, 3-D the bin box's y extent
   double unit_weight = 0;   // N/m^3, gamma = g M / (A t) of the grains in the measuring window
   double porosity = 0;      // -, in the window (plane strain: area porosity)
   double x_min = 0, x_max = 0, floor = 0;  // m, the bin's inner faces
+  double y_mid = 0;         // m, middle of the bin's y extent (the strip's axis; plane strain 0)
   double surface = 0;       // m, mean height of the bed's top across the bin
   double contact_level = 0; // m, where the base or a corner touches the highest grain under it
 };

@@ -58,6 +58,13 @@ tool::TriangleMesh footing_box(double b, double length, double h, double rs) {
   return m;
 }
 
+const scene::BoxWall& bin_box(const Simulation& sim, const std::string& bin) {
+  for (const scene::WallConfig& w : sim.scene().walls)
+    if (w.name == bin)
+      if (const auto* b = std::get_if<scene::BoxWall>(&w.geometry)) return *b;
+  throw Error("labtest.bin: no box wall '" + bin + "'");
+}
+
 MaterialId material_id(const Simulation& sim, const std::string& name) {
   const auto& mats = sim.scene().materials;
   for (std::size_t k = 0; k < mats.size(); ++k)
@@ -74,11 +81,11 @@ FootingBed measure_bed(const Simulation& sim, const FootingConfig& f, double cen
   bed.floor = face(walls, f.bin, "zmin").point.z();
   bed.grains = grain_stats(sim.particles(), false, 0);
   const double d = bed.grains.mean_diameter;
-  if (plane) {
-    bed.thickness = d;
-  } else {
-    bed.thickness = face(walls, f.bin, "ymax").point.y() - face(walls, f.bin, "ymin").point.y();
-  }
+  // 3-D: the box's y extent, whichever walls hold the grains there (smooth sides may be another
+  // wall's faces).
+  const scene::BoxWall& box = bin_box(sim, f.bin);
+  bed.thickness = plane ? d : box.max.y - box.min.y;
+  bed.y_mid = plane ? 0.0 : 0.5 * (box.min.y + box.max.y);
   const ParticleState& ps = sim.particles();
   // The mean surface: the top of the highest grain in each column two diameters wide.
   const int columns = std::max(1, static_cast<int>((bed.x_max - bed.x_min) / (2 * d)));
@@ -187,13 +194,11 @@ FootingRun run_footing(Simulation& sim, const LabtestConfig& cfg,
                 material_id(sim, f.material));
   const double t0 = sim.time();
   const double z_start = bed.contact_level;
-  const Vec3 y_mid(0, sim.scene().simulation.plane_strain ? 0.0 : 0.5 * (face(sim.walls(), f.bin, "ymin").point.y() +
-                                                                          face(sim.walls(), f.bin, "ymax").point.y()), 0);
-  const double xc = run.centre, v = f.speed;
+  const double yc = bed.y_mid, xc = run.centre, v = f.speed;
   const std::size_t tool = sim.add_tool(std::move(body), [=](double t) {
     ToolState s;
     s.T_world_body = Eigen::Isometry3d::Identity();
-    s.T_world_body.translation() = Vec3(xc, y_mid.y(), z_start - v * std::max(0.0, t - t0));
+    s.T_world_body.translation() = Vec3(xc, yc, z_start - v * std::max(0.0, t - t0));
     s.v_world = Vec3(0, 0, -v);
     return s;
   });
@@ -203,16 +208,19 @@ FootingRun run_footing(Simulation& sim, const LabtestConfig& cfg,
   // after the deposition, so the settlement counts from the first contact, not from the level
   // measured. The state of the step before it is s = 0, with no load.
   const double dt = sim.dt();
+  bool stepped = false;
   for (;;) {
+    // The grain that sets the level touches at zero overlap: a contact without load already.
     if (!sim.tools()[tool].contacts.empty()) break;
     if (z_start - sim.tools()[tool].state().T_world_body.translation().z() > f.max_settlement * f.width)
       throw Error("labtest.width: the footing touched no grain within " + fmt(f.max_settlement * f.width) +
                   " m (max_settlement) below the top of the highest grain under it");
     sim.step();
     ++run.steps;
+    stepped = true;
   }
-  const double z_first = sim.tools()[tool].state().T_world_body.translation().z() + v * dt;
-  const double t_first = sim.time() - dt;
+  const double z_first = sim.tools()[tool].state().T_world_body.translation().z() + (stepped ? v * dt : 0.0);
+  const double t_first = sim.time() - (stepped ? dt : 0.0);
   run.approach = z_start - z_first;
   run.base_level = z_first;
 

@@ -1786,11 +1786,11 @@ void check_footing(const SceneConfig& scene) {
   auto has = [&](BoxFace face) {
     return box->faces.empty() || std::find(box->faces.begin(), box->faces.end(), face) != box->faces.end();
   };
-  if (!has(BoxFace::xmin) || !has(BoxFace::xmax) || !has(BoxFace::zmin) ||
-      (!plane && (!has(BoxFace::ymin) || !has(BoxFace::ymax))))
-    throw_error(scene.source, "labtest.bin",
-                "box '" + f.bin + "' must have the faces xmin, xmax, zmin" +
-                    (plane ? std::string() : std::string(", ymin, ymax (3-D: the strip footing spans y)")));
+  // 3-D: the strip spans the box's y extent; the y faces may be another wall's (smooth sides).
+  if (!has(BoxFace::xmin) || !has(BoxFace::xmax) || !has(BoxFace::zmin))
+    throw_error(scene.source, "labtest.bin", "box '" + f.bin + "' must have the faces xmin, xmax, zmin");
+  if (!plane && !(box->max.y > box->min.y))
+    throw_error(scene.source, "labtest.bin", "box '" + f.bin + "' needs a y extent (3-D: the strip's length)");
   if (has(BoxFace::zmax))
     throw_error(scene.source, "labtest.bin",
                 "box '" + f.bin + "' must be open at the top: list its faces without zmax");
