@@ -5,6 +5,7 @@
 // grows with B as Terzaghi's 0.5 gamma B N_gamma predicts.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <stdlib.h>
 #include <sys/wait.h>
 
@@ -156,6 +157,67 @@ TEST(LabtestFooting, SceneSectionNamesKeyAndRange) {
   EXPECT_THAT(load_error(undeposited), HasSubstr("labtest.kind: footing needs a prepared bed"));
 }
 
+
+// An HDF5 file holding one double at each of `paths` (groups created on the way).
+void write_doubles(const std::string& file, const std::vector<std::pair<std::string, double>>& paths) {
+  const hid_t f = H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+  H5Pset_create_intermediate_group(lcpl, 1);
+  for (const auto& [path, v] : paths) {
+    const hsize_t one = 1;
+    const hid_t space = H5Screate_simple(1, &one, nullptr);
+    const hid_t d = H5Dcreate2(f, path.c_str(), H5T_IEEE_F64LE, space, lcpl, H5P_DEFAULT, H5P_DEFAULT);
+    H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &v);
+    H5Dclose(d);
+    H5Sclose(space);
+  }
+  H5Pclose(lcpl);
+  H5Fclose(f);
+}
+
+TEST(LabtestFooting, ComparesWithTheFrictionAngleOfABiaxialRun) {
+  std::string dir = (fs::temp_directory_path() / "soil_dem_footing_phi_XXXXXX").string();
+  ASSERT_NE(mkdtemp(dir.data()), nullptr);
+  // The layout write_results gives a biaxial run: the envelope with two pressures or more, the
+  // one test's peak angle otherwise.
+  write_doubles(dir + "/two.h5", {{"fit/mohr_coulomb_peak_phi_rad", 0.6}, {"tests/0/fit/phi_peak_rad", 0.7}});
+  write_doubles(dir + "/one.h5", {{"tests/0/fit/phi_peak_rad", 0.5}});
+  write_doubles(dir + "/other.h5", {{"something/else", 1.0}});
+  EXPECT_DOUBLE_EQ(labtest::biaxial_friction_angle(dir + "/two.h5"), 0.6);
+  EXPECT_DOUBLE_EQ(labtest::biaxial_friction_angle(dir + "/one.h5"), 0.5);
+  try {
+    labtest::biaxial_friction_angle(dir + "/other.h5");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("labtest.friction_angle_from: " + dir + "/other.h5: not the results of"));
+  }
+  // A synthetic run: q_u = 0.5 gamma B N with N = Meyerhof's at 0.6 rad, a peak.
+  labtest::LabtestConfig cfg;
+  cfg.kind = labtest::LabtestKind::footing;
+  cfg.footing.friction_angle_from = dir + "/two.h5";
+  labtest::FootingRun run;
+  run.width = 0.1;
+  run.bed.unit_weight = 15e3;
+  const double n = labtest::bearing_factor_ngamma(labtest::NGammaFormula::meyerhof, 0.6);
+  const double qu = 0.5 * 15e3 * 0.1 * n;
+  for (double f : {0.0, 0.5, 1.0, 0.8, 0.7}) {
+    labtest::FootingRow r;
+    r.relative_settlement = 0.05 * run.rows.size();
+    r.pressure = f * qu;
+    run.rows.push_back(r);
+  }
+  run.fields.resize(run.rows.size());
+  const labtest::FootingResult r = labtest::analyse_footing(cfg, run);
+  EXPECT_TRUE(r.ultimate.peak);
+  EXPECT_NEAR(r.n_gamma, n, 1e-9 * n);
+  ASSERT_TRUE(r.friction_angle);
+  EXPECT_DOUBLE_EQ(*r.friction_angle, 0.6);
+  EXPECT_EQ(r.friction_angle_source, dir + "/two.h5");
+  EXPECT_NEAR(r.q_u_formula, qu, 1e-9 * qu);
+  EXPECT_NEAR(r.back_friction_angle, 0.6, 1e-9);
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+}
 
 // The bed of 400 discs (8-12 mm, about 0.16 m deep in a bin 0.24 m wide) and a footing of B = 0.06 m
 // (B / d = 6), every length times `scale`: with the contact stiffness times scale^2, the energy
