@@ -210,7 +210,7 @@ FootingRun run_footing(Simulation& sim, const LabtestConfig& cfg,
   const double dt = sim.dt();
   bool stepped = false;
   for (;;) {
-    // The grain that sets the level touches at zero overlap: a contact without load already.
+    // The grain that sets the level may already touch, at zero overlap and without load.
     if (!sim.tools()[tool].contacts.empty()) break;
     if (z_start - sim.tools()[tool].state().T_world_body.translation().z() > f.max_settlement * f.width)
       throw Error("labtest.width: the footing touched no grain within " + fmt(f.max_settlement * f.width) +
