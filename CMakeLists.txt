@@ -85,6 +85,7 @@ find_package(OpenMP REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(orocos_kdl REQUIRED)
 find_package(assimp REQUIRED)
+find_package(NLopt REQUIRED)   # calibration's derivative-free optimiser (libnlopt-dev)
 
 if(TARGET yaml-cpp::yaml-cpp)          # yaml-cpp >= 0.8
   set(SOIL_DEM_YAML_CPP yaml-cpp::yaml-cpp)
@@ -138,7 +139,7 @@ target_link_libraries(soil_dem_engine PUBLIC
   ${SOIL_DEM_YAML_CPP}
   ${SOIL_DEM_HDF5_LIBRARIES}
   OpenMP::OpenMP_CXX)
-target_link_libraries(soil_dem_engine PRIVATE urdfdom::urdfdom_model ${orocos_kdl_LIBRARIES} assimp::assimp)
+target_link_libraries(soil_dem_engine PRIVATE urdfdom::urdfdom_model ${orocos_kdl_LIBRARIES} assimp::assimp NLopt::nlopt)
 
 # ---------------------------------------------------------------------------------------------
 # Command-line tool `soil_dem` (run, check, bench, ...)
@@ -149,6 +150,7 @@ if(NOT SOIL_DEM_CLI_SOURCES)
 endif()
 add_executable(soil_dem ${SOIL_DEM_CLI_SOURCES})
 target_link_libraries(soil_dem PRIVATE soil_dem_engine)
+target_compile_definitions(soil_dem PRIVATE SOIL_DEM_SWEEP_RUNNER="${CMAKE_CURRENT_SOURCE_DIR}/scripts/sweep_runner.py")
 # Standalone build (cmake -S . -B build): the tool lands at build/bin/soil_dem. Inside a catkin
 # workspace it stays in the package's devel lib folder, where rosrun finds it.
 if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)

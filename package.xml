@@ -20,6 +20,8 @@
   <depend>liburdfdom-dev</depend>
   <depend>liborocos-kdl-dev</depend>
   <depend>assimp</depend>
+  <depend>libnlopt-dev</depend>
+  <exec_depend>python3-distributed</exec_depend>
 
   <!-- The ROS node (src/ros): keep in step with SOIL_DEM_ROS_COMPONENTS in CMakeLists.txt. -->
   <build_depend>message_generation</build_depend>

@@ -19,6 +19,7 @@ PACKAGES=(
   liburdfdom-dev liborocos-kdl-dev libconsole-bridge-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-h5py python3-numpy python3-yaml python3-matplotlib
+  libnlopt-dev python3-distributed
   time
 )
 VIEW_PACKAGES=(rviz xvfb imagemagick)

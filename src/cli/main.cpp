@@ -15,7 +15,9 @@ void usage(FILE* out) {
       "  soil_dem check SCENE.yaml [--set key.path=value ...]\n"
       "  soil_dem bench settle [--particles N] [--steps S] [--window W] [--threads T]\n"
       "  soil_dem labtest triaxial|biaxial|oedometer SCENE.yaml [--out DIR] [--set key.path=value ...] [--threads N]\n"
-      "exit codes: 0 ok, 1 usage, 2 bad input, 3 run stopped by a stability guard\n",
+      "  soil_dem calibrate TARGETS.yaml [--out DIR] [--jobs N] [--scheduler ADDR]\n"
+      "exit codes: 0 ok, 1 usage, 2 bad input, 3 run stopped by a stability guard,\n"
+      "            4 calibration budget spent before the targets were reached\n",
       out);
 }
 
@@ -34,6 +36,7 @@ int main(int argc, char** argv) {
   if (cmd == "check") return soil_dem::cli::check_command(args);
   if (cmd == "bench") return soil_dem::cli::bench_command(args);
   if (cmd == "labtest") return soil_dem::cli::labtest_command(args);
+  if (cmd == "calibrate") return soil_dem::cli::calibrate_command(args);
   std::fprintf(stderr, "soil_dem: unknown command '%s'\n", cmd.c_str());
   usage(stderr);
   return soil_dem::cli::kExitUsage;
