@@ -55,7 +55,10 @@ class DaskRunner:
     """Each job a task on the workers of a distributed scheduler (python3-distributed)."""
 
     def __init__(self, address):
+        import cloudpickle
         from distributed import Client  # only needed here: the local runner works without Dask
+        # Workers on other machines need not have this file: run_job travels by value.
+        cloudpickle.register_pickle_by_value(sys.modules[__name__])
         self.client = Client(address, timeout=30)
 
     def run(self, jobs):
