@@ -108,6 +108,25 @@ TEST(CalibrationOptimiser, TwoParametersOnALogScale) {
   EXPECT_NEAR(r.history[r.best].x[1] / truth[1], 1.0, 0.01);
 }
 
+TEST(CalibrationOptimiser, PowerLawModulusIsHitByTheFirstGuess) {
+  // E50 = 0.8 p (E / p)^0.6: scale invariant (a function of E / p), a power of E. The log-log
+  // first guess between the bounds lands on the target: bracket, then one search run.
+  cal::TargetsConfig c;
+  c.source = "t.yaml";
+  c.parameters.push_back({"E", "materials.0.youngs_modulus", 1e7, 1e9, cal::ParameterScale::log, {}});
+  const double p = 1e5;
+  auto e50 = [p](double e) { return 0.8 * p * std::pow(e / p, 0.6); };
+  c.targets.push_back({cal::Property::e50_Pa, e50(7.3e7), 1e-4 * e50(7.3e7), {}});
+  const cal::CalibrationResult r = cal::calibrate(c, [&](const std::vector<std::vector<double>>& pts) {
+    std::vector<cal::EvalResult> out;
+    for (const auto& x : pts) out.push_back({true, "", {e50(x[0])}, 0});
+    return out;
+  });
+  ASSERT_EQ(r.status, cal::Status::reached) << r.report;
+  EXPECT_EQ(r.history.size(), 3u);
+  EXPECT_NEAR(r.history[2].x[0] / 7.3e7, 1.0, 1e-6);
+}
+
 TEST(CalibrationOptimiser, RepeatedPointsComeFromTheCache) {
   auto c = one_parameter(phi_model(0.3));
   c.parameters[0].initial = 0.1;  // the first search point is the lower bound, already run

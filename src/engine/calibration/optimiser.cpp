@@ -225,10 +225,18 @@ CalibrationResult calibrate(const TargetsConfig& cfg, const BatchEvaluator& eval
       return out;
     }
     // One parameter: the first guess interpolates the first target between the two bounds (its
-    // figure is monotone there); with more, the middle of the box unless given.
+    // figure is monotone there); with more, the middle of the box unless given. On a log scale
+    // the interpolation is in log-log: a stiffness is a power of the micro modulus (Obermayr &
+    // Dressler n.d.: the response depends on E / p alone), which this then hits at once.
     if (n == 1 && !cfg.parameters[0].initial) {
-      const double f0 = loop.history()[idx[0]].result.figures[0], f1 = loop.history()[idx[1]].result.figures[0];
-      if (f1 != f0) u0[0] = std::clamp((cfg.targets[0].value - f0) / (f1 - f0), 0.05, 0.95);
+      double f0 = loop.history()[idx[0]].result.figures[0], f1 = loop.history()[idx[1]].result.figures[0];
+      double v = cfg.targets[0].value;
+      if (cfg.parameters[0].scale == ParameterScale::log && f0 > 0 && f1 > 0 && v > 0) {
+        f0 = std::log(f0);
+        f1 = std::log(f1);
+        v = std::log(v);
+      }
+      if (f1 != f0) u0[0] = std::clamp((v - f0) / (f1 - f0), 0.02, 0.98);
     }
     for (int i : idx)
       if (reached(cfg, loop.history()[i].result.figures)) u0.clear();  // a bound already fits
