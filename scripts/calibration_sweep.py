@@ -97,6 +97,11 @@ def plot(rows, out):
     ax2 = ax[1].twinx()
     ax2.semilogx([r["E"] * 1e-6 for r in s], [r["phi_peak_deg"] for r in s], "s--", color="C1", label="peak phi")
     ax2.set_ylabel("peak friction angle (deg)", color="C1")
+    # The same span as the friction plots' (about 25 deg), so that "hardly" reads as such.
+    mid = sum(r["phi_peak_deg"] for r in s) / len(s)
+    ax2.set_ylim(mid - 12.5, mid + 12.5)
+    ax2.legend(loc="lower right")
+    ax[1].legend(loc="upper left")
     fig.suptitle("biaxial test, 100 kPa: the modulus sets the initial slope, hardly the strength")
     fig.tight_layout()
     fig.savefig(os.path.join(out, "sweep_modulus.png"), dpi=110)
