@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -160,6 +161,49 @@ std::vector<std::vector<double>> corners(const TargetsConfig& cfg) {
   return pts;
 }
 
+
+// A stress or modulus is p times a function of E / p (Obermayr & Dressler n.d.), close to a
+// power law: its logarithm interpolates linearly in log E. Angles interpolate as they are.
+bool interpolate_log(Property p) { return p == Property::e50_Pa || p == Property::q_peak_Pa; }
+
+// First guess with 2-3 parameters: each target's figure interpolated multilinearly between the
+// bracket's corners (the figures are monotone and, seed 001, nearly separable: friction sets
+// the strength, the modulus the stiffness), and the objective of that surrogate minimised on a
+// grid of the unit cube. No runs: the corners are already paid for.
+std::vector<double> surrogate_guess(const TargetsConfig& cfg, const std::vector<const Evaluation*>& corner) {
+  const std::size_t n = cfg.parameters.size();
+  const int steps = n == 2 ? 100 : 40;
+  std::vector<double> best(n, 0.5), u(n);
+  double best_obj = std::numeric_limits<double>::infinity();
+  std::vector<int> i(n, 0);
+  while (true) {
+    for (std::size_t d = 0; d < n; ++d) u[d] = static_cast<double>(i[d]) / steps;
+    double obj = 0;
+    for (std::size_t k = 0; k < cfg.targets.size(); ++k) {
+      const bool lg = interpolate_log(cfg.targets[k].property);
+      double f = 0;
+      for (std::size_t m = 0; m < corner.size(); ++m) {
+        double w = 1;
+        for (std::size_t d = 0; d < n; ++d) w *= (m >> d) & 1 ? u[d] : 1 - u[d];
+        const double v = corner[m]->result.figures[k];
+        f += w * (lg ? std::log(std::max(v, 1e-300)) : v);
+      }
+      if (lg) f = std::exp(f);
+      const double r = (f - cfg.targets[k].value) / cfg.targets[k].tolerance;
+      obj += r * r;
+    }
+    if (obj < best_obj) {
+      best_obj = obj;
+      best = u;
+    }
+    std::size_t d = 0;
+    while (d < n && ++i[d] > steps) i[d++] = 0;
+    if (d == n) break;
+  }
+  for (double& b : best) b = std::clamp(b, 0.02, 0.98);
+  return best;
+}
+
 }  // namespace
 
 double objective(const TargetsConfig& cfg, const std::vector<double>& figures) {
@@ -225,7 +269,7 @@ CalibrationResult calibrate(const TargetsConfig& cfg, const BatchEvaluator& eval
       return out;
     }
     // One parameter: the first guess interpolates the first target between the two bounds (its
-    // figure is monotone there); with more, the middle of the box unless given. On a log scale
+    // figure is monotone there); with more, the bracket's surrogate. On a log scale
     // the interpolation is in log-log: a stiffness is a power of the micro modulus (Obermayr &
     // Dressler n.d.: the response depends on E / p alone), which this then hits at once.
     if (n == 1 && !cfg.parameters[0].initial) {
@@ -237,6 +281,13 @@ CalibrationResult calibrate(const TargetsConfig& cfg, const BatchEvaluator& eval
         v = std::log(v);
       }
       if (f1 != f0) u0[0] = std::clamp((v - f0) / (f1 - f0), 0.02, 0.98);
+    }
+    if (n > 1) {
+      std::vector<const Evaluation*> corner;
+      for (int i : idx) corner.push_back(&loop.history()[i]);
+      const std::vector<double> g = surrogate_guess(cfg, corner);
+      for (std::size_t d = 0; d < n; ++d)
+        if (!cfg.parameters[d].initial) u0[d] = g[d];
     }
     for (int i : idx)
       if (reached(cfg, loop.history()[i].result.figures)) u0.clear();  // a bound already fits
