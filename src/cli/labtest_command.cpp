@@ -8,6 +8,7 @@
 #include <string>
 
 #include "commands.h"
+#include "labtest_direct_shear.h"
 #include "labtest_oedometer.h"
 #include "options.h"
 #include "progress.h"
@@ -24,10 +25,11 @@ int labtest_command(const std::vector<std::string>& raw) {
   try {
     args = parse_args(raw, {"out", "set", "threads"});
     if (args.positional.size() != 2)
-      throw std::invalid_argument("labtest needs KIND (triaxial, biaxial or oedometer) and SCENE.yaml");
-    if (args.positional[0] != "triaxial" && args.positional[0] != "biaxial" && args.positional[0] != "oedometer")
+      throw std::invalid_argument("labtest needs KIND (triaxial, biaxial, oedometer or direct_shear) and SCENE.yaml");
+    if (args.positional[0] != "triaxial" && args.positional[0] != "biaxial" && args.positional[0] != "oedometer" &&
+        args.positional[0] != "direct_shear")
       throw std::invalid_argument("unknown lab test '" + args.positional[0] +
-                                  "' (allowed: triaxial, biaxial, oedometer)");
+                                  "' (allowed: triaxial, biaxial, oedometer, direct_shear)");
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "soil_dem labtest: %s\n", e.what());
     return kExitUsage;
@@ -48,6 +50,7 @@ int labtest_command(const std::vector<std::string>& raw) {
     opt.track_dissipation = false;
     const std::string out_dir = args.value("out", "out/" + (cfg.name.empty() ? "labtest" : cfg.name));
     if (lt.kind == labtest::LabtestKind::oedometer) return labtest_oedometer(cfg, path, out_dir, opt);
+    if (lt.kind == labtest::LabtestKind::direct_shear) return labtest_direct_shear(cfg, path, out_dir, opt);
     std::vector<labtest::TestRun> runs;
     double wall_total = 0;
     for (std::size_t k = 0; k < lt.confining_pressures.size(); ++k) {

@@ -7,17 +7,19 @@
 #include <string>
 #include <vector>
 
+#include "soil_dem/labtest/direct_shear_config.h"
 #include "soil_dem/labtest/oedometer_config.h"
 
 namespace soil_dem::labtest {
 
-enum class LabtestKind { triaxial, biaxial, oedometer };
+enum class LabtestKind { triaxial, biaxial, oedometer, direct_shear };
 
 inline const char* kind_name(LabtestKind k) {
   switch (k) {
     case LabtestKind::triaxial: return "triaxial";
     case LabtestKind::biaxial: return "biaxial";
     case LabtestKind::oedometer: return "oedometer";
+    case LabtestKind::direct_shear: return "direct_shear";
   }
   return "?";
 }
@@ -55,6 +57,8 @@ struct LabtestConfig {
   // kind oedometer only: its own keys; cell, confining_pressures and the axial strain keys are
   // the element tests' and unused by it.
   OedometerConfig oedometer;
+  // kind direct_shear only: its own keys (residual_fraction and the common keys are shared).
+  DirectShearConfig direct_shear;
 };
 
 }  // namespace soil_dem::labtest

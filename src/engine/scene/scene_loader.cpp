@@ -1617,12 +1617,47 @@ void read_oedometer(MapReader& m, labtest::LabtestConfig& c) {
   read_labtest_common(m, c);
 }
 
+// Direct shear (docs/lab-tests.md): the cap, the split box, the normal stresses, the lower
+// half's speed and travel.
+void read_direct_shear(MapReader& m, labtest::LabtestConfig& c) {
+  labtest::DirectShearConfig& d = c.direct_shear;
+  d.top = m.get("top").name();
+  {
+    MapReader b(m.get("box"));
+    d.box.length = b.number("length", Range::greater(0));
+    d.box.width = b.number("width", Range::greater(0));
+    d.box.lower_height = b.number("lower_height", Range::greater(0));
+    d.box.upper_height = b.number("upper_height", Range::greater(0));
+    b.finish();
+  }
+  d.gap = m.number_or("gap", d.gap, Range::at_least(0));
+  for (const Value& item : m.get("normal_stresses").non_empty_list()) {
+    const double s = item.number(Range::greater(0));
+    if (!d.normal_stresses.empty() && s <= d.normal_stresses.back())
+      item.fail("value " + format_number(s) + " must be above the previous stress (strictly increasing)");
+    d.normal_stresses.push_back(s);
+  }
+  d.shear_speed = m.number("shear_speed", Range::greater(0));
+  d.max_displacement = m.number_or("max_displacement", 0.1 * d.box.length, Range::open_closed(0, 0.5 * d.box.length));
+  d.record_interval =
+      m.number_or("record_interval", d.max_displacement / 100, Range::open_closed(0, d.max_displacement / 10));
+  d.shear_band_thickness = m.number_or("shear_band_thickness", d.shear_band_thickness, Range::at_least(1));
+  c.residual_fraction = m.number_or("residual_fraction", c.residual_fraction, Range::open_closed(0, 0.5));
+  read_labtest_common(m, c);
+}
+
 std::shared_ptr<const labtest::LabtestConfig> read_labtest(const Value& v) {
   MapReader m(v);
   auto c = std::make_shared<labtest::LabtestConfig>();
   c->kind = m.get("kind").choice<labtest::LabtestKind>({{"triaxial", labtest::LabtestKind::triaxial},
                                                          {"biaxial", labtest::LabtestKind::biaxial},
-                                                         {"oedometer", labtest::LabtestKind::oedometer}});
+                                                         {"oedometer", labtest::LabtestKind::oedometer},
+                                                         {"direct_shear", labtest::LabtestKind::direct_shear}});
+  if (c->kind == labtest::LabtestKind::direct_shear) {
+    read_direct_shear(m, *c);
+    m.finish();
+    return c;
+  }
   if (c->kind == labtest::LabtestKind::oedometer) {
     read_oedometer(m, *c);
     m.finish();
@@ -1725,10 +1760,37 @@ void check_oedometer_walls(const SceneConfig& scene) {
                 "each pointing into the sample)");
 }
 
+// The direct shear cap: a fixed plane facing down (-z) into the box, below the upper half's rim
+// and above the lower half's floor.
+void check_direct_shear_walls(const SceneConfig& scene) {
+  const labtest::DirectShearConfig& d = scene.labtest->direct_shear;
+  const WallConfig* w = find_wall(scene, d.top);
+  if (!w) {
+    std::vector<std::string> names;
+    for (const WallConfig& x : scene.walls) names.push_back(x.name);
+    throw_error(scene.source, "labtest.top", "unknown wall '" + d.top + "' (defined: " + join_quoted(names) + ")");
+  }
+  if (!std::holds_alternative<FixedMotion>(w->motion))
+    throw_error(scene.source, "labtest.top", "wall '" + d.top + "' must have no motion: the lab test drives the cap");
+  const auto* p = std::get_if<PlaneWall>(&w->geometry);
+  if (!p) throw_error(scene.source, "labtest.top", "wall '" + d.top + "' must be a plane");
+  if (to_vec3(p->normal).normalized().z() > -1 + 1e-9)
+    throw_error(scene.source, "labtest.top", "plane '" + d.top + "' must face down into the box (normal (0, 0, -1))");
+  const double rim = d.box.lower_height + d.gap + d.box.upper_height;
+  if (p->point.z <= d.box.lower_height + d.gap || p->point.z >= rim)
+    throw_error(scene.source, "labtest.top",
+                "plane '" + d.top + "' at z = " + format_number(p->point.z) +
+                    " m must lie inside the upper half, above the shear plane and below its rim (allowed: (" +
+                    format_number(d.box.lower_height + d.gap) + ", " + format_number(rim) + ") m)");
+  if (scene.simulation.plane_strain)
+    throw_error(scene.source, "labtest.kind", "direct_shear needs a 3-D sample (simulation.plane_strain is true)");
+}
+
 // The cell must be a box wall with all six faces, left to the test to drive.
 void check_labtest_cell(const SceneConfig& scene) {
   const labtest::LabtestConfig& c = *scene.labtest;
   if (c.kind == labtest::LabtestKind::oedometer) return check_oedometer_walls(scene);
+  if (c.kind == labtest::LabtestKind::direct_shear) return check_direct_shear_walls(scene);
   for (const WallConfig& w : scene.walls) {
     if (w.name != c.cell) continue;
     const auto* box = std::get_if<BoxWall>(&w.geometry);
