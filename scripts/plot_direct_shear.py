@@ -9,9 +9,9 @@ direct_shear_<k>.csv per normal stress (columns as written by
 src/engine/labtest/direct_shear_results.cpp: displacement_m, shear_force_N, ...,
 shear_stress_Pa, normal_stress_Pa, stress_ratio, dilation_m, ...), direct_shear_properties.csv
 and direct_shear_envelope.csv. DIR defaults to RUN. Writes
-    direct_shear_curves.png    shear stress tau (corrected area) and the cap's rise (dilation
-                               positive) against the horizontal displacement, one line per
-                               normal stress, peak marked, residual window shaded
+    direct_shear_curves.png    shear stress tau (corrected area), tau / sigma_n and the cap's
+                               rise (dilation positive) against the horizontal displacement, one line per
+                               normal stress, the peak (largest tau / sigma_n) marked
     direct_shear_envelope.png  peak and residual (sigma_n, tau) points with the fitted
                                Mohr-Coulomb lines
 Exits 1 when RUN holds no curve.
@@ -60,7 +60,7 @@ def main():
     env = {r["envelope"]: r for r in read_rows(env_path)} if os.path.isfile(env_path) else {}
     os.makedirs(out, exist_ok=True)
 
-    fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7, 7))
+    fig, (ax1, ax3, ax2) = plt.subplots(3, 1, sharex=True, figsize=(7, 9))
     for k, path in enumerate(paths):
         c = columns(read_rows(path))
         if not c:
@@ -71,10 +71,14 @@ def main():
         if k < len(props):
             p = props[k]
             ax1.plot([float(p["u_peak_m"]) * 1e3], [float(p["tau_peak_Pa"]) * 1e-3], "o", color=line.get_color())
+            ax3.plot([float(p["u_peak_m"]) * 1e3], [float(p["ratio_peak"])], "o", color=line.get_color())
+        ax3.plot(u, c["stress_ratio"], color=line.get_color())
         ax2.plot(u, c["dilation_m"] * 1e3, color=line.get_color())
     ax1.set_ylabel("shear stress tau (kPa, corrected area)")
     ax1.legend()
     ax1.grid(alpha=0.3)
+    ax3.set_ylabel("tau / sigma_n")
+    ax3.grid(alpha=0.3)
     ax2.set_xlabel("horizontal displacement u (mm)")
     ax2.set_ylabel("cap rise (mm, dilation > 0)")
     ax2.grid(alpha=0.3)

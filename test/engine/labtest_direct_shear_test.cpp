@@ -17,6 +17,7 @@
 #include "soil_dem/labtest/direct_shear.h"
 #include "soil_dem/labtest/direct_shear_results.h"
 #include "soil_dem/labtest/labtest_config.h"
+#include "soil_dem/labtest/shear_box.h"
 #include "soil_dem/scene/scene_loader.h"
 #include "soil_dem/sim/simulation.h"
 
@@ -142,6 +143,41 @@ TEST(LabtestDirectShearFit, PeakResidualAndEnvelopeOfKnownPoints) {
   const labtest::CoulombEnvelope one = labtest::fit_coulomb_envelope({1e5}, {0.5e5});
   EXPECT_FALSE(one.has_cohesion);
   EXPECT_NEAR(one.phi, std::atan(0.5), 1e-12);
+}
+
+// The halves' core meshes sit one sphero-radius behind the box's faces, the frames reach out
+// by their width, and every face's normal points into the box (or, for a frame, to the other
+// half).
+TEST(LabtestDirectShearBox, HalvesLieWhereTheBoxSays) {
+  labtest::ShearBoxConfig box{0.02, 0.03, 0.006, 0.01};
+  const double rs = 2e-4, frame = 3e-3, gap = 1e-4;
+  const tool::TriangleMesh lower = labtest::lower_half_mesh(box, rs, frame);
+  const tool::TriangleMesh upper = labtest::upper_half_mesh(box, gap, rs, frame);
+  EXPECT_EQ(lower.num_triangles(), 18u);  // 4 sides, floor, frame: 2 + 8 + 8
+  EXPECT_EQ(upper.num_triangles(), 16u);
+  EXPECT_NEAR(lower.bbox_min().x(), -(0.01 + rs + frame), 1e-15);
+  EXPECT_NEAR(lower.bbox_max().y(), 0.015 + rs + frame, 1e-15);
+  EXPECT_NEAR(lower.bbox_min().z(), -rs, 1e-15);
+  EXPECT_NEAR(lower.bbox_max().z(), 0.006 - rs, 1e-15);
+  EXPECT_NEAR(upper.bbox_min().z(), 0.006 + gap + rs, 1e-15);
+  EXPECT_NEAR(upper.bbox_max().z(), 0.006 + gap + 0.01 - rs, 1e-15);
+  for (const auto* m : {&lower, &upper})
+    for (std::size_t t = 0; t < m->num_triangles(); ++t) {
+      const Vec3 n = m->area_normal(t).normalized();
+      Vec3 centre = Vec3::Zero();
+      for (auto v : m->triangles[t]) centre += m->vertices[v] / 3.0;
+      if (std::abs(n.z()) > 0.5) {
+        // Floor and lower frame up, upper frame down.
+        EXPECT_NEAR(n.z(), m == &lower ? 1.0 : -1.0, 1e-12) << t;
+      } else {
+        EXPECT_LT(n.dot(Vec3(centre.x(), centre.y(), 0)), 0) << t;  // a side faces the axis
+      }
+    }
+  EXPECT_NEAR(lower.total_area(), 2 * (0.02 + 2 * rs + 0.03 + 2 * rs) * 0.006 +
+                                      (0.02 + 2 * rs) * (0.03 + 2 * rs) +
+                                      ((0.02 + 2 * rs + 2 * frame) * (0.03 + 2 * rs + 2 * frame) -
+                                       (0.02 + 2 * rs) * (0.03 + 2 * rs)),
+              1e-12);
 }
 
 RunOptions shear_options(const scene::SceneConfig& cfg) {

@@ -51,7 +51,7 @@ struct DirectShearRun {
   double area0 = 0;     // m^2, length x width
   double shear_speed = 0;  // m/s
   long steps = 0;          // of the shearing
-  double max_normal_error = 0;  // -, largest |N / (length width) - target| / target over the rows
+  double max_normal_error = 0;  // -, largest |N / (length width) - target| / target over the shearing rows
   std::vector<DirectShearRow> rows;
 };
 
@@ -65,7 +65,8 @@ double direct_shear_inertial_number(const Simulation& sim, const LabtestConfig& 
 // each row as it is made. Throws Error naming the key concerned: labtest.box.length/width (fewer
 // than kMinGrainsAcross grains across), labtest.box (grains outside the box), labtest.gap (grains
 // could pass it), labtest.consolidation.max_time (no consolidation in time), labtest.top (the
-// sample does not reach above the shear plane, or the cap leaves the upper half).
+// sample does not reach above the shear plane), labtest.box.upper_height (the cap nears the
+// upper rim), labtest.box (grains left the domain while shearing).
 DirectShearRun run_direct_shear(Simulation& sim, const LabtestConfig& cfg, double normal_stress,
                                 const std::function<void(const DirectShearRow&)>& on_row = {});
 

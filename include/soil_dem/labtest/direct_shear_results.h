@@ -10,14 +10,15 @@
 
 namespace soil_dem::labtest {
 
-// One curve's strength. Peak: the row of the largest tau (corrected area); residual: means over
-// the rows whose displacement is in the last residual_fraction of the travel.
+// One curve's strength. Peak: the row of the largest tau / sigma_n (stresses on the corrected
+// area); residual: means over the rows whose displacement is in the last residual_fraction of
+// the travel.
 struct DirectShearStrength {
   double normal_stress = 0;    // Pa, the target
-  double tau_peak = 0;         // Pa
+  double tau_peak = 0;         // Pa, tau at the peak row
   double sigma_peak = 0;       // Pa, sigma_n at that row
   double u_peak = 0;           // m, its displacement
-  double ratio_peak = 0;       // -, largest tau / sigma_n of the curve
+  double ratio_peak = 0;       // -, the largest tau / sigma_n of the curve
   double tau_residual = 0;     // Pa
   double sigma_residual = 0;   // Pa
   double ratio_residual = 0;   // -, mean tau / sigma_n over the residual rows

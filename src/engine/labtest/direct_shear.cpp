@@ -264,8 +264,9 @@ DirectShearRun run_direct_shear(Simulation& sim, const LabtestConfig& cfg, doubl
     r.stress_ratio = r.normal_force > 0 ? r.shear_force / r.normal_force : 0;
     r.inertial_number = r.normal_stress > 0 ? shear_inertial_number(ds, run.grains, r.normal_stress)
                                             : std::numeric_limits<double>::infinity();
-    run.max_normal_error =
-        std::max(run.max_normal_error, std::abs(r.normal_force / run.area0 - normal_stress) / normal_stress);
+    if (!run.rows.empty())
+      run.max_normal_error =
+          std::max(run.max_normal_error, std::abs(r.normal_force / run.area0 - normal_stress) / normal_stress);
     run.rows.push_back(r);
     if (on_row) on_row(r);
   };
@@ -286,6 +287,7 @@ DirectShearRun run_direct_shear(Simulation& sim, const LabtestConfig& cfg, doubl
   // servo's lag (servo.h).
   d.hold(normal_stress, true);
   d.start_shear(ds.shear_speed);
+  const long removed = sim.removed_particles();
   DirectShearRow sum;
   long n = 0;
   double last = 0;
@@ -323,6 +325,11 @@ DirectShearRun run_direct_shear(Simulation& sim, const LabtestConfig& cfg, doubl
                   " m; grains would escape: raise upper_height");
     if (end) break;
   }
+  // A grain that left the domain left the box: the curve would be that of another sample.
+  if (sim.removed_particles() > removed)
+    throw Error("labtest.box: " + std::to_string(sim.removed_particles() - removed) +
+                " grains left the box while shearing (through the gap or over the rim); lower labtest.gap or "
+                "raise labtest.box.upper_height");
   return run;
 }
 

@@ -43,12 +43,15 @@ DirectShearStrength fit_direct_shear_curve(const DirectShearRun& run, double res
   if (rows.size() < 3) throw Error("direct shear curve: fewer than 3 rows");
   DirectShearStrength s;
   s.normal_stress = run.normal_stress;
+  // The peak is where the mobilised friction tau / sigma_n = T / N is largest: under the cap's
+  // constant force both stresses grow with u on the corrected area, so the largest tau alone
+  // drifts towards the end of the travel (measured on the example: 4.5 mm against 1.4 mm).
   std::size_t peak = 1;
   for (std::size_t k = 1; k < rows.size(); ++k) {
-    if (rows[k].shear_stress > rows[peak].shear_stress) peak = k;
-    s.ratio_peak = std::max(s.ratio_peak, rows[k].stress_ratio);
+    if (rows[k].stress_ratio > rows[peak].stress_ratio) peak = k;
     s.max_inertial_number = std::max(s.max_inertial_number, rows[k].inertial_number);
   }
+  s.ratio_peak = rows[peak].stress_ratio;
   s.tau_peak = rows[peak].shear_stress;
   if (!(s.tau_peak > 0)) throw Error("direct shear curve: the sample never carried shear (peak tau <= 0)");
   s.sigma_peak = rows[peak].normal_stress;
