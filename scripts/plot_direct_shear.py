@@ -68,10 +68,11 @@ def main():
         u = c["displacement_m"] * 1e3
         label = f"sigma_n = {float(props[k]['normal_stress_Pa']) * 1e-3:g} kPa" if k < len(props) else path
         line, = ax1.plot(u, c["shear_stress_Pa"] * 1e-3, label=label)
-        if k < len(props):
-            p = props[k]
-            ax1.plot([float(p["u_peak_m"]) * 1e3], [float(p["tau_peak_Pa"]) * 1e-3], "o", color=line.get_color())
-            ax3.plot([float(p["u_peak_m"]) * 1e3], [float(p["ratio_peak"])], "o", color=line.get_color())
+        # The peak as the engine defines it (direct_shear_results.h): the row of the largest
+        # tau / sigma_n, row 0 (the consolidated state) excluded.
+        i = 1 + int(np.argmax(c["stress_ratio"][1:])) if len(u) > 1 else 0
+        ax1.plot([u[i]], [c["shear_stress_Pa"][i] * 1e-3], "o", color=line.get_color())
+        ax3.plot([u[i]], [c["stress_ratio"][i]], "o", color=line.get_color())
         ax3.plot(u, c["stress_ratio"], color=line.get_color())
         ax2.plot(u, c["dilation_m"] * 1e3, color=line.get_color())
     ax1.set_ylabel("shear stress tau (kPa, corrected area)")
