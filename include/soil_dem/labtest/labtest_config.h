@@ -8,11 +8,12 @@
 #include <vector>
 
 #include "soil_dem/labtest/footing_config.h"
+#include "soil_dem/labtest/direct_shear_config.h"
 #include "soil_dem/labtest/oedometer_config.h"
 
 namespace soil_dem::labtest {
 
-enum class LabtestKind { triaxial, biaxial, oedometer, footing };
+enum class LabtestKind { triaxial, biaxial, oedometer, footing, direct_shear };
 
 inline const char* kind_name(LabtestKind k) {
   switch (k) {
@@ -20,6 +21,7 @@ inline const char* kind_name(LabtestKind k) {
     case LabtestKind::biaxial: return "biaxial";
     case LabtestKind::oedometer: return "oedometer";
     case LabtestKind::footing: return "footing";
+    case LabtestKind::direct_shear: return "direct_shear";
   }
   return "?";
 }
@@ -59,6 +61,8 @@ struct LabtestConfig {
   OedometerConfig oedometer;
   // kind footing only: its own keys, with inertial_number_limit and refuse_dynamic.
   FootingConfig footing;
+  // kind direct_shear only: its own keys (residual_fraction and the common keys are shared).
+  DirectShearConfig direct_shear;
 };
 
 }  // namespace soil_dem::labtest
