@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "labtest_oedometer.h"
+#include "labtest_torsional.h"
 #include "options.h"
 #include "progress.h"
 #include "soil_dem/labtest/element_test.h"
@@ -24,10 +25,11 @@ int labtest_command(const std::vector<std::string>& raw) {
   try {
     args = parse_args(raw, {"out", "set", "threads"});
     if (args.positional.size() != 2)
-      throw std::invalid_argument("labtest needs KIND (triaxial, biaxial or oedometer) and SCENE.yaml");
-    if (args.positional[0] != "triaxial" && args.positional[0] != "biaxial" && args.positional[0] != "oedometer")
+      throw std::invalid_argument("labtest needs KIND (triaxial, biaxial, oedometer or torsional_shear) and SCENE.yaml");
+    if (args.positional[0] != "triaxial" && args.positional[0] != "biaxial" && args.positional[0] != "oedometer" &&
+        args.positional[0] != "torsional_shear")
       throw std::invalid_argument("unknown lab test '" + args.positional[0] +
-                                  "' (allowed: triaxial, biaxial, oedometer)");
+                                  "' (allowed: triaxial, biaxial, oedometer, torsional_shear)");
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "soil_dem labtest: %s\n", e.what());
     return kExitUsage;
@@ -48,6 +50,7 @@ int labtest_command(const std::vector<std::string>& raw) {
     opt.track_dissipation = false;
     const std::string out_dir = args.value("out", "out/" + (cfg.name.empty() ? "labtest" : cfg.name));
     if (lt.kind == labtest::LabtestKind::oedometer) return labtest_oedometer(cfg, path, out_dir, opt);
+    if (lt.kind == labtest::LabtestKind::torsional_shear) return labtest_torsional(cfg, path, out_dir, opt);
     std::vector<labtest::TestRun> runs;
     double wall_total = 0;
     for (std::size_t k = 0; k < lt.confining_pressures.size(); ++k) {

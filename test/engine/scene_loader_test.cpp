@@ -1028,7 +1028,7 @@ TEST(SceneWalls, MotionExactlyOneKind) {
   SceneText t;
   t.walls = one_wall("plane: {point: [0, 0, 0], normal: [0, 0, 1]},"
                      " motion: {velocity: [0, 0, 1], servo: {target_force: 1, gain: 1, max_speed: 1}}");
-  EXPECT_EQ(error_of(t.str()), "scene.yaml: walls.0.motion: exactly one of 'velocity', 'servo' is required");
+  EXPECT_EQ(error_of(t.str()), "scene.yaml: walls.0.motion: at most one of 'velocity', 'servo' may be given, got 'velocity', 'servo'");
 }
 
 TEST(SceneWalls, NamesUnique) {

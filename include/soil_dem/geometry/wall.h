@@ -22,9 +22,17 @@ struct Wall {
   double radius = 0;           // m, cylinder only
   Vec3 velocity = Vec3::Zero();  // m/s, current translation velocity
   scene::WallMotion motion;      // the law that sets `velocity` each step
+  // rad/s, world frame, about the line through `point` along `normal`: a plane turns about its
+  // normal, a cylinder about its axis, so the surface stays in place and only the velocity of its
+  // material points (omega x (x - point)) changes. Zero for nearly every wall; the step kernels
+  // skip the term unless `spinning`.
+  Vec3 angular_velocity = Vec3::Zero();
+  bool spinning() const { return (angular_velocity.array() != 0.0).any(); }
+  double rotation = 0;           // rad, turned about `normal` since the start
 
   // Records of the last step (reaction of the particles on the wall).
   Vec3 force = Vec3::Zero();     // N, world frame
+  Vec3 torque = Vec3::Zero();    // N m, world frame, about `point`
   double work = 0;               // J, cumulative work done by the wall on the particles
   Vec3 displacement = Vec3::Zero();  // m, since the neighbour list was built
 

@@ -8,16 +8,18 @@
 #include <vector>
 
 #include "soil_dem/labtest/oedometer_config.h"
+#include "soil_dem/labtest/torsional_config.h"
 
 namespace soil_dem::labtest {
 
-enum class LabtestKind { triaxial, biaxial, oedometer };
+enum class LabtestKind { triaxial, biaxial, oedometer, torsional_shear };
 
 inline const char* kind_name(LabtestKind k) {
   switch (k) {
     case LabtestKind::triaxial: return "triaxial";
     case LabtestKind::biaxial: return "biaxial";
     case LabtestKind::oedometer: return "oedometer";
+    case LabtestKind::torsional_shear: return "torsional_shear";
   }
   return "?";
 }
@@ -55,6 +57,8 @@ struct LabtestConfig {
   // kind oedometer only: its own keys; cell, confining_pressures and the axial strain keys are
   // the element tests' and unused by it.
   OedometerConfig oedometer;
+  // kind torsional_shear only: its own keys, like the oedometer's.
+  TorsionalConfig torsional;
 };
 
 }  // namespace soil_dem::labtest

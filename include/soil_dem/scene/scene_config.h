@@ -188,6 +188,9 @@ struct WallConfig {
   std::string material;
   WallGeometry geometry;
   WallMotion motion;
+  // rad/s, constant; a plane turns about its normal through its point, a cylinder about its axis
+  // (the loader refuses any other direction, and any rotation of a box).
+  Vec3Config angular_velocity;
 };
 
 // A kinematically driven tool (the excavator bucket, or any rigid mesh): docs/scene-format.md,

@@ -67,6 +67,9 @@ class Simulation {
   void save_bed(const std::string& path) const;
   const std::vector<Wall>& walls() const { return state_.walls; }
   void set_wall_controller(std::size_t wall, WallController controller);
+  // rad/s from the next step on, about the wall's normal (plane) or axis (cylinder) through its
+  // point; throws Error for any other direction, which would move the surface.
+  void set_wall_angular_velocity(std::size_t wall, const Vec3& omega);
   const NeighborList& neighbors() const { return state_.neighbors; }
   // Parallel bonds (intact ones, plus the count and energy of the broken ones). They are made
   // at preparation time: by the constructor, or at the end of deposit() when the scene deposits;

@@ -33,6 +33,7 @@ std::vector<Wall> build_walls(const scene::SceneConfig& scene) {
     base.name = wc.name;
     base.material = ids.at(wc.material);
     base.motion = wc.motion;
+    base.angular_velocity = to_vec(wc.angular_velocity);
     if (const auto* pl = std::get_if<scene::PlaneWall>(&wc.geometry)) {
       base.kind = WallKind::plane;
       base.point = to_vec(pl->point);

@@ -936,17 +936,33 @@ ServoMotion read_servo(const Value& v) {
   return s;
 }
 
-WallMotion read_motion(const Value& v) {
+// `motion`: a translation law (velocity or servo), a rotation (angular_velocity), or both.
+void read_motion(const Value& v, WallConfig& w) {
   MapReader m(v);
-  const std::string kind = m.one_of({"velocity", "servo"});
-  WallMotion motion;
+  const std::string kind = m.one_of({"velocity", "servo"}, /*required=*/false);
   if (kind == "velocity") {
-    motion = VelocityMotion{m.find("velocity")->vec3()};
-  } else {
-    motion = read_servo(*m.find("servo"));
+    w.motion = VelocityMotion{m.find("velocity")->vec3()};
+  } else if (kind == "servo") {
+    w.motion = read_servo(*m.find("servo"));
+  }
+  if (const auto a = m.find("angular_velocity")) {
+    w.angular_velocity = a->vec3();
+    const Vec3 omega(w.angular_velocity.x, w.angular_velocity.y, w.angular_velocity.z);
+    Vec3 axis = Vec3::Zero();
+    if (const auto* p = std::get_if<PlaneWall>(&w.geometry)) axis = Vec3(p->normal.x, p->normal.y, p->normal.z);
+    if (const auto* c = std::get_if<CylinderWall>(&w.geometry))
+      axis = Vec3(c->axis_direction.x, c->axis_direction.y, c->axis_direction.z);
+    // Only a turn about the normal (plane) or the axis (cylinder) leaves the surface in place.
+    if (omega.squaredNorm() > 0 && (axis.squaredNorm() == 0 || omega.cross(axis.normalized()).norm() > 1e-9 * omega.norm()))
+      a->fail(std::get_if<BoxWall>(&w.geometry)
+                  ? "a box cannot rotate (allowed: a plane about its normal, a cylinder about its axis)"
+                  : "must be parallel to the wall's " +
+                        std::string(std::get_if<PlaneWall>(&w.geometry) ? "normal" : "axis_direction") +
+                        " (a plane turns about its normal, a cylinder about its axis)");
+  } else if (kind.empty()) {
+    v.fail("needs at least one of 'velocity', 'servo', 'angular_velocity'");
   }
   m.finish();
-  return motion;
 }
 
 WallConfig read_wall(const Value& v, ParseState& state) {
@@ -962,7 +978,7 @@ WallConfig read_wall(const Value& v, ParseState& state) {
   } else {
     w.geometry = read_cylinder_wall(*m.find("cylinder"));
   }
-  if (const auto motion = m.find("motion")) w.motion = read_motion(*motion);
+  if (const auto motion = m.find("motion")) read_motion(*motion, w);
   m.finish();
   add_unique(state.wall_materials, w.material);
   return w;
@@ -1617,12 +1633,46 @@ void read_oedometer(MapReader& m, labtest::LabtestConfig& c) {
   read_labtest_common(m, c);
 }
 
+// Dynamic torsional shear (docs/lab-tests.md): the cell's walls, the vertical stress, the
+// harmonic rotation's amplitudes, frequency and sampling.
+void read_torsional(MapReader& m, labtest::LabtestConfig& c) {
+  labtest::TorsionalConfig& t = c.torsional;
+  t.cylinder = m.get("cylinder").name();
+  t.bottom = m.get("bottom").name();
+  t.top = m.get("top").name();
+  t.vertical_stress = m.number("vertical_stress", Range::greater(0));
+  for (const Value& item : m.get("shear_strain_amplitudes").non_empty_list()) {
+    const double g = item.number(Range::open_closed(0, 0.05));
+    if (!t.shear_strain_amplitudes.empty() && g <= t.shear_strain_amplitudes.back())
+      item.fail("value " + format_number(g) + " must be above the previous amplitude (strictly increasing)");
+    t.shear_strain_amplitudes.push_back(g);
+  }
+  t.frequency = m.number("frequency", Range::greater(0));
+  t.cycles = static_cast<int>(m.integer_or("cycles", t.cycles, Range::closed(2, 1000)));
+  t.analysed_cycles = static_cast<int>(m.integer_or("analysed_cycles", t.analysed_cycles, Range::closed(1, 999)));
+  if (t.analysed_cycles >= t.cycles)
+    m.get("analysed_cycles").fail("value " + std::to_string(t.analysed_cycles) + " must be below cycles " +
+                                  std::to_string(t.cycles) + " (the first cycle starts from rest and is not analysed)");
+  t.records_per_cycle =
+      static_cast<int>(m.integer_or("records_per_cycle", t.records_per_cycle, Range::closed(16, 10000)));
+  t.radius_fraction = m.number_or("radius_fraction", t.radius_fraction, Range::open_closed(0, 1));
+  t.frequency_ratio_limit = m.number_or("frequency_ratio_limit", t.frequency_ratio_limit, Range{0.0, 1.0, true, true});
+  t.min_particles_across = m.number_or("min_particles_across", t.min_particles_across, Range::at_least(1));
+  read_labtest_common(m, c);
+}
+
 std::shared_ptr<const labtest::LabtestConfig> read_labtest(const Value& v) {
   MapReader m(v);
   auto c = std::make_shared<labtest::LabtestConfig>();
   c->kind = m.get("kind").choice<labtest::LabtestKind>({{"triaxial", labtest::LabtestKind::triaxial},
                                                          {"biaxial", labtest::LabtestKind::biaxial},
-                                                         {"oedometer", labtest::LabtestKind::oedometer}});
+                                                         {"oedometer", labtest::LabtestKind::oedometer},
+                                                         {"torsional_shear", labtest::LabtestKind::torsional_shear}});
+  if (c->kind == labtest::LabtestKind::torsional_shear) {
+    read_torsional(m, *c);
+    m.finish();
+    return c;
+  }
   if (c->kind == labtest::LabtestKind::oedometer) {
     read_oedometer(m, *c);
     m.finish();
@@ -1689,15 +1739,24 @@ const WallConfig* find_wall(const SceneConfig& scene, const std::string& name) {
 
 // The oedometer's cell: a cylinder closed by two planes normal to its axis, facing each other,
 // none with a motion of its own (the test drives the top plate).
+// The torsional shear test's cell is the same: a cylinder and two plates.
+struct CylinderCellNames {
+  std::string cylinder, bottom, top;
+};
+
 void check_oedometer_walls(const SceneConfig& scene) {
-  const labtest::OedometerConfig& o = scene.labtest->oedometer;
+  const labtest::LabtestConfig& lt = *scene.labtest;
+  const bool torsional = lt.kind == labtest::LabtestKind::torsional_shear;
+  const CylinderCellNames o = torsional ? CylinderCellNames{lt.torsional.cylinder, lt.torsional.bottom, lt.torsional.top}
+                                        : CylinderCellNames{lt.oedometer.cylinder, lt.oedometer.bottom, lt.oedometer.top};
   std::vector<std::string> names;
   for (const WallConfig& w : scene.walls) names.push_back(w.name);
   auto get = [&](const std::string& key, const std::string& name) -> const WallConfig& {
     const WallConfig* w = find_wall(scene, name);
     if (!w)
       throw_error(scene.source, "labtest." + key, "unknown wall '" + name + "' (defined: " + join_quoted(names) + ")");
-    if (!std::holds_alternative<FixedMotion>(w->motion))
+    if (!std::holds_alternative<FixedMotion>(w->motion) ||
+        Vec3(w->angular_velocity.x, w->angular_velocity.y, w->angular_velocity.z).squaredNorm() > 0)
       throw_error(scene.source, "labtest." + key, "wall '" + name + "' must have no motion: the lab test drives the plate");
     return *w;
   };
@@ -1705,7 +1764,8 @@ void check_oedometer_walls(const SceneConfig& scene) {
   const auto* c = std::get_if<CylinderWall>(&cyl.geometry);
   if (!c) throw_error(scene.source, "labtest.cylinder", "wall '" + o.cylinder + "' must be a cylinder");
   if (scene.simulation.plane_strain)
-    throw_error(scene.source, "labtest.kind", "oedometer needs a 3-D sample (simulation.plane_strain is true)");
+    throw_error(scene.source, "labtest.kind", std::string(labtest::kind_name(lt.kind)) +
+                                                  " needs a 3-D sample (simulation.plane_strain is true)");
   const Vec3 axis = to_vec3(c->axis_direction);
   for (const char* key : {"bottom", "top"}) {
     const std::string& name = std::string(key) == "bottom" ? o.bottom : o.top;
@@ -1728,7 +1788,8 @@ void check_oedometer_walls(const SceneConfig& scene) {
 // The cell must be a box wall with all six faces, left to the test to drive.
 void check_labtest_cell(const SceneConfig& scene) {
   const labtest::LabtestConfig& c = *scene.labtest;
-  if (c.kind == labtest::LabtestKind::oedometer) return check_oedometer_walls(scene);
+  if (c.kind == labtest::LabtestKind::oedometer || c.kind == labtest::LabtestKind::torsional_shear)
+    return check_oedometer_walls(scene);
   for (const WallConfig& w : scene.walls) {
     if (w.name != c.cell) continue;
     const auto* box = std::get_if<BoxWall>(&w.geometry);

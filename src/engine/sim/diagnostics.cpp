@@ -190,8 +190,13 @@ std::vector<ContactRecord> contact_records(const SceneModel& model, const Phase&
           for_each_touching(s, state.neighbors, state.walls, stride, i, [&](const TouchingContact& c) {
             ContactInput in = c.in;
             const bool wall = c.other < 0;
-            const Vec3 v_other = wall ? state.walls[-1 - c.other].velocity : s.velocity[c.other];
-            const Vec3 w_other = wall ? Vec3::Zero() : s.angular_velocity[c.other];
+            Vec3 v_other = wall ? state.walls[-1 - c.other].velocity : s.velocity[c.other];
+            Vec3 w_other = wall ? Vec3::Zero() : s.angular_velocity[c.other];
+            if (wall && state.walls[-1 - c.other].spinning()) {
+              const Wall& w = state.walls[-1 - c.other];
+              v_other += w.angular_velocity.cross(s.position[i] + c.arm_i * in.n - w.point);
+              w_other = w.angular_velocity;
+            }
             in.v_rel = s.velocity[i] - v_other +
                        (c.arm_i * s.angular_velocity[i] + c.arm_j * w_other).cross(in.n);
             in.w_rel = s.angular_velocity[i] - w_other;

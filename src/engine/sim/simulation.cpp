@@ -352,6 +352,14 @@ void Simulation::set_wall_controller(std::size_t wall, WallController controller
   state_.wall_controllers.at(wall) = std::move(controller);
 }
 
+void Simulation::set_wall_angular_velocity(std::size_t wall, const Vec3& omega) {
+  Wall& w = state_.walls.at(wall);
+  if (omega.cross(w.normal).norm() > 1e-9 * omega.norm())
+    throw Error("wall '" + w.name + "': its angular velocity must be parallel to its " +
+                (w.kind == WallKind::plane ? "normal" : "axis") + " (the surface would move)");
+  w.angular_velocity = omega;
+}
+
 EnergyReport Simulation::energies() const { return soil_dem::energies(*model_, phase_, state_); }
 ContactStats Simulation::contact_stats() const { return soil_dem::contact_stats(state_); }
 std::vector<ContactRecord> Simulation::contacts() const { return contact_records(*model_, phase_, state_); }

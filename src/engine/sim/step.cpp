@@ -150,6 +150,8 @@ void compute_forces(const SceneModel& model, const Phase& phase, SimulationState
   c.accumulators = &ws.accumulators;
   c.wall_forces = &ws.wall_forces;
   c.wall_works = &ws.wall_works;
+  c.wall_torques = &ws.wall_torques;
+  for (const Wall& w : state.walls) c.walls_spin = c.walls_spin || w.spinning();
   c.gravity = phase.gravity();
   c.global_damping = phase.global_damping();
   c.dt = model.dt();
@@ -160,6 +162,7 @@ void compute_forces(const SceneModel& model, const Phase& phase, SimulationState
   for (auto& a : ws.accumulators) a = {};
   for (auto& wf : ws.wall_forces) std::fill(wf.begin(), wf.end(), Vec3::Zero());
   for (auto& ww : ws.wall_works) std::fill(ww.begin(), ww.end(), 0.0);
+  for (auto& wt : ws.wall_torques) std::fill(wt.begin(), wt.end(), Vec3::Zero());
   const bool observe = model.options.track_dissipation;
   const bool plane = model.scene.simulation.plane_strain;
   const bool with_clumps = state.clumps.size() > 0;
@@ -222,13 +225,15 @@ void compute_forces(const SceneModel& model, const Phase& phase, SimulationState
     if (!member(b.j)) ps.torque[b.j] -= b.torque_j;
   }
   for (std::size_t w = 0; w < state.walls.size(); ++w) {
-    Vec3 f = Vec3::Zero();
+    Vec3 f = Vec3::Zero(), torque = Vec3::Zero();
     double work = 0;
     for (int t = 0; t < model.threads; ++t) {
       f += ws.wall_forces[t][w];
+      torque += ws.wall_torques[t][w];
       work += ws.wall_works[t][w];
     }
     state.walls[w].force = f;
+    state.walls[w].torque = torque;
     state.walls[w].work += work;
     state.ledger.wall_work += work;
   }
@@ -401,6 +406,8 @@ void step_once(const SceneModel& model, const Phase& phase, SimulationState& sta
     wall.velocity = state.wall_controllers[w] ? state.wall_controllers[w](wall, state.time) : motion_velocity(wall, state.time);
     wall.point += dt * wall.velocity;
     wall.displacement += dt * wall.velocity;
+    // The turn does not move the surface (about its own normal or axis): no rebuild for it.
+    if (wall.spinning()) wall.rotation += dt * wall.angular_velocity.dot(wall.normal);
     max_wall_disp = std::max(max_wall_disp, wall.displacement.norm());
   }
   for (std::size_t k = 0; k < state.tools.size(); ++k) {
@@ -506,6 +513,7 @@ StepWorkspacePtr make_step_workspace(const SceneModel& model, const SimulationSt
   ws->accumulators.assign(threads, {});
   ws->wall_forces.assign(threads, std::vector<Vec3>(state.walls.size(), Vec3::Zero()));
   ws->wall_works.assign(threads, std::vector<double>(state.walls.size(), 0.0));
+  ws->wall_torques.assign(threads, std::vector<Vec3>(state.walls.size(), Vec3::Zero()));
   return ws;
 }
 

@@ -78,6 +78,8 @@ struct StepContext {
   std::vector<ThreadAccumulator>* accumulators;
   std::vector<std::vector<Vec3>>* wall_forces;     // [thread][wall]
   std::vector<std::vector<double>>* wall_works;    // [thread][wall], J this step
+  std::vector<std::vector<Vec3>>* wall_torques;    // [thread][wall], N m about the wall's point
+  bool walls_spin = false;  // some wall turns: only then the kernels add omega x r at wall contacts
   Vec3 gravity;
   double global_damping;
   double dt;          // s, integration step
@@ -252,6 +254,7 @@ void particle_pass(StepContext& c) {
     ThreadAccumulator& acc = (*c.accumulators)[t];
     std::vector<Vec3>& wall_force = (*c.wall_forces)[t];
     std::vector<double>& wall_work = (*c.wall_works)[t];
+    std::vector<Vec3>& wall_torque = (*c.wall_torques)[t];
 #pragma omp for schedule(static)
     for (long i = 0; i < n; ++i) {
       if (!s.active(i)) continue;
@@ -295,13 +298,21 @@ void particle_pass(StepContext& c) {
           in.m_eff = s.mass[i];
         }
         const double arm = ri - 0.5 * in.overlap;
+        // The contact point's lever about the wall's point, for its torque and its turning.
+        const Vec3 lever = xi + arm * in.n - wall.point;
+        // A turning wall's surface moves at omega x lever under the sphere; the branch keeps the
+        // arithmetic of scenes without one exactly what it was.
+        const bool spin = c.walls_spin && wall.spinning();
         in.v_rel = s.velocity[i] - wall.velocity;
+        if (spin) in.v_rel -= wall.angular_velocity.cross(lever);
         if constexpr (Law::kHasTangential) {
           in.v_rel += arm * s.angular_velocity[i].cross(in.n);
-          in.w_mean = 0.5 * s.angular_velocity[i];  // walls translate only
+          in.w_mean = 0.5 * s.angular_velocity[i];
+          if (spin) in.w_mean += 0.5 * wall.angular_velocity;
         }
         if constexpr (Law::kHasRolling) {
           in.w_rel = s.angular_velocity[i];
+          if (spin) in.w_rel -= wall.angular_velocity;
           in.inertia_eff = s.inv_inertia[i] > 0 ? 1.0 / s.inv_inertia[i] : 0.0;
         }
         in.dt = c.history_dt;
@@ -311,7 +322,15 @@ void particle_pass(StepContext& c) {
         if constexpr (Law::kHasTangential) tq += arm * in.n.cross(out.tangential);
         if constexpr (Law::kHasRolling) tq += out.rolling_torque_i;
         wall_force[nl.wall[e]] -= out.force_i;
+        // The particle's reaction on the wall: -force_i at the contact point, and the rolling
+        // resistance torque's opposite.
+        Vec3 on_wall = out.force_i.cross(lever);
+        if constexpr (Law::kHasRolling) on_wall -= out.rolling_torque_i;
+        wall_torque[nl.wall[e]] += on_wall;
         wall_work[nl.wall[e]] += out.force_i.dot(wall.velocity) * c.history_dt;
+        // Power of the wall's turning on the particle: omega . (lever x F) plus the rolling
+        // torque's omega . M (its reaction on the wall is -M).
+        if (spin) wall_work[nl.wall[e]] -= wall.angular_velocity.dot(on_wall) * c.history_dt;
         if constexpr (kObserve) book_dissipation(acc, out);
       }
       if constexpr (kClumps) {

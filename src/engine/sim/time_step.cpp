@@ -115,6 +115,14 @@ TimeStepReport compute_time_step(const scene::SceneConfig& scene, const Particle
     if (const auto* s = std::get_if<scene::ServoMotion>(&w.motion))
       wall_speed = std::max(wall_speed, s->max_speed);
   }
+  // A turning wall's surface moves at |omega| times the distance from its axis, at most the
+  // domain's diagonal.
+  {
+    const auto& d = scene.domain;
+    const double diagonal = Vec3(d.max.x - d.min.x, d.max.y - d.min.y, d.max.z - d.min.z).norm();
+    for (const auto& w : walls)
+      if (w.spinning()) wall_speed = std::max(wall_speed, w.angular_velocity.norm() * diagonal);
+  }
   // A tool surface moving into the particles is a rigid body of infinite mass like a wall: its
   // fastest point (Simulation samples the drivers over the run) sets the impact speed as a wall
   // of that speed does.
