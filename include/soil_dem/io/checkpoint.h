@@ -5,7 +5,8 @@
 //   /checkpoint/run      attributes time_s, steps, removed, removed_clumps, neighbor_builds,
 //                        force_rebuild; ledger (J, names in ledger_names); per wall (wall_names
 //                        order) wall_point, wall_normal, wall_velocity, wall_force,
-//                        wall_displacement (W x 3; m, 1, m/s, N, m), wall_work (W, J)
+//                        wall_displacement, wall_angular_velocity, wall_torque (W x 3; m, 1, m/s,
+//                        N, m, rad/s, N m), wall_work (W, J), wall_rotation (W, rad)
 //   /checkpoint/tools/K  attribute name; pose (4 x 4, world <- body, column-major), velocity,
 //                        angular_velocity, force, torque (3; m/s, rad/s, N, N m), attributes work (J),
 //                        displacement_bound (m), surface_elapsed (s); the contacts (particle,

@@ -10,10 +10,11 @@
 #include "soil_dem/labtest/footing_config.h"
 #include "soil_dem/labtest/direct_shear_config.h"
 #include "soil_dem/labtest/oedometer_config.h"
+#include "soil_dem/labtest/torsional_config.h"
 
 namespace soil_dem::labtest {
 
-enum class LabtestKind { triaxial, biaxial, oedometer, footing, direct_shear };
+enum class LabtestKind { triaxial, biaxial, oedometer, footing, direct_shear, torsional_shear };
 
 inline const char* kind_name(LabtestKind k) {
   switch (k) {
@@ -22,6 +23,7 @@ inline const char* kind_name(LabtestKind k) {
     case LabtestKind::oedometer: return "oedometer";
     case LabtestKind::footing: return "footing";
     case LabtestKind::direct_shear: return "direct_shear";
+    case LabtestKind::torsional_shear: return "torsional_shear";
   }
   return "?";
 }
@@ -63,6 +65,8 @@ struct LabtestConfig {
   FootingConfig footing;
   // kind direct_shear only: its own keys (residual_fraction and the common keys are shared).
   DirectShearConfig direct_shear;
+  // kind torsional_shear only: its own keys, like the oedometer's.
+  TorsionalConfig torsional;
 };
 
 }  // namespace soil_dem::labtest

@@ -20,6 +20,9 @@ struct WallRecord {
   Vec3 force = Vec3::Zero();                          // N
   Vec3 displacement = Vec3::Zero();                   // m, since the last neighbour build
   double work = 0;                                    // J
+  Vec3 angular_velocity = Vec3::Zero();               // rad/s
+  double rotation = 0;                                // rad
+  Vec3 torque = Vec3::Zero();                         // N m
 };
 
 struct ToolRecord {

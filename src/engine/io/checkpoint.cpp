@@ -85,9 +85,12 @@ void write_run(const h5::File& f, hid_t root, const RunRecord& r) {
   f.doubles(g, "ledger", ledger, 0, "J");
   f.attr(g, "ledger_names", names);
   std::vector<std::string> walls;
-  std::vector<Vec3> point, normal, velocity, force, displacement;
-  std::vector<double> work;
+  std::vector<Vec3> point, normal, velocity, force, displacement, spin, torque;
+  std::vector<double> work, rotation;
   for (const WallRecord& w : r.walls) {
+    spin.push_back(w.angular_velocity);
+    torque.push_back(w.torque);
+    rotation.push_back(w.rotation);
     walls.push_back(w.name);
     point.push_back(w.point);
     normal.push_back(w.normal);
@@ -104,6 +107,9 @@ void write_run(const h5::File& f, hid_t root, const RunRecord& r) {
   f.vec3s(g, "wall_force", force, "N");
   f.vec3s(g, "wall_displacement", displacement, "m");
   f.doubles(g, "wall_work", work, 0, "J");
+  f.vec3s(g, "wall_angular_velocity", spin, "rad/s");
+  f.vec3s(g, "wall_torque", torque, "N m");
+  f.doubles(g, "wall_rotation", rotation, 0, "rad");
 
   for (std::size_t k = 0; k < r.tools.size(); ++k) {
     const ToolRecord& t = r.tools[k];
@@ -182,11 +188,14 @@ RunRecord read_run(const h5::File& f, hid_t root) {
              velocity = f.read_vec3s(g, "wall_velocity"), force = f.read_vec3s(g, "wall_force"),
              displacement = f.read_vec3s(g, "wall_displacement");
   const std::vector<double> work = f.read_doubles(g, "wall_work");
+  const auto spin = f.read_vec3s(g, "wall_angular_velocity"), torque = f.read_vec3s(g, "wall_torque");
+  const std::vector<double> rotation = f.read_doubles(g, "wall_rotation");
   for (const std::size_t size : {wall_names.size(), point.size(), normal.size(), velocity.size(), force.size(),
-                                 displacement.size(), work.size()})
+                                 displacement.size(), work.size(), spin.size(), torque.size(), rotation.size()})
     if (size != walls) f.fail("checkpoint/run: the wall datasets do not all have wall_count rows");
   for (std::size_t w = 0; w < walls; ++w)
-    r.walls.push_back({wall_names[w], point[w], normal[w], velocity[w], force[w], displacement[w], work[w]});
+    r.walls.push_back({wall_names[w], point[w], normal[w], velocity[w], force[w], displacement[w], work[w], spin[w],
+                       rotation[w], torque[w]});
 
   const auto tools = static_cast<std::size_t>(read_ll(f, g, "tool_count"));
   for (std::size_t k = 0; k < tools; ++k) {

@@ -353,6 +353,14 @@ void Simulation::set_wall_controller(std::size_t wall, WallController controller
   state_.wall_controllers.at(wall) = std::move(controller);
 }
 
+void Simulation::set_wall_angular_velocity(std::size_t wall, const Vec3& omega) {
+  Wall& w = state_.walls.at(wall);
+  if (omega.cross(w.normal).norm() > 1e-9 * omega.norm())
+    throw Error("wall '" + w.name + "': its angular velocity must be parallel to its " +
+                (w.kind == WallKind::plane ? "normal" : "axis") + " (the surface would move)");
+  w.angular_velocity = omega;
+}
+
 EnergyReport Simulation::energies() const { return soil_dem::energies(*model_, phase_, state_); }
 ContactStats Simulation::contact_stats() const { return soil_dem::contact_stats(state_); }
 std::vector<ContactRecord> Simulation::contacts() const { return contact_records(*model_, phase_, state_); }
@@ -373,7 +381,8 @@ RunRecord Simulation::run_record() const {
   r.force_rebuild = s.force_rebuild;
   r.ledger = s.ledger;
   for (const Wall& w : s.walls)
-    r.walls.push_back({w.name, w.point, w.normal, w.velocity, w.force, w.displacement, w.work});
+    r.walls.push_back({w.name, w.point, w.normal, w.velocity, w.force, w.displacement, w.work, w.angular_velocity,
+                       w.rotation, w.torque});
   for (const ToolBody& t : s.tools) {
     ToolRecord tr;
     tr.name = t.name();
@@ -440,6 +449,9 @@ void Simulation::resume(const RunRecord& r) {
     w.force = wr.force;
     w.displacement = wr.displacement;
     w.work = wr.work;
+    w.angular_velocity = wr.angular_velocity;
+    w.rotation = wr.rotation;
+    w.torque = wr.torque;
   }
   for (std::size_t k = 0; k < r.tools.size(); ++k) {
     ToolBody& t = s.tools[k];
