@@ -108,7 +108,7 @@ TEST(StabilityGeometry, ContactsExactlyOnCellBoundariesAreFoundAndMatchAFreePair
     // The boundaries are where the test put them: x / cell lands on an integer.
     const double cell = 2.0 * 0.005 + skin;
     EXPECT_DOUBLE_EQ(sim.particles().position[1].x() / cell, 4.0);
-    const RunRecord rec = run_checked(sim, 300, true);
+    const CheckedRun rec = run_checked(sim, 300, true);
     ASSERT_TRUE(rec.finite) << rec.error;
     const ParticleState& p = sim.particles();
     // Each pair rebounds as the same pair alone does (Hertz, e = 0.5, 1 m/s relative).
@@ -148,7 +148,7 @@ TEST(StabilityGeometry, SphereStartingExactlyOnAWallSettlesToTheHertzStaticOverl
   const double m = sim.particles().mass[0];
   const double es = ts::e_star(kSand, wall);
   const double delta = std::pow(3 * m * g / (4 * es * std::sqrt(r)), 2.0 / 3.0);
-  const RunRecord rec = run_checked(sim, 4000, true);
+  const CheckedRun rec = run_checked(sim, 4000, true);
   ASSERT_TRUE(rec.finite) << rec.error;
   const double overlap = r - sim.particles().position[0].z();
   std::printf("[stability wall] overlap %.6g m (Hertz static %.6g m, %.3g R), wall load %.6g N (m g %.6g N), "
@@ -186,7 +186,7 @@ TEST(StabilityGeometry, SphereInACornerTouchesAllThreeFacesAlike) {
     const Vec3 gv = Vec3(-1, -1, -1).normalized() * g;
     Simulation sim(corner_scene(Vec3::Constant(r), Vec3::Zero(), gv, 0.1), one_thread());
     ASSERT_EQ(sim.neighbors().wall_start[1] - sim.neighbors().wall_start[0], 3u) << "faces listed for the sphere";
-    const RunRecord rec = run_checked(sim, 4000, false);
+    const CheckedRun rec = run_checked(sim, 4000, false);
     ASSERT_TRUE(rec.finite) << rec.error;
     const Vec3 x = sim.particles().position[0];
     Vec3 sum = Vec3::Zero();
@@ -206,7 +206,7 @@ TEST(StabilityGeometry, SphereInACornerTouchesAllThreeFacesAlike) {
   {
     const Vec3 v0 = Vec3(-1, -1, -1).normalized();
     Simulation sim(corner_scene(Vec3::Constant(2 * r), v0, Vec3::Zero(), e), one_thread());
-    const RunRecord rec = run_checked(sim, 100000, true, [&](const Simulation& s) {
+    const CheckedRun rec = run_checked(sim, 100000, true, [&](const Simulation& s) {
       return s.particles().velocity[0].dot(v0) < 0 && s.contact_stats().wall_contacts == 0;
     });
     ASSERT_TRUE(rec.finite) << rec.error;
@@ -305,7 +305,7 @@ TEST(StabilityGeometry, SizeRatioOneToTwentyInOnePacking) {
   ASSERT_EQ(sim.particles().size(), 49u);
   EXPECT_THAT(sim.time_step().critical_source, HasSubstr("0.001 m"));
   long on_big = 0;  // most small spheres touching the big one at once
-  const RunRecord rec = run_checked(sim, 6000, true, [&](const Simulation& s) {
+  const CheckedRun rec = run_checked(sim, 6000, true, [&](const Simulation& s) {
     const ParticleState& q = s.particles();
     long now = 0;
     for (std::size_t i = 1; i < q.size(); ++i)
@@ -338,7 +338,7 @@ tool::TriangleMesh square_plate(double half) {  // x = 0, normal +x
 }
 
 struct ToolRun {
-  RunRecord rec;
+  CheckedRun rec;
   double plate_x = 0;
   long behind = 0;  // particles that crossed the plate
   double work = 0;  // J, of the tool on the bed

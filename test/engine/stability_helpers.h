@@ -75,7 +75,7 @@ inline std::vector<std::pair<std::size_t, std::size_t>> missed_contacts(const Si
 }
 
 // What a run did, sampled after every step.
-struct RunRecord {
+struct CheckedRun {
   long steps = 0;
   bool finite = true;
   double max_overlap = 0;        // max over steps of max_overlap_over_radius
@@ -89,9 +89,9 @@ struct RunRecord {
 // Steps `steps` times (or until `stop` returns true after a step, or a SimulationError stops it). The energy excess is measured
 // against `scale` (J): by default the larger of the initial total energy and the wall work.
 // `check_list`: also compare the neighbour list with the brute-force pairs each step (O(n^2)).
-inline RunRecord run_checked(Simulation& sim, long steps, bool check_list = true,
+inline CheckedRun run_checked(Simulation& sim, long steps, bool check_list = true,
                              const std::function<bool(const Simulation&)>& stop = {}) {
-  RunRecord r;
+  CheckedRun r;
   const EnergyReport e0 = sim.energies();
   r.total0 = e0.total();
   const double work0 = e0.wall_work;
@@ -127,7 +127,7 @@ struct Impact {
   double peak_overlap = 0;  // m
   long contact_steps = 0;
   bool separated = false;
-  RunRecord record;
+  CheckedRun record;
 };
 
 struct ImpactProbe {

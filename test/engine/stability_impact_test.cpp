@@ -307,11 +307,11 @@ TEST(StabilityTimeStep, FractionsOfTheCriticalStepAreAllowedOrRefusedAsDocumente
       const std::string warnings = ::testing::internal::GetCapturedStderr();
       const Impact im = measure(single, pair_probe(), 10000, false);
       ASSERT_TRUE(im.separated) << im.record.error;
-      const RunRecord after = run_checked(single, 200, false);
+      const CheckedRun after = run_checked(single, 200, false);
 
       Simulation sim(c, one_thread());
       EXPECT_EQ(sim.time_step().unstable, f > 1.0);
-      const RunRecord rec = run_checked(sim, 6000, false);
+      const CheckedRun rec = run_checked(sim, 6000, false);
       const std::string& error = rec.error;
       std::printf("[stability dt] %.1f x critical%s: single impact e %.4f (%ld contact steps)%s%s; lattice: %ld "
                   "steps, energy excess %.3g, max overlap %.3g R%s%s\n",

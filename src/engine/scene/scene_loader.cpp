@@ -1916,6 +1916,8 @@ void check_footing(const SceneConfig& scene) {
   if (!scene.deposition.enabled && !scene.preparation.enabled && scene.bed_file.empty())
     throw_error(scene.source, "labtest.kind",
                 "footing needs a prepared bed: a deposition or preparation section, or particles from a bed file");
+}
+
 // The direct shear cap: a fixed plane facing down (-z) into the box, below the upper half's rim
 // and above the lower half's floor.
 void check_direct_shear_walls(const SceneConfig& scene) {
