@@ -88,7 +88,8 @@ std::map<std::string, std::string> datasets(const fs::path& p) {
 }
 
 // A blade (a vertical plate, two triangles) ploughs through 125 spheres that settle under
-// gravity: tool contacts with history, wall contacts, neighbour rebuilds, all four outputs.
+// gravity on a turning floor: tool contacts with history, wall contacts, neighbour rebuilds, all
+// four outputs.
 class Checkpoint : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -118,7 +119,10 @@ class Checkpoint : public ::testing::Test {
            " radius: 0.004, spacing: 0.01, jitter: 0.0005}\n"
            "walls:\n"
            "  - {name: box, material: steel, box: {min: [0, 0, 0], max: [0.05, 0.05, 0.1],"
-           " faces: [ymin, ymax, zmin]}}\n"
+           " faces: [ymin, ymax]}}\n"
+           // A turntable floor: a spinning wall's spin, rotation and torque are in the checkpoint.
+           "  - {name: floor, material: steel, plane: {point: [0.025, 0.025, 0], normal: [0, 0, 1]},"
+           " motion: {angular_velocity: [0, 0, 3]}}\n"
            "tools:\n"
            "  - name: blade\n"
            "    material: steel\n"
@@ -147,8 +151,9 @@ class Checkpoint : public ::testing::Test {
 
 TEST_F(Checkpoint, ResumedRunWritesTheSameOutputsBitForBit) {
   const fs::path out = dir_ / "out";
-  // Long enough for the blade to push grains out of the domain: removed particles are in the bed.
-  const std::string longer = "--set simulation.duration=0.29";
+  // Long enough for the blade to push some grains out of the domain (removed particles are in the
+  // bed) while the others still touch it, the floor and each other after the last checkpoint.
+  const std::string longer = "--set simulation.duration=0.11";
   const CliResult straight = run(out, longer);
   ASSERT_EQ(straight.code, 0) << straight.output;
   ASSERT_TRUE(fs::exists(out / "checkpoint.h5")) << straight.output;
@@ -162,11 +167,12 @@ TEST_F(Checkpoint, ResumedRunWritesTheSameOutputsBitForBit) {
   EXPECT_THAT(before["dig_summary.yaml"], Not(HasSubstr("draft_peak_step_N: 0\n")));
   EXPECT_THAT(straight.output, Not(HasSubstr("removed after leaving the domain: 0)")));
 
-  // The last checkpoint is at 0.28 s: the resume cuts the 10 ms written after it and runs them again.
+  // The last checkpoint is at 0.10 s: the resume cuts the 10 ms written after it and runs them again.
   const CliResult resumed = run(out, longer + " --resume");
   ASSERT_EQ(resumed.code, 0) << resumed.output;
   EXPECT_THAT(resumed.output, HasSubstr("resumed from"));
-  EXPECT_THAT(resumed.output, HasSubstr("t = 0.28"));
+  EXPECT_THAT(resumed.output, ::testing::ContainsRegex("at t = 0\\.(0999|100)"));
+  EXPECT_THAT(resumed.output, Not(HasSubstr("  particles        0 ")));
   for (const auto& f : files) EXPECT_EQ(slurp(out / f), before[f]) << f << " differs after the resume";
   const auto frames_after = datasets(out / "frames.h5");
   EXPECT_EQ(frames_after.size(), frames_before.size());
