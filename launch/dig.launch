@@ -19,6 +19,7 @@
   <arg name="real_time_factor" default="1.0" doc="1 = real time, 0 = as fast as possible"/>
   <arg name="max_sim_time" default="0" doc="s; stop there and shut the launch down (0: never)"/>
   <arg name="threads" default="0" doc="engine threads (0: scene / OpenMP default)"/>
+  <arg name="preset" default="" doc="accurate, balanced, interactive or none (empty: the scene's simulation.preset)"/>
   <arg name="scene_overrides" default="[]" doc="YAML list of &quot;key.path=value&quot; applied to the scene"/>
   <arg name="start_paused" default="false" doc="wait for ~resume or ~step"/>
   <arg name="publish_clock" default="true" doc="false for a second simulator on the same master"/>
@@ -43,6 +44,7 @@
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="max_sim_time" value="$(arg max_sim_time)"/>
     <param name="threads" value="$(arg threads)"/>
+    <param name="preset" type="str" value="$(arg preset)"/>
     <param name="start_paused" value="$(arg start_paused)"/>
     <param name="publish_clock" value="$(arg publish_clock)"/>
     <rosparam param="scene_overrides" subst_value="true">$(arg scene_overrides)</rosparam>

@@ -3,9 +3,10 @@
 # 1330 spheres of 1.6-2.4 mm generated loose in a 24 x 36 mm box (12 x 18 mean diameters),
 # consolidated by the cap under each normal stress with the grains' friction lowered to 0.1 (a
 # dense sample: peak, dilation, softening), then sheared by moving the lower half at 40 mm/s to
-# 20 % of the box length. The seed's box is 100 x 100 x 37.1 mm and moves at 3 mm/min; the
-# size-scaled linear law is scale invariant (seed 000), so the small grains stand for a sand of
-# any size with the same stiffness number E/sigma_n (1000 to 333 here), and the speed keeps the
+# 30 % of the box length (at 20 % the residual still moved by 6 % within its window). The
+# seed's box is 100 x 100 x 37.1 mm and moves at 3 mm/min; the size-scaled linear law is scale
+# invariant (seed 000), so the small grains stand for a sand of any size with the same stiffness
+# number E/sigma_n (1000 to 333 here), and the speed keeps the
 # inertial number below 1e-3 (0.00065 at 100 kPa, shear band 10 mean diameters).
 name: direct_shear_sand
 
@@ -46,10 +47,10 @@ labtest:
   gap: 0.0
   normal_stresses: [100.0e+3, 200.0e+3, 300.0e+3]
   shear_speed: 0.04          # m/s
-  max_displacement: 0.0048   # m (20 % of the box length)
+  max_displacement: 0.0072   # m (30 % of the box length: the residual settles, docs/lab-tests.md)
   record_interval: 4.8e-5    # m
   shear_band_thickness: 10   # mean diameters
-  residual_fraction: 0.3
+  residual_fraction: 0.3333  # the last third (the issue's residual criterion)
   inertial_number_limit: 1.0e-3
   servo: {fraction: 0.05, max_speed: 0.5}
   consolidation: {friction: 0.1, global_damping: 0.5, tolerance: 0.05, kinetic_ratio: 1.0e-2, check_interval: 2.0e-4, max_time: 1.0}

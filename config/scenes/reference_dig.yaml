@@ -57,7 +57,8 @@ tools:
             pitch: follow_arc, pitch_offset: -0.10, sample_interval: 0.05}
 simulation:
   gravity: [0, 0, -9.81]
-  time_step: {fraction_of_critical: 0.25}
+  # 0.25 of the critical step, full stiffness, the grains as given (docs/speed-accuracy.md)
+  preset: accurate
   duration: 14.5
   seed: 2
   global_damping: 0.0

@@ -57,7 +57,8 @@ tools:
           - {time_from_start: 5.0, positions: [0.3571, 0.3157, -1.2049], velocities: [0.0000, 0.0000, 0.0000]}
 simulation:
   gravity: [0, 0, -9.81]
-  time_step: {fraction_of_critical: 0.25}
+  # 0.25 of the critical step, full stiffness, the grains as given (docs/speed-accuracy.md)
+  preset: accurate
   duration: 5.5
   seed: 2
   global_damping: 0.0

@@ -5,6 +5,7 @@
 #include "commands.h"
 #include "options.h"
 #include "soil_dem/sim/simulation.h"
+#include "soil_dem/scene/model_reduction.h"
 #include "soil_dem/scene/scene_loader.h"
 
 namespace soil_dem::cli {
@@ -35,6 +36,7 @@ int check_command(const std::vector<std::string>& raw) {
     std::printf("particles        %zu, radius %.4g - %.4g m (size ratio 1:%.3g)\n",
                 sim.particles().size(), r_min, r_max, r_max / r_min);
     std::printf("walls            %zu\n", sim.walls().size());
+    std::printf("%s", scene::describe_model_reduction(cfg).c_str());
     std::printf("rayleigh time    %.4g s (%s)\n", ts.rayleigh, ts.rayleigh_source.empty() ? "no E-based law" : ts.rayleigh_source.c_str());
     std::printf("stability limit  %.4g s (%s)\n", ts.stability, ts.stability_source.c_str());
     std::printf("contact time     %.4g s (shortest, at impact speed %.3g m/s)\n", ts.contact_time, ts.velocity_scale);

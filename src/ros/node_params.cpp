@@ -1,6 +1,8 @@
 #include "node_params.h"
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <fstream>
 #include <sstream>
@@ -141,6 +143,14 @@ NodeParams load_node_params(const ros::NodeHandle& nh, const ros::NodeHandle& pn
   p.scene = r.string("scene", "");
   if (p.scene.empty()) throw ParamError(full(pnh, "scene") + ": required (path of the scene YAML file)");
   p.scene_overrides = r.string_list("scene_overrides");
+  p.preset = r.string("preset", "");
+  if (!p.preset.empty()) {
+    static const char* const kPresets[] = {"accurate", "balanced", "interactive", "none"};
+    if (std::find(std::begin(kPresets), std::end(kPresets), p.preset) == std::end(kPresets))
+      throw ParamError(full(pnh, "preset") + ": '" + p.preset +
+                       "' is not a preset (allowed: accurate, balanced, interactive, none)");
+    p.scene_overrides.insert(p.scene_overrides.begin(), "simulation.preset=" + p.preset);
+  }
 
   std::string key;
   const std::string urdf_file = r.string("urdf_file", "");

@@ -20,6 +20,9 @@ class ParamError : public std::runtime_error {
 struct NodeParams {
   std::string scene;                       // ~scene: scene YAML path (required)
   std::vector<std::string> scene_overrides;  // ~scene_overrides: "key.path=value" (as soil_dem run --set)
+  // ~preset: accurate | balanced | interactive | none (empty: the scene's simulation.preset). It
+  // goes in as the first override, so ~scene_overrides still win over it.
+  std::string preset;
   std::string urdf_xml;                    // robot_description, else the file ~urdf_file
   std::string urdf_source;                 // which of the two, for messages
   // How the robot was chosen, for the start-up log: robot_description wins over ~urdf_file, which

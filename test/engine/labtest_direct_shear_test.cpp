@@ -131,6 +131,16 @@ TEST(LabtestDirectShearFit, PeakResidualAndEnvelopeOfKnownPoints) {
   // Rows 70..100: 16 even (0.48) and 15 odd (0.52).
   EXPECT_NEAR(s.ratio_residual, (16 * 0.48 + 15 * 0.52) / 31, 1e-12);
   EXPECT_DOUBLE_EQ(s.dilation_end, 1e-4);
+  // The drift compares the window's halves: rows 70..84 (8 even, 7 odd) against 85..100 (8 and 8).
+  const double first = (8 * 0.48 + 7 * 0.52) / 15, second = 0.5;
+  EXPECT_NEAR(s.residual_drift, (second - first) / (0.5 * (first + second)), 1e-12);
+  EXPECT_LT(std::abs(s.residual_drift), 0.01);
+  // A residual still falling from 0.6 to 0.5 across its window drifts by about -9 %.
+  labtest::DirectShearRun falling = run;
+  for (std::size_t k = 70; k <= 100; ++k) falling.rows[k].stress_ratio = 0.6 - 0.1 * (k - 70) / 30.0;
+  const double drift = labtest::fit_direct_shear_curve(falling, 0.3).residual_drift;
+  EXPECT_LT(drift, -0.05);
+  EXPECT_GT(drift, -0.1);
 
   // tau = 10 kPa + sigma tan 30 deg.
   const std::vector<double> sigma{5e4, 1e5, 2e5};
@@ -251,6 +261,10 @@ TEST(LabtestDirectShear, ServoHoldsTheNormalStressAndTheResidualSettles) {
   RecordProperty("residual_ratio_first_half", std::to_string(a));
   RecordProperty("residual_ratio_second_half", std::to_string(b));
   EXPECT_LT(std::abs(a - b) / (0.5 * (a + b)), 0.05) << a << " vs " << b;
+  // The fit reports the same figure over a residual window of the last third.
+  const double drift = labtest::fit_direct_shear_curve(run, 1.0 / 3).residual_drift;
+  EXPECT_LT(std::abs(drift), 0.05);
+  EXPECT_NEAR(drift, (b - a) / (0.5 * (a + b)), 0.01);
   // A sand-like residual ratio (tan 20-30 degrees for mu = 0.2 spheres).
   EXPECT_GT(0.5 * (a + b), 0.3);
   EXPECT_LT(0.5 * (a + b), 0.65);

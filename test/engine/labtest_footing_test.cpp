@@ -102,6 +102,22 @@ TEST(LabtestFooting, UltimateLoadIsThePeakOrTheLoadAtTheSettlementCriterion) {
   EXPECT_FALSE(none.peak);
   EXPECT_DOUBLE_EQ(none.q, 97.5);
   EXPECT_DOUBLE_EQ(none.settlement, 0.09);
+  // Two peaks: the largest by default, the first on request (the first failure; after the slip
+  // the footing is embedded, and what it carries then is no longer a surface footing's capacity).
+  const std::vector<double> s2{0, 0.02, 0.04, 0.06, 0.08, 0.10, 0.12};
+  const auto first =
+      labtest::ultimate_load(s2, {0, 40, 80, 100, 90, 120, 110}, 0.05, 0.1, labtest::PeakRule::first);
+  EXPECT_TRUE(first.peak);
+  EXPECT_DOUBLE_EQ(first.q, 100);
+  EXPECT_EQ(first.row, 3u);
+  const auto largest = labtest::ultimate_load(s2, {0, 40, 80, 100, 90, 120, 110}, 0.05, 0.1);
+  EXPECT_TRUE(largest.peak);
+  EXPECT_DOUBLE_EQ(largest.q, 120);
+  EXPECT_EQ(largest.row, 5u);
+  // A dip smaller than peak_drop is not the first peak: the running maximum goes on.
+  const auto small_dip =
+      labtest::ultimate_load(s2, {0, 40, 80, 78, 100, 90, 95}, 0.05, 0.1, labtest::PeakRule::first);
+  EXPECT_DOUBLE_EQ(small_dip.q, 100);
   // A rising curve that ends before the criterion has no ultimate load.
   try {
     labtest::ultimate_load(s, {0, 1, 2, 3, 4, 5, 6}, 0.05, 0.15);
@@ -316,6 +332,30 @@ TEST(LabtestFooting, UltimateLoadGrowsAsGammaBNGammaBetweenSimilarBeds) {
     EXPECT_GT(field_mean(f, f.ux, xc + 0.5 * b, xc + 1.5 * b, zb - 0.5 * b, zb), 0.1 * s);
     EXPECT_LT(field_mean(f, f.ux, xc - 1.5 * b, xc - 0.5 * b, zb - 0.5 * b, zb), -0.1 * s);
   }
+}
+
+TEST(LabtestFooting, StrikeOffLevelsTheBedBeforeTheFooting) {
+  // labtest.strike_off: 1 on the small similar bed: the grains above one mean diameter below the
+  // mean surface go, the rest settle, and the footing then meets a level bed: the new mean
+  // surface lies within a grain of the strike level plus a radius, and the test runs on it.
+  std::string text = similar_bed(1);
+  const std::string tail = "friction_angle: 35}\n";
+  ASSERT_NE(text.find(tail), std::string::npos);
+  text.replace(text.find(tail), tail.size(), "friction_angle: 35, strike_off: 1}\n");
+  const labtest::FootingResult plain = run_bed(similar_bed(1));
+  const labtest::FootingResult struck = run_bed(text);
+  const labtest::FootingBed& bed = struck.run.bed;
+  const double d = bed.grains.mean_diameter;
+  EXPECT_TRUE(std::isnan(plain.run.bed.strike_level));
+  EXPECT_EQ(plain.run.bed.struck_off, 0);
+  ASSERT_TRUE(std::isfinite(bed.strike_level));
+  EXPECT_NEAR(bed.strike_level, plain.run.bed.surface - d, 0.01 * d);
+  EXPECT_GT(bed.struck_off, 0);
+  EXPECT_LT(bed.struck_off, 400 / 4);
+  EXPECT_EQ(bed.grains.count + bed.struck_off, plain.run.bed.grains.count);
+  EXPECT_NEAR(bed.surface, bed.strike_level + 0.5 * d, d);
+  EXPECT_GT(bed.strike_settle_time, 0.0);
+  EXPECT_GT(struck.ultimate.q, 0.0);
 }
 
 }  // namespace

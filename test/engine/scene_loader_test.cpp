@@ -492,7 +492,8 @@ TEST(SceneKeys, UnknownKeyListsAllowedKeys) {
   SceneText t;
   t.simulation += "  gravty: [0, 0, -1]\n";
   EXPECT_EQ(error_of(t.str()),
-            "scene.yaml: simulation.gravty: unknown key (allowed: gravity, time_step, duration, seed, skin,"
+            "scene.yaml: simulation.gravty: unknown key (allowed: gravity, preset, time_step, softening,"
+            " coarse_graining, duration, seed, skin,"
             " global_damping, threads, blowup_factor, energy_growth_factor, overlap_limit, plane_strain)");
 }
 

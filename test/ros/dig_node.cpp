@@ -310,6 +310,13 @@ TEST_F(DigNodeTest, BadParametersAreFatalAndNamed) {
   EXPECT_EQ(status, 1) << out;
   EXPECT_NE(out.find("/no/such/scene.yaml"), std::string::npos) << out;
   ros::param::del("/bad_parameters");
+  out = run_node("_scene:=" + scene_file + " _preset:=fastest", &status);
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_NE(out.find("/bad_parameters/preset: 'fastest' is not a preset (allowed: accurate, balanced, interactive,"
+                     " none)"),
+            std::string::npos)
+      << out;
+  ros::param::del("/bad_parameters");
 }
 
 // An engine failure inside the ~step handler stops the node (exit status 3), as it does while

@@ -17,8 +17,11 @@ double bearing_factor_ngamma(NGammaFormula f, double phi);
 // so bisection on (0, 60 deg]; 60 deg where even that gives less.
 double friction_angle_for_ngamma(NGammaFormula f, double n_gamma);
 
-// The ultimate load of a load-settlement curve (settlement as s / B, rising): the largest q when
-// q falls at least peak_drop below it later on (a peak: general shear), else q at
+// The ultimate load of a load-settlement curve (settlement as s / B, rising). With PeakRule::first,
+// the first peak: the running maximum at the first row where q falls at least peak_drop below it
+// (the general shear failure Terzaghi's q_u describes; a granular bed then slips, and what it
+// carries after, with the footing embedded, is no longer the surface footing's capacity). With
+// PeakRule::largest, the largest q that q later falls peak_drop below. No such fall: q at
 // ultimate_settlement, linearly interpolated (no peak: local or punching shear).
 struct UltimateLoad {
   double q = 0;            // Pa
@@ -29,6 +32,6 @@ struct UltimateLoad {
 // Throws Error (naming labtest.max_settlement) when the curve stops before ultimate_settlement
 // without a peak.
 UltimateLoad ultimate_load(const std::vector<double>& settlement, const std::vector<double>& q,
-                           double peak_drop, double ultimate_settlement);
+                           double peak_drop, double ultimate_settlement, PeakRule rule = PeakRule::largest);
 
 }  // namespace soil_dem::labtest

@@ -22,6 +22,9 @@ struct DirectShearStrength {
   double tau_residual = 0;     // Pa
   double sigma_residual = 0;   // Pa
   double ratio_residual = 0;   // -, mean tau / sigma_n over the residual rows
+  // -, (second - first) / mean of tau / sigma_n over the two halves of the residual rows: how far
+  // the residual still moves within its window (the criterion: |drift| < 5 %).
+  double residual_drift = 0;
   double dilation_end = 0;     // m, the cap's rise at the last row
   double max_inertial_number = 0;  // -, over the shearing rows
 };

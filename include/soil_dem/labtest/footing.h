@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <vector>
 
 #include "soil_dem/labtest/cell.h"
@@ -44,6 +45,11 @@ struct FootingBed {
   double y_mid = 0;         // m, middle of the bin's y extent (the strip's axis; plane strain 0)
   double surface = 0;       // m, mean height of the bed's top across the bin
   double contact_level = 0; // m, where the base or a corner touches the highest grain under it
+  // labtest.strike_off: the level the bed was struck off at (m; NaN: not struck off), the grains
+  // removed above it, and the settling after it.
+  double strike_level = std::numeric_limits<double>::quiet_NaN();
+  long struck_off = 0;
+  double strike_settle_time = 0;  // s
 };
 
 struct FootingRun {

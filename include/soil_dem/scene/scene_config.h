@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "soil_dem/core/types.h"
+#include "soil_dem/scene/model_reduction.h"
 
 namespace soil_dem::labtest {
 struct LabtestConfig;  // labtest/labtest_config.h: only declared here, so it can change alone
@@ -333,6 +334,11 @@ struct SimulationConfig {
   // Plane strain (2-D): spheres on the y = 0 plane move in x-z and spin about y only
   // (docs/particle-models.md). Generation places every centre at y = 0.
   bool plane_strain = false;
+  // Model reduction (scene/model_reduction.h, docs/speed-accuracy.md): the preset, and the two
+  // knobs it fills unless the scene sets them. Applied by the loader.
+  Preset preset = Preset::none;
+  double softening = 1;        // -, [1, 1e4]: contact stiffnesses divided by this
+  double coarse_graining = 1;  // -, [1, 5]: generated grain diameters multiplied by this
 };
 
 struct DomainConfig {

@@ -34,12 +34,14 @@ double friction_angle_for_ngamma(NGammaFormula f, double n_gamma) {
 }
 
 UltimateLoad ultimate_load(const std::vector<double>& s, const std::vector<double>& q, double peak_drop,
-                           double ultimate_settlement) {
+                           double ultimate_settlement, PeakRule rule) {
   UltimateLoad u;
   std::size_t top = 0;
-  for (std::size_t k = 1; k < q.size(); ++k)
-    if (q[k] > q[top]) top = k;
+  if (rule == PeakRule::largest)
+    for (std::size_t k = 1; k < q.size(); ++k)
+      if (q[k] > q[top]) top = k;
   for (std::size_t k = top + 1; k < q.size(); ++k) {
+    if (rule == PeakRule::first && q[k] > q[top]) top = k;  // the running maximum
     if (q[k] <= (1 - peak_drop) * q[top]) {
       u.q = q[top];
       u.settlement = s[top];

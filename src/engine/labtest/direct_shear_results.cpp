@@ -35,6 +35,8 @@ const Column kColumns[] = {
 };
 
 constexpr double kDeg = 180.0 / M_PI;
+// The criterion of a steady residual (docs/lab-tests.md).
+constexpr double kResidualDriftLimit = 0.05;
 
 }  // namespace
 
@@ -57,17 +59,23 @@ DirectShearStrength fit_direct_shear_curve(const DirectShearRun& run, double res
   s.sigma_peak = rows[peak].normal_stress;
   s.u_peak = rows[peak].displacement;
   const double from = (1 - residual_fraction) * rows.back().displacement;
-  long n = 0;
-  for (std::size_t k = 1; k < rows.size(); ++k) {
-    if (rows[k].displacement < from) continue;
-    s.tau_residual += rows[k].shear_stress;
-    s.sigma_residual += rows[k].normal_stress;
-    s.ratio_residual += rows[k].stress_ratio;
-    ++n;
+  std::vector<std::size_t> window;
+  for (std::size_t k = 1; k < rows.size(); ++k)
+    if (rows[k].displacement >= from) window.push_back(k);
+  const double n = static_cast<double>(window.size());
+  for (std::size_t k : window) {
+    s.tau_residual += rows[k].shear_stress / n;
+    s.sigma_residual += rows[k].normal_stress / n;
+    s.ratio_residual += rows[k].stress_ratio / n;
   }
-  s.tau_residual /= static_cast<double>(n);
-  s.sigma_residual /= static_cast<double>(n);
-  s.ratio_residual /= static_cast<double>(n);
+  if (window.size() >= 2) {
+    const std::size_t half = window.size() / 2;
+    double first = 0, second = 0;
+    for (std::size_t i = 0; i < half; ++i) first += rows[window[i]].stress_ratio / static_cast<double>(half);
+    for (std::size_t i = half; i < window.size(); ++i)
+      second += rows[window[i]].stress_ratio / static_cast<double>(window.size() - half);
+    s.residual_drift = (second - first) / (0.5 * (first + second));
+  }
   s.dilation_end = rows.back().dilation;
   return s;
 }
@@ -120,10 +128,20 @@ std::string format_direct_shear(const DirectShearResult& r) {
   for (const DirectShearStrength& s : r.strengths) {
     std::snprintf(buf, sizeof buf,
                   "  sigma_n %.4g kPa: peak tau %.4g kPa at u = %.4g mm (sigma_n %.4g kPa, peak tau/sigma_n %.4f);"
-                  " residual tau %.4g kPa (sigma_n %.4g kPa, tau/sigma_n %.4f); dilation at the end %.4g mm\n",
+                  " residual tau %.4g kPa (sigma_n %.4g kPa, tau/sigma_n %.4f, drift %+.1f %% over its window);"
+                  " dilation at the end %.4g mm\n",
                   s.normal_stress * 1e-3, s.tau_peak * 1e-3, s.u_peak * 1e3, s.sigma_peak * 1e-3, s.ratio_peak,
-                  s.tau_residual * 1e-3, s.sigma_residual * 1e-3, s.ratio_residual, s.dilation_end * 1e3);
+                  s.tau_residual * 1e-3, s.sigma_residual * 1e-3, s.ratio_residual, 100 * s.residual_drift,
+                  s.dilation_end * 1e3);
     o << buf;
+    if (std::abs(s.residual_drift) > kResidualDriftLimit) {
+      std::snprintf(buf, sizeof buf,
+                    "  warning: at sigma_n %.4g kPa the residual tau/sigma_n still moves by %.1f %% between the two"
+                    " halves of its window (more than %.0f %%): not a steady residual; a longer travel"
+                    " (labtest.max_displacement) or box settles it\n",
+                    s.normal_stress * 1e-3, 100 * std::abs(s.residual_drift), 100 * kResidualDriftLimit);
+      o << buf;
+    }
   }
   for (const auto& [name, e] : {std::pair<const char*, CoulombEnvelope>{"peak", r.peak}, {"residual", r.residual}}) {
     if (e.has_cohesion)
@@ -165,11 +183,11 @@ std::vector<std::string> write_direct_shear(const std::string& dir, const Direct
     if (!out) throw Error(path + ": cannot write");
     out.precision(10);
     out << "normal_stress_Pa,tau_peak_Pa,sigma_peak_Pa,u_peak_m,ratio_peak,tau_residual_Pa,sigma_residual_Pa,"
-           "ratio_residual,dilation_end_m,max_inertial_number\n";
+           "ratio_residual,dilation_end_m,max_inertial_number,residual_drift\n";
     for (const DirectShearStrength& s : r.strengths)
       out << s.normal_stress << "," << s.tau_peak << "," << s.sigma_peak << "," << s.u_peak << "," << s.ratio_peak
           << "," << s.tau_residual << "," << s.sigma_residual << "," << s.ratio_residual << "," << s.dilation_end
-          << "," << s.max_inertial_number << "\n";
+          << "," << s.max_inertial_number << "," << s.residual_drift << "\n";
     if (!out) throw Error(path + ": write failed");
     written.push_back(path);
   }
@@ -209,7 +227,7 @@ std::vector<std::string> write_direct_shear(const std::string& dir, const Direct
     }
   }
   io::h5::Id fit = f.create_group(file, "fit");
-  std::vector<double> sn, tp, sp, rp, trs, srs, rr;
+  std::vector<double> sn, tp, sp, rp, trs, srs, rr, drift;
   for (const DirectShearStrength& s : r.strengths) {
     sn.push_back(s.normal_stress);
     tp.push_back(s.tau_peak);
@@ -218,6 +236,7 @@ std::vector<std::string> write_direct_shear(const std::string& dir, const Direct
     trs.push_back(s.tau_residual);
     srs.push_back(s.sigma_residual);
     rr.push_back(s.ratio_residual);
+    drift.push_back(s.residual_drift);
   }
   f.doubles(fit, "normal_stress_Pa", sn, 0, "Pa");
   f.doubles(fit, "tau_peak_Pa", tp, 0, "Pa");
@@ -226,6 +245,7 @@ std::vector<std::string> write_direct_shear(const std::string& dir, const Direct
   f.doubles(fit, "tau_residual_Pa", trs, 0, "Pa");
   f.doubles(fit, "sigma_residual_Pa", srs, 0, "Pa");
   f.doubles(fit, "ratio_residual", rr, 0, "1");
+  f.doubles(fit, "residual_drift", drift, 0, "1");
   f.doubles(fit, "phi_peak_rad", {r.peak.phi}, 0, "rad");
   f.doubles(fit, "cohesion_peak_Pa", {r.peak.cohesion}, 0, "Pa");
   f.doubles(fit, "phi_residual_rad", {r.residual.phi}, 0, "rad");

@@ -72,6 +72,61 @@ MaterialId material_id(const Simulation& sim, const std::string& name) {
   throw Error("labtest.material: no material '" + name + "'");
 }
 
+// The mean surface: the top of the highest grain in each column two diameters wide.
+double mean_surface(const ParticleState& ps, double x_min, double x_max, double d, const std::string& bin) {
+  const int columns = std::max(1, static_cast<int>((x_max - x_min) / (2 * d)));
+  std::vector<double> top(columns, -std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (!ps.active(i)) continue;
+    const int c = static_cast<int>((ps.position[i].x() - x_min) / (x_max - x_min) * columns);
+    if (c >= 0 && c < columns) top[c] = std::max(top[c], ps.position[i].z() + ps.radius[i]);
+  }
+  double sum = 0;
+  int filled = 0;
+  for (double t : top)
+    if (std::isfinite(t)) sum += t, ++filled;
+  if (filled == 0) throw Error("labtest.bin: no grain lies in bin '" + bin + "'");
+  return sum / filled;
+}
+
+// labtest.strike_off: a deposited bed's top is as rough as its grains, so a flat footing first
+// rests on the one to five highest (measured: B = 6 d touched 1-5 grains up to s / B = 0.15) and
+// its curve is a series of single-grain slips. Scraped level, it meets a row of grains at once.
+// The grains whose centres lie above the level are removed; those left settle under gravity
+// until their mean kinetic energy is a millionth of a grain's weight times its diameter (they
+// were at rest: only the unloading's rebound is left), or for at most 50 sqrt(d / g).
+void strike_off(Simulation& sim, const FootingConfig& f, FootingBed& bed) {
+  ParticleState& ps = sim.mutable_particles();
+  const double d = grain_stats(ps, false, 0).mean_diameter;
+  const double x_min = face(sim.walls(), f.bin, "xmin").point.x();
+  const double x_max = face(sim.walls(), f.bin, "xmax").point.x();
+  const double level = mean_surface(ps, x_min, x_max, d, f.bin) - *f.strike_off * d;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (!ps.active(i) || ps.position[i].z() <= level) continue;
+    ps.flags[i] |= kRemoved;
+    ps.refresh_inverse(i);
+    ++bed.struck_off;
+  }
+  sim.particles_edited();
+  bed.strike_level = level;
+  const double g = sim.gravity().norm();
+  const double t0 = sim.time(), t_max = 50 * std::sqrt(d / g);
+  const long check = std::max(1L, std::lround(0.02 * std::sqrt(d / g) / sim.dt()));
+  for (;;) {
+    for (long k = 0; k < check; ++k) sim.step();
+    double kinetic = 0, weight_d = 0;
+    long moving = 0;
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      if (!ps.moving(i)) continue;
+      kinetic += 0.5 * ps.mass[i] * ps.velocity[i].squaredNorm();
+      weight_d += ps.mass[i] * g * 2 * ps.radius[i];
+      ++moving;
+    }
+    if (moving == 0 || kinetic < 1e-6 * weight_d || sim.time() - t0 >= t_max) break;
+  }
+  bed.strike_settle_time = sim.time() - t0;
+}
+
 FootingBed measure_bed(const Simulation& sim, const FootingConfig& f, double centre) {
   const auto& walls = sim.walls();
   const bool plane = sim.scene().simulation.plane_strain;
@@ -87,20 +142,7 @@ FootingBed measure_bed(const Simulation& sim, const FootingConfig& f, double cen
   bed.thickness = plane ? d : box.max.y - box.min.y;
   bed.y_mid = plane ? 0.0 : 0.5 * (box.min.y + box.max.y);
   const ParticleState& ps = sim.particles();
-  // The mean surface: the top of the highest grain in each column two diameters wide.
-  const int columns = std::max(1, static_cast<int>((bed.x_max - bed.x_min) / (2 * d)));
-  std::vector<double> top(columns, -std::numeric_limits<double>::infinity());
-  for (std::size_t i = 0; i < ps.size(); ++i) {
-    if (!ps.active(i)) continue;
-    const int c = static_cast<int>((ps.position[i].x() - bed.x_min) / (bed.x_max - bed.x_min) * columns);
-    if (c >= 0 && c < columns) top[c] = std::max(top[c], ps.position[i].z() + ps.radius[i]);
-  }
-  double sum = 0;
-  int filled = 0;
-  for (double t : top)
-    if (std::isfinite(t)) sum += t, ++filled;
-  if (filled == 0) throw Error("labtest.bin: no grain lies in bin '" + f.bin + "'");
-  bed.surface = sum / filled;
+  bed.surface = mean_surface(ps, bed.x_min, bed.x_max, d, f.bin);
   // The height at which the descending base, or one of its corners, first touches each grain:
   // the grain's top when its centre is under the base, lower beside it (the corner meets the
   // grain's flank; the sphero-radius rounds the corner inward, so no grain overlaps at the start).
@@ -179,7 +221,12 @@ FootingRun run_footing(Simulation& sim, const LabtestConfig& cfg,
     const auto& walls = sim.walls();
     run.centre = 0.5 * (face(walls, f.bin, "xmin").point.x() + face(walls, f.bin, "xmax").point.x());
   }
+  FootingBed struck;
+  if (f.strike_off) strike_off(sim, f, struck);
   run.bed = measure_bed(sim, f, run.centre);
+  run.bed.strike_level = struck.strike_level;
+  run.bed.struck_off = struck.struck_off;
+  run.bed.strike_settle_time = struck.strike_settle_time;
   const FootingBed& bed = run.bed;
   const double d = bed.grains.mean_diameter;
   const double gravity = sim.gravity().norm();

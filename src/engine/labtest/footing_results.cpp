@@ -1,5 +1,6 @@
 #include "soil_dem/labtest/footing_results.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -53,7 +54,7 @@ FootingResult analyse_footing(const LabtestConfig& cfg, FootingRun run) {
     s.push_back(row.relative_settlement);
     q.push_back(row.pressure);
   }
-  r.ultimate = ultimate_load(s, q, f.peak_drop, f.ultimate_settlement);
+  r.ultimate = ultimate_load(s, q, f.peak_drop, f.ultimate_settlement, f.peak);
   const double gb = run.bed.unit_weight * run.width;
   r.n_gamma = 2 * r.ultimate.q / gb;
   if (!(r.n_gamma > 0))
@@ -85,6 +86,11 @@ std::string format_footing(const FootingResult& r) {
                 bed.grains.count, bed.grains.mean_diameter * 1e3, bed.unit_weight * 1e-3, bed.porosity,
                 (bed.surface - bed.floor) * 1e3, bed.thickness * 1e3);
   o << buf;
+  if (std::isfinite(bed.strike_level)) {
+    std::snprintf(buf, sizeof buf, "  struck off at z = %.5g m: %ld grains removed, settled for %.3g s\n",
+                  bed.strike_level, bed.struck_off, bed.strike_settle_time);
+    o << buf;
+  }
   std::snprintf(buf, sizeof buf,
                 "  footing B %.4g mm at %.4g mm/s: inertial number %.3g, v/sqrt(gB) %.3g; first contact %.3g mm below"
                 " the highest grain's top; %zu rows, %ld steps\n",
@@ -143,6 +149,10 @@ std::vector<std::string> write_footing(const std::string& dir, const FootingResu
     out << "porosity," << bed.porosity << ",1\n";
     out << "bed_depth," << bed.surface - bed.floor << ",m\n";
     out << "approach," << run.approach << ",m\n";
+    if (std::isfinite(bed.strike_level)) {
+      out << "strike_level," << bed.strike_level << ",m\n";
+      out << "struck_off_grains," << bed.struck_off << ",1\n";
+    }
     out << "q_u," << r.ultimate.q << ",Pa\n";
     out << "settlement_over_B_at_q_u," << r.ultimate.settlement << ",1\n";
     out << "q_u_is_peak," << (r.ultimate.peak ? 1 : 0) << ",1\n";
@@ -173,6 +183,10 @@ std::vector<std::string> write_footing(const std::string& dir, const FootingResu
     f.attr(g, "mean_diameter_m", bed.grains.mean_diameter);
     f.attr(g, "grain_density_kg_per_m3", bed.grains.density);
     f.attr(g, "particles", static_cast<long long>(bed.grains.count));
+    if (std::isfinite(bed.strike_level)) {
+      f.attr(g, "strike_level_m", bed.strike_level);
+      f.attr(g, "struck_off_grains", static_cast<long long>(bed.struck_off));
+    }
     for (const Column& c : kColumns) {
       std::vector<double> v;
       for (const FootingRow& row : run.rows) v.push_back(row.*c.field);

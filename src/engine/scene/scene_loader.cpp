@@ -32,6 +32,7 @@
 #include "soil_dem/generate/sample_preparation.h"
 #include "soil_dem/io/bed_file.h"
 #include "soil_dem/labtest/labtest_config.h"
+#include "soil_dem/scene/model_reduction.h"
 #include "soil_dem/tool/robot_model.h"
 #include "soil_dem/tool/trajectory.h"
 
@@ -1230,7 +1231,7 @@ DomainConfig read_domain(const Value& v) {
   return d;
 }
 
-TimeStepConfig read_time_step(const Value& v) {
+TimeStepConfig read_time_step(const Value& v, double default_fraction) {
   MapReader m(v);
   TimeStepConfig t;
   const std::string kind = m.one_of({"dt", "fraction_of_critical"}, /*required=*/false);
@@ -1240,7 +1241,7 @@ TimeStepConfig read_time_step(const Value& v) {
   }
   t.allow_unstable = m.boolean_or("allow_unstable", t.allow_unstable);
   m.finish();
-  if (!t.dt && !t.fraction_of_critical) t.fraction_of_critical = 0.2;
+  if (!t.dt && !t.fraction_of_critical) t.fraction_of_critical = default_fraction;
   return t;
 }
 
@@ -1248,11 +1249,20 @@ SimulationConfig read_simulation(const Value& v) {
   MapReader m(v);
   SimulationConfig s;
   s.gravity = m.vec3_or("gravity", s.gravity);
+  if (const auto p = m.find("preset"))
+    s.preset = p->choice<Preset>({{"none", Preset::none},
+                                  {"accurate", Preset::accurate},
+                                  {"balanced", Preset::balanced},
+                                  {"interactive", Preset::interactive}});
+  // The preset fills what the scene leaves open; an explicit key wins.
+  const PresetKnobs& knobs = preset_knobs(s.preset);
   if (const auto ts = m.find("time_step")) {
-    s.time_step = read_time_step(*ts);
+    s.time_step = read_time_step(*ts, knobs.fraction_of_critical);
   } else {
-    s.time_step.fraction_of_critical = 0.2;
+    s.time_step.fraction_of_critical = knobs.fraction_of_critical;
   }
+  s.softening = m.number_or("softening", knobs.softening, Range::closed(1, 1e4));
+  s.coarse_graining = m.number_or("coarse_graining", knobs.coarse_graining, Range::closed(1, 5));
   s.duration = m.number("duration", Range::greater(0));
   s.seed = static_cast<unsigned long>(m.integer_or("seed", static_cast<long long>(s.seed), Range::at_least(0)));
   s.skin = m.number_or("skin", s.skin, Range::at_least(0));
@@ -1664,6 +1674,8 @@ void read_footing(MapReader& m, ParseState& state, labtest::LabtestConfig& c) {
   f.ultimate_settlement =
       m.number_or("ultimate_settlement", f.ultimate_settlement, Range::open_closed(0, f.max_settlement));
   f.peak_drop = m.number_or("peak_drop", f.peak_drop, Range{0.0, 0.5, true, true});
+  if (const auto p = m.find("peak"))
+    f.peak = p->choice<labtest::PeakRule>({{"first", labtest::PeakRule::first}, {"largest", labtest::PeakRule::largest}});
   const auto phi = m.find("friction_angle");
   const auto from = m.find("friction_angle_from");
   if (phi && from) from->fail("give friction_angle or friction_angle_from, not both");
@@ -1674,6 +1686,7 @@ void read_footing(MapReader& m, ParseState& state, labtest::LabtestConfig& c) {
                                                    {"hansen", labtest::NGammaFormula::hansen},
                                                    {"vesic", labtest::NGammaFormula::vesic}});
   f.grid_cell = m.number_or("grid_cell", f.grid_cell, Range::at_least(0));
+  if (const auto s = m.find("strike_off")) f.strike_off = s->number(Range::closed(0, 20));
   c.inertial_number_limit =
       m.number_or("inertial_number_limit", c.inertial_number_limit, Range{0.0, 1.0, true, true});
   c.refuse_dynamic = m.boolean_or("refuse_dynamic", c.refuse_dynamic);
@@ -2012,6 +2025,8 @@ SceneConfig read_scene(const Value& root) {
   if (const auto v = m.find("outputs")) scene.outputs = read_outputs(*v);
   if (const auto v = m.find("labtest")) scene.labtest = read_labtest(*v, state);
   m.finish();
+  // Before the checks below, which then see the grains and stiffnesses that will run.
+  apply_model_reduction(scene);
 
   if (scene.particles.empty() && scene.bed_file.empty())
     throw_error(scene.source, "particles", "scene has no particles");
