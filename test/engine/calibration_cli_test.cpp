@@ -145,5 +145,113 @@ TEST(CalibrationCli, BadKeysAreNamedBeforeAnyRun) {
   EXPECT_FALSE(fs::exists(dir / "cal/runs"));
 }
 
+// The tests of config/calibration/triaxial_torsional.yaml: a 200-grain triaxial sample at
+// 100 kPa and a 150-grain torsional cylinder at one amplitude, as --set overrides.
+const std::vector<std::string> kTriaxialSets = {
+    "particles.0.random.count=200", "walls.0.box.max=[0.018,0.018,0.018]",
+    "particles.0.random.region.box.max=[0.0168,0.0168,0.0168]", "labtest.confining_pressures=[100e3]",
+    "labtest.max_axial_strain=0.06"};
+const std::vector<std::string> kTorsionSets = {
+    "particles.0.random.count=150", "walls.0.cylinder.radius=0.007", "particles.0.random.region.cylinder.radius=0.0058",
+    "particles.0.random.region.cylinder.height=0.0196", "walls.2.plane.point=[0,0,0.0215]",
+    "materials.0.youngs_modulus=1e8", "materials.1.youngs_modulus=1e8", "materials.2.youngs_modulus=1e8",
+    "labtest.min_particles_across=5", "labtest.vertical_stress=5e4", "labtest.shear_strain_amplitudes=[3e-3]",
+    "labtest.frequency=100", "labtest.cycles=2", "labtest.servo.max_speed=1.0", "labtest.consolidation.kinetic_ratio=1e-2"};
+
+std::string shipped(const std::string& name) { return std::string(SOIL_DEM_SOURCE_DIR) + "/config/scenes/" + name; }
+
+std::string labtest_line(const std::string& kind, const std::string& scene_file, const std::vector<std::string>& sets,
+                         const fs::path& out, double mu) {
+  std::string c = std::string("'") + SOIL_DEM_CLI + "' labtest " + kind + " '" + scene_file + "' --threads 1 --out '" +
+                  out.string() + "'";
+  for (const auto& s : sets) c += " --set '" + s + "'";
+  return c + " --set interactions.0.friction=" + std::to_string(mu) + " > '" + out.string() + ".log' 2>&1";
+}
+
+double torsional_damping(const std::string& path) {
+  std::ifstream f(path);
+  std::string header, row;
+  std::getline(f, header);
+  std::getline(f, row);
+  std::stringstream hs(header), rs(row);
+  std::string name, cell;
+  while (std::getline(hs, name, ',') && std::getline(rs, cell, ','))
+    if (name == "damping_ratio") return std::stod(cell);
+  ADD_FAILURE() << path << ": no damping_ratio";
+  return 0;
+}
+
+// Targets of two kinds: the triaxial peak angle and the torsional damping ratio of runs with
+// mu = 0.5 give back mu within 10 % (the angle grows with mu, the damping ratio falls).
+TEST(CalibrationCli, RecoversTheMicroFrictionFromATriaxialAngleAndATorsionalDampingRatio) {
+  const fs::path dir = fs::absolute("calibration_cli/mixed");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const double mu_true = 0.5;
+  const std::string both = labtest_line("triaxial", shipped("triaxial_sand.yaml"), kTriaxialSets, dir / "tx", mu_true) +
+                           " & " +
+                           labtest_line("torsional_shear", shipped("torsional_shear_sand.yaml"), kTorsionSets,
+                                        dir / "tor", mu_true) +
+                           "; wait";
+  ASSERT_EQ(std::system(both.c_str()), 0);
+  ASSERT_TRUE(fs::exists(dir / "tx/triaxial_properties.csv"));
+  ASSERT_TRUE(fs::exists(dir / "tor/torsional_shear_properties.csv"));
+  const double phi = csv_column((dir / "tx/triaxial_properties.csv").string(), "phi_peak_deg");
+  const double damping = torsional_damping((dir / "tor/torsional_shear_properties.csv").string());
+  std::string t = "tests:\n  - name: tx\n    kind: triaxial\n    scene: " + shipped("triaxial_sand.yaml") + "\n    set:\n";
+  for (const auto& s : kTriaxialSets) t += "      - " + s + "\n";
+  t += "  - name: torsion\n    kind: torsional_shear\n    scene: " + shipped("torsional_shear_sand.yaml") + "\n    set:\n";
+  for (const auto& s : kTorsionSets) t += "      - " + s + "\n";
+  t += "parameters: [{name: mu, key: interactions.0.friction, min: 0.2, max: 1.0}]\n";
+  char targets[400];
+  // 0.4 deg and 0.01 are a few percent of each figure's span over the bounds (about 10 deg and
+  // 0.1 on these samples).
+  std::snprintf(targets, sizeof targets,
+                "targets:\n  - {test: tx, property: phi_peak_deg, value: %.6f, tolerance: 0.4}\n"
+                "  - {test: torsion, property: damping_ratio, value: %.6f, tolerance: 0.01, shear_strain_amplitude: 3e-3}\n",
+                phi, damping);
+  t += targets;
+  t += "optimiser: {max_evaluations: 8}\n";
+  std::ofstream(dir / "targets.yaml") << t;
+  const Cli r = cli("calibrate '" + (dir / "targets.yaml").string() + "' --jobs 2 --out '" + (dir / "cal").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("reached after"));
+  EXPECT_THAT(r.output, HasSubstr("targets.1 torsion damping_ratio"));
+  std::ifstream res(dir / "cal/calibration_result.yaml");
+  std::stringstream ss;
+  ss << res.rdbuf();
+  const std::string text = ss.str();
+  const auto at = text.find("key: interactions.0.friction, value: ");
+  ASSERT_NE(at, std::string::npos) << text;
+  const double mu = std::stod(text.substr(at + 37));
+  EXPECT_NEAR(mu, mu_true, 0.1 * mu_true) << r.output;
+  // Each evaluation ran both tests, each in its own folder.
+  EXPECT_TRUE(fs::exists(dir / "cal/runs/0/tx/100kPa/triaxial_properties.csv"));
+  EXPECT_TRUE(fs::exists(dir / "cal/runs/0/torsion/torsional_shear_properties.csv"));
+}
+
+TEST(CalibrationCli, MixedTargetOutsideTheScenesConditionsIsNamedBeforeAnyRun) {
+  const fs::path dir = fs::absolute("calibration_cli/mixed_bad");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string t = "tests:\n  - {name: tx, kind: triaxial, scene: " + shipped("triaxial_sand.yaml") +
+                  "}\n  - {name: torsion, kind: torsional_shear, scene: " + shipped("triaxial_sand.yaml") + "}\n" +
+                  "parameters: [{name: mu, key: interactions.0.friction, min: 0.2, max: 1.0}]\n"
+                  "targets:\n  - {test: tx, property: phi_peak_deg, value: 35, tolerance: 0.4}\n"
+                  "  - {test: torsion, property: damping_ratio, value: 0.1, tolerance: 0.01, shear_strain_amplitude: 3e-3}\n";
+  std::ofstream(dir / "t.yaml") << t;
+  Cli r = cli("calibrate '" + (dir / "t.yaml").string() + "' --out '" + (dir / "cal").string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.output, HasSubstr("t.yaml: tests.1.kind: the scene describes a triaxial test, not torsional_shear"));
+  t.replace(t.rfind(shipped("triaxial_sand.yaml")), shipped("triaxial_sand.yaml").size(), shipped("torsional_shear_sand.yaml"));
+  t.replace(t.find("3e-3"), 4, "2e-2");
+  std::ofstream(dir / "t.yaml") << t;
+  r = cli("calibrate '" + (dir / "t.yaml").string() + "' --out '" + (dir / "cal").string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.output, HasSubstr("targets.1.shear_strain_amplitude: value 0.02 is outside the span of the scene's"
+                                  " labtest.shear_strain_amplitudes (0.0001, 0.001, 0.005)"));
+  EXPECT_FALSE(fs::exists(dir / "cal/runs"));
+}
+
 }  // namespace
 }  // namespace soil_dem

@@ -15,12 +15,15 @@ namespace {
 using ::testing::HasSubstr;
 namespace cal = calibration;
 
+const cal::PropertySpec* phi_peak() { return cal::find_property("biaxial", "phi_peak_deg"); }
+const cal::PropertySpec* e50_property() { return cal::find_property("biaxial", "e50_Pa"); }
+
 cal::TargetsConfig one_parameter(double target) {
   cal::TargetsConfig c;
   c.source = "t.yaml";
-  c.test = "biaxial";
+  c.tests.push_back({"biaxial", "biaxial", "s.yaml", {}});
   c.parameters.push_back({"mu", "interactions.0.friction", 0.1, 0.8, cal::ParameterScale::linear, {}});
-  c.targets.push_back({cal::Property::phi_peak_deg, target, 0.05, {}});
+  c.targets.push_back({phi_peak(), target, 0.05, {}});
   c.optimiser.max_evaluations = 15;
   return c;
 }
@@ -92,8 +95,8 @@ TEST(CalibrationOptimiser, TwoParametersOnALogScale) {
     return std::vector<double>{phi_model(x[0]), 0.3 * x[1]};
   };
   const std::vector<double> truth = {0.45, 2e8};
-  c.targets.push_back({cal::Property::phi_peak_deg, f(truth)[0], 0.05, {}});
-  c.targets.push_back({cal::Property::e50_Pa, f(truth)[1], 0.3e6, {}});
+  c.targets.push_back({phi_peak(), f(truth)[0], 0.05, {}});
+  c.targets.push_back({e50_property(), f(truth)[1], 0.3e6, {}});
   c.optimiser.max_evaluations = 60;
   int seen = 0;
   const cal::CalibrationResult r = cal::calibrate(c, [&](const std::vector<std::vector<double>>& pts) {
@@ -116,7 +119,7 @@ TEST(CalibrationOptimiser, PowerLawModulusIsHitByTheFirstGuess) {
   c.parameters.push_back({"E", "materials.0.youngs_modulus", 1e7, 1e9, cal::ParameterScale::log, {}});
   const double p = 1e5;
   auto e50 = [p](double e) { return 0.8 * p * std::pow(e / p, 0.6); };
-  c.targets.push_back({cal::Property::e50_Pa, e50(7.3e7), 1e-4 * e50(7.3e7), {}});
+  c.targets.push_back({e50_property(), e50(7.3e7), 1e-4 * e50(7.3e7), {}});
   const cal::CalibrationResult r = cal::calibrate(c, [&](const std::vector<std::vector<double>>& pts) {
     std::vector<cal::EvalResult> out;
     for (const auto& x : pts) out.push_back({true, "", {e50(x[0])}, 0});

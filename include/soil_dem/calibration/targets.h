@@ -1,19 +1,17 @@
-// The targets file of `soil_dem calibrate` (docs/calibration.md): which scene and lab test, which
-// micro parameters (scene key paths, as with --set) are free within which bounds, which macro
-// properties must reach which figures, and how NLopt searches. Parsed and validated once, like a
-// scene: every problem names the file, the key path and the allowed range.
+// The targets file of `soil_dem calibrate` (docs/calibration.md): which lab tests (kind, scene,
+// fixed overrides), which micro parameters (scene key paths, as with --set) are free within which
+// bounds, which macro properties of which test must reach which figures, and how NLopt searches.
+// Parsed and validated once, like a scene: every problem names the file, the key path and the
+// allowed range.
 #pragma once
 
 #include <optional>
 #include <string>
 #include <vector>
 
-namespace soil_dem::calibration {
+#include "soil_dem/calibration/properties.h"
 
-// The macro properties a lab test reports per confining pressure (its <kind>_properties.csv).
-enum class Property { phi_peak_deg, phi_residual_deg, e50_Pa, q_peak_Pa, psi_deg };
-const char* property_name(Property p);
-const std::vector<Property>& all_properties();
+namespace soil_dem::calibration {
 
 enum class ParameterScale { linear, log };
 
@@ -27,12 +25,24 @@ struct Parameter {
   std::optional<double> initial;
 };
 
+// One lab test an evaluation runs: `soil_dem labtest KIND SCENE` with the file's and the test's
+// --set overrides and the parameters' values (split into one run per confining pressure for the
+// element tests).
+struct TestSpec {
+  std::string name;   // what targets call it; default the kind
+  std::string kind;   // a kind of the property table (calibration_kinds())
+  std::string scene;  // path of its base scene (relative paths from the targets file)
+  std::vector<std::string> sets;  // its own fixed overrides, after the file's `set`
+};
+
 struct Target {
-  Property property = Property::phi_peak_deg;
-  double value = 0;      // the property's unit (deg or Pa)
+  const PropertySpec* property = nullptr;  // of its test's kind
+  double value = 0;      // the property's unit
   double tolerance = 0;  // same unit, (0, inf): reached when |figure - value| <= tolerance
-  // Pa; none: the mean of the property over every confining pressure of the scene.
-  std::optional<double> confining_pressure;
+  // The property's condition (confining pressure in Pa, strain amplitude): none for a property
+  // without one, or the mean over the scene's pressures.
+  std::optional<double> condition;
+  std::size_t test = 0;  // index into TargetsConfig::tests
 };
 
 struct OptimiserConfig {
@@ -43,15 +53,18 @@ struct OptimiserConfig {
 
 struct TargetsConfig {
   std::string source;      // the targets file, for messages
-  std::string scene;       // path of the base scene (relative paths from the targets file)
-  std::string test;        // triaxial or biaxial
-  std::vector<std::string> sets;  // fixed --set overrides applied to every run
+  std::vector<TestSpec> tests;    // 1 to 8; from `scene` and `test` in the one-test form
+  bool test_list = false;         // the file has `tests:` (else the one-test form)
+  std::vector<std::string> sets;  // fixed --set overrides applied to every run of every test
   int threads = 1;         // [1, 64] threads per lab-test run
   std::vector<Parameter> parameters;  // 1 to 3
   std::vector<Target> targets;        // at least 1
   OptimiserConfig optimiser;
   bool bracket = true;  // evaluate the bounds first (reachability and first guess)
 };
+
+// "phi_peak_deg 33 +- 0.3 at 100 kPa", prefixed by the test's name when the file has several.
+std::string target_text(const TargetsConfig& cfg, const Target& t);
 
 // Throws soil_dem::Error naming the file and key on any problem (unknown keys included).
 TargetsConfig parse_targets_text(const std::string& yaml_text, const std::string& source_name);

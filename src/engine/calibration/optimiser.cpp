@@ -46,12 +46,6 @@ std::string point_text(const TargetsConfig& cfg, const std::vector<double>& x) {
   return s;
 }
 
-std::string target_text(const Target& t) {
-  std::string s = std::string(property_name(t.property)) + " " + fmt(t.value) + " +- " + fmt(t.tolerance);
-  if (t.confining_pressure) s += " at " + fmt(*t.confining_pressure * 1e-3) + " kPa";
-  return s;
-}
-
 nlopt_algorithm algorithm(const std::string& name) {
   if (name == "LN_COBYLA") return NLOPT_LN_COBYLA;
   if (name == "LN_NELDERMEAD") return NLOPT_LN_NELDERMEAD;
@@ -164,15 +158,15 @@ std::vector<std::vector<double>> corners(const TargetsConfig& cfg) {
 
 // A stress or modulus is p times a function of E / p (Obermayr & Dressler n.d.), close to a
 // power law: its logarithm interpolates linearly in log E. Angles interpolate as they are.
-bool interpolate_log(Property p) { return p == Property::e50_Pa || p == Property::q_peak_Pa; }
+bool interpolate_log(const Target& t) { return t.property->log_scale; }
 
-// First guess with 2-3 parameters: each target's figure interpolated multilinearly between the
+// First guess with 2-3 parameters, or one with several targets: each target's figure interpolated multilinearly between the
 // bracket's corners (the figures are monotone and, seed 001, nearly separable: friction sets
 // the strength, the modulus the stiffness), and the objective of that surrogate minimised on a
 // grid of the unit cube. No runs: the corners are already paid for.
 std::vector<double> surrogate_guess(const TargetsConfig& cfg, const std::vector<const Evaluation*>& corner) {
   const std::size_t n = cfg.parameters.size();
-  const int steps = n == 2 ? 100 : 40;
+  const int steps = n == 1 ? 1000 : n == 2 ? 100 : 40;
   std::vector<double> best(n, 0.5), u(n);
   double best_obj = std::numeric_limits<double>::infinity();
   std::vector<int> i(n, 0);
@@ -180,7 +174,7 @@ std::vector<double> surrogate_guess(const TargetsConfig& cfg, const std::vector<
     for (std::size_t d = 0; d < n; ++d) u[d] = static_cast<double>(i[d]) / steps;
     double obj = 0;
     for (std::size_t k = 0; k < cfg.targets.size(); ++k) {
-      const bool lg = interpolate_log(cfg.targets[k].property);
+      const bool lg = interpolate_log(cfg.targets[k]);
       double f = 0;
       for (std::size_t m = 0; m < corner.size(); ++m) {
         double w = 1;
@@ -257,7 +251,7 @@ CalibrationResult calibrate(const TargetsConfig& cfg, const BatchEvaluator& eval
         all_reachable = false;
         const bool above = t.value > fhi;
         const int closest = above ? hi : lo;
-        report << "targets." << k << " (" << target_text(t) << "): out of the model's reach: over the bounds the figure spans "
+        report << "targets." << k << " (" << target_text(cfg, t) << "): out of the model's reach: over the bounds the figure spans "
                << fmt(flo) << " to " << fmt(fhi) << "; the closest, " << fmt(loop.history()[closest].result.figures[k])
                << ", is at the bound " << point_text(cfg, loop.history()[closest].x) << "\n";
       }
@@ -268,11 +262,12 @@ CalibrationResult calibrate(const TargetsConfig& cfg, const BatchEvaluator& eval
       out.report = report.str();
       return out;
     }
-    // One parameter: the first guess interpolates the first target between the two bounds (its
-    // figure is monotone there); with more, the bracket's surrogate. On a log scale
+    // One parameter and one target: the first guess interpolates it between the two bounds (its
+    // figure is monotone there); with more of either, the bracket's surrogate, which weighs
+    // every target by its tolerance as the objective does. On a log scale
     // the interpolation is in log-log: a stiffness is a power of the micro modulus (Obermayr &
     // Dressler n.d.: the response depends on E / p alone), which this then hits at once.
-    if (n == 1 && !cfg.parameters[0].initial) {
+    if (n == 1 && cfg.targets.size() == 1 && !cfg.parameters[0].initial) {
       double f0 = loop.history()[idx[0]].result.figures[0], f1 = loop.history()[idx[1]].result.figures[0];
       double v = cfg.targets[0].value;
       if (cfg.parameters[0].scale == ParameterScale::log && f0 > 0 && f1 > 0 && v > 0) {
@@ -282,7 +277,7 @@ CalibrationResult calibrate(const TargetsConfig& cfg, const BatchEvaluator& eval
       }
       if (f1 != f0) u0[0] = std::clamp((v - f0) / (f1 - f0), 0.02, 0.98);
     }
-    if (n > 1) {
+    if (n > 1 || cfg.targets.size() > 1) {
       std::vector<const Evaluation*> corner;
       for (int i : idx) corner.push_back(&loop.history()[i]);
       const std::vector<double> g = surrogate_guess(cfg, corner);
@@ -330,8 +325,20 @@ CalibrationResult calibrate(const TargetsConfig& cfg, const BatchEvaluator& eval
   }
   for (std::size_t k = 0; k < cfg.targets.size(); ++k) {
     const double d = b.result.figures[k] - cfg.targets[k].value;
-    report << "  targets." << k << " " << target_text(cfg.targets[k]) << ": " << fmt(b.result.figures[k])
+    report << "  targets." << k << " " << target_text(cfg, cfg.targets[k]) << ": " << fmt(b.result.figures[k])
            << (std::abs(d) <= cfg.targets[k].tolerance ? " (within)" : " (off by " + fmt(d) + ")") << "\n";
+  }
+  if (out.status == Status::not_reached) {
+    // A closest point pinned at a bound means the search wanted to go past it: the targets (or
+    // their combination) lie beyond the box, not merely beyond the budget.
+    for (std::size_t i = 0; i < n; ++i) {
+      const double u = to_unit(cfg.parameters[i], b.x[i]);
+      const double tol = std::max(cfg.optimiser.x_tolerance, 1e-9);
+      if (u <= tol || u >= 1 - tol)
+        report << "  " << cfg.parameters[i].name << " is at its bound " << (u <= tol ? "min" : "max") << " = "
+               << fmt(u <= tol ? cfg.parameters[i].min : cfg.parameters[i].max)
+               << ": widen it, or the targets are beyond this model\n";
+    }
   }
   out.report = report.str();
   return out;
@@ -343,7 +350,7 @@ void write_history_csv(const std::string& path, const TargetsConfig& cfg, const 
   f.precision(10);
   f << "index,phase";
   for (const Parameter& p : cfg.parameters) f << "," << p.name;
-  for (std::size_t k = 0; k < cfg.targets.size(); ++k) f << ",target" << k << "_" << property_name(cfg.targets[k].property);
+  for (std::size_t k = 0; k < cfg.targets.size(); ++k) f << ",target" << k << "_" << cfg.targets[k].property->name;
   f << ",objective,wall_s,cached,error\n";
   for (const Evaluation& e : history) {
     f << e.index << "," << e.phase;

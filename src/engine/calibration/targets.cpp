@@ -15,28 +15,17 @@
 
 namespace soil_dem::calibration {
 
-const char* property_name(Property p) {
-  switch (p) {
-    case Property::phi_peak_deg: return "phi_peak_deg";
-    case Property::phi_residual_deg: return "phi_residual_deg";
-    case Property::e50_Pa: return "e50_Pa";
-    case Property::q_peak_Pa: return "q_peak_Pa";
-    case Property::psi_deg: return "psi_deg";
-  }
-  return "?";
-}
-
-const std::vector<Property>& all_properties() {
-  static const std::vector<Property> all = {Property::phi_peak_deg, Property::phi_residual_deg, Property::e50_Pa,
-                                            Property::q_peak_Pa, Property::psi_deg};
-  return all;
-}
-
 namespace {
 
 std::string num(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::string short_num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.5g", v);
   return buf;
 }
 
@@ -47,7 +36,17 @@ class Node {
   [[noreturn]] void fail(const std::string& msg) const {
     throw Error(src_ + (path_.empty() ? "" : ": " + path_) + ": " + msg);
   }
-  Node at(const std::string& key) const { return Node(n_[key], path_.empty() ? key : path_ + "." + key, src_); }
+  // A list's items by index, so that a message can name "tests.1.name"; anything else that is
+  // not a map has no children (an absent node: "missing required key").
+  Node at(const std::string& key) const {
+    const std::string path = path_.empty() ? key : path_ + "." + key;
+    if (n_.IsMap()) return Node(n_[key], path, src_);
+    if (n_.IsSequence() && !key.empty() && key.find_first_not_of("0123456789") == std::string::npos) {
+      const std::size_t i = std::stoul(key);
+      if (i < n_.size()) return Node(n_[i], path, src_);
+    }
+    return Node(YAML::Node(), path, src_);
+  }
   bool present() const { return n_.IsDefined() && !n_.IsNull(); }
   const std::string& path() const { return path_; }
 
@@ -134,28 +133,79 @@ Parameter read_parameter(const Node& n) {
   return p;
 }
 
-Target read_target(const Node& n) {
-  n.allow({"property", "value", "tolerance", "confining_pressure"});
-  Target t;
-  const std::string name = n.at("property").string();
-  bool found = false;
-  std::string allowed;
-  for (Property p : all_properties()) {
-    allowed += (allowed.empty() ? "" : ", ") + std::string(property_name(p));
-    if (name == property_name(p)) {
-      t.property = p;
-      found = true;
-    }
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+std::vector<std::string> read_sets(const Node& n) {
+  std::vector<std::string> out;
+  if (!n.present()) return out;
+  for (const Node& s : n.list(0, 1000)) {
+    const std::string v = s.string();
+    if (v.find('=') == std::string::npos) s.fail("expected key.path=value, got '" + v + "'");
+    out.push_back(v);
   }
-  if (!found) n.at("property").fail("unknown value '" + name + "' (allowed: " + allowed + ")");
-  const bool angle = t.property == Property::phi_peak_deg || t.property == Property::phi_residual_deg ||
-                     t.property == Property::psi_deg;
-  // A friction angle is in [0, 90) deg for any cohesionless material; a modulus or strength is positive.
-  if (t.property == Property::psi_deg) t.value = n.at("value").number(-90, 90, true);
-  else if (angle) t.value = n.at("value").number(0, 90, true);
-  else t.value = n.at("value").number(0, kInf, true);
+  return out;
+}
+
+std::string read_kind(const Node& n) {
+  const std::string kind = n.string();
+  const std::vector<std::string> kinds = calibration_kinds();
+  if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end())
+    n.fail("unknown value '" + kind + "' (allowed: " + joined(kinds) + ")");
+  return kind;
+}
+
+TestSpec read_test(const Node& n) {
+  n.allow({"name", "kind", "scene", "set"});
+  TestSpec t;
+  t.kind = read_kind(n.at("kind"));
+  t.name = n.at("name").present() ? n.at("name").string() : t.kind;
+  if (t.name.empty()) n.at("name").fail("expected a non-empty name");
+  t.scene = n.at("scene").string();
+  t.sets = read_sets(n.at("set"));
+  return t;
+}
+
+Target read_target(const Node& n, const TargetsConfig& c) {
+  if (!n.present()) n.fail("missing required key");
+  Target t;
+  if (c.test_list && n.at("test").present()) {
+    const std::string name = n.at("test").string();
+    std::vector<std::string> names;
+    bool found = false;
+    for (std::size_t i = 0; i < c.tests.size(); ++i) {
+      names.push_back(c.tests[i].name);
+      if (c.tests[i].name == name) {
+        t.test = i;
+        found = true;
+      }
+    }
+    if (!found) n.at("test").fail("unknown value '" + name + "' (allowed: the tests' names " + joined(names) + ")");
+  } else if (c.test_list && c.tests.size() > 1) {
+    n.at("test").fail("missing required key (the file has " + std::to_string(c.tests.size()) + " tests)");
+  }
+  const std::string& kind = c.tests[t.test].kind;
+  const std::string name = n.at("property").string();
+  t.property = find_property(kind, name);
+  if (!t.property)
+    n.at("property").fail("unknown value '" + name + "' (allowed: " + joined(property_names(kind)) +
+                          "; the properties of a " + kind + " test)");
+  const ConditionSpec& cond = condition_spec(t.property->condition);
+  // The one-test form has no `test` to name: its targets keep their old keys.
+  std::vector<std::string> keys;
+  if (c.test_list) keys.push_back("test");
+  for (const char* k : {"property", "value", "tolerance"}) keys.push_back(k);
+  if (*cond.key) keys.push_back(cond.key);
+  n.allow(keys);
+  t.value = n.at("value").number(t.property->min, t.property->max, true);
   t.tolerance = n.at("tolerance").number(0, kInf, true);
-  if (n.at("confining_pressure").present()) t.confining_pressure = n.at("confining_pressure").number(0, kInf, true);
+  if (t.property->condition == Condition::shear_strain_amplitude && (n.at(cond.key).present() || cond.required))
+    t.condition = n.at(cond.key).number(0, 0.05, true);  // the torsional test's own range
+  else if (*cond.key && (n.at(cond.key).present() || cond.required))
+    t.condition = n.at(cond.key).number(0, kInf, true);
   return t;
 }
 
@@ -171,24 +221,38 @@ TargetsConfig parse_targets_text(const std::string& text, const std::string& sou
     throw Error(source + ": line " + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }
   const Node r(root, "", c.source);
-  r.allow({"scene", "test", "set", "threads", "parameters", "targets", "optimiser", "bracket"});
-  c.scene = r.at("scene").string();
-  c.test = r.at("test").string();
-  if (c.test != "triaxial" && c.test != "biaxial")
-    r.at("test").fail("unknown value '" + c.test + "' (allowed: triaxial, biaxial)");
-  if (r.at("set").present())
-    for (const Node& s : r.at("set").list(0, 1000)) {
-      const std::string v = s.string();
-      if (v.find('=') == std::string::npos) s.fail("expected key.path=value, got '" + v + "'");
-      c.sets.push_back(v);
-    }
+  r.allow({"scene", "test", "set", "threads", "parameters", "targets", "optimiser", "bracket", "tests"});
+  c.test_list = r.at("tests").present();
+  if (c.test_list) {
+    for (const char* k : {"scene", "test"})
+      if (r.at(k).present()) r.at(k).fail("not with tests (each test names its own kind and scene)");
+    for (const Node& t : r.at("tests").list(1, 8)) c.tests.push_back(read_test(t));
+    for (std::size_t i = 0; i < c.tests.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        if (c.tests[i].name == c.tests[j].name)
+          r.at("tests").at(std::to_string(i)).at("name").fail("'" + c.tests[i].name + "' is also the name of tests." +
+                                                              std::to_string(j) + " (give each a name)");
+  } else {
+    TestSpec t;
+    t.scene = r.at("scene").string();
+    t.kind = read_kind(r.at("test"));
+    t.name = t.kind;
+    c.tests.push_back(t);
+  }
+  c.sets = read_sets(r.at("set"));
   if (r.at("threads").present()) c.threads = r.at("threads").integer(1, 64);
   for (const Node& p : r.at("parameters").list(1, 3)) c.parameters.push_back(read_parameter(p));
   for (std::size_t i = 0; i < c.parameters.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
       if (c.parameters[i].key == c.parameters[j].key || c.parameters[i].name == c.parameters[j].name)
         r.at("parameters").at(std::to_string(i)).fail("same name or key as parameters." + std::to_string(j));
-  for (const Node& t : r.at("targets").list(1, 10)) c.targets.push_back(read_target(t));
+  for (const Node& t : r.at("targets").list(1, 10)) c.targets.push_back(read_target(t, c));
+  for (std::size_t i = 0; i < c.tests.size(); ++i) {
+    bool used = false;
+    for (const Target& t : c.targets) used = used || t.test == i;
+    // An unused test would cost a run per evaluation for nothing.
+    if (!used) r.at("tests").at(std::to_string(i)).fail("no target names the test '" + c.tests[i].name + "'");
+  }
   if (r.at("optimiser").present()) {
     const Node o = r.at("optimiser");
     o.allow({"algorithm", "max_evaluations", "x_tolerance"});
@@ -211,15 +275,29 @@ TargetsConfig parse_targets_text(const std::string& text, const std::string& sou
   return c;
 }
 
+std::string target_text(const TargetsConfig& cfg, const Target& t) {
+  std::string s = cfg.tests.size() > 1 ? cfg.tests[t.test].name + " " : "";
+  s += std::string(t.property->name) + " " + short_num(t.value) + " +- " + short_num(t.tolerance);
+  if (t.condition) {
+    if (t.property->condition == Condition::confining_pressure) s += " at " + short_num(*t.condition * 1e-3) + " kPa";
+    else s += std::string(" at ") + condition_spec(t.property->condition).key + " " + short_num(*t.condition);
+  }
+  return s;
+}
+
 TargetsConfig load_targets_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot read the targets file");
   std::stringstream ss;
   ss << in.rdbuf();
   TargetsConfig c = parse_targets_text(ss.str(), path);
-  const std::filesystem::path scene(c.scene);
-  if (scene.is_relative()) c.scene = (std::filesystem::path(path).parent_path() / scene).lexically_normal().string();
-  if (!std::filesystem::exists(c.scene)) throw Error(path + ": scene: file '" + c.scene + "' not found");
+  for (std::size_t i = 0; i < c.tests.size(); ++i) {
+    TestSpec& t = c.tests[i];
+    const std::filesystem::path scene(t.scene);
+    if (scene.is_relative()) t.scene = (std::filesystem::path(path).parent_path() / scene).lexically_normal().string();
+    const std::string key = c.test_list ? "tests." + std::to_string(i) + ".scene" : "scene";
+    if (!std::filesystem::exists(t.scene)) throw Error(path + ": " + key + ": file '" + t.scene + "' not found");
+  }
   return c;
 }
 
