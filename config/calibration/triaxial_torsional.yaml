@@ -4,7 +4,8 @@
 # amplitude of 0.3 %. The angle grows with mu, the damping ratio falls with it (seed 004,
 # docs/lab-tests.md), so together they pin mu more firmly than either alone. Small samples (200
 # grains in the triaxial cell, 150 in a 14 mm torsional cylinder, one amplitude) so that one
-# evaluation (both tests at once) takes seconds.
+# evaluation (both tests at once) takes seconds. The targets are about what these samples give
+# at mu = 0.5 (30.98 deg, D = 0.106; docs/calibration.md, "Two kinds at once").
 tests:
   - name: triaxial
     kind: triaxial
@@ -22,8 +23,8 @@ tests:
       - particles.0.random.count=150
       - walls.0.cylinder.radius=0.007
       - particles.0.random.region.cylinder.radius=0.0058
-      - particles.0.random.region.cylinder.height=0.0196
-      - walls.2.plane.point=[0,0,0.0215]
+      - particles.0.random.region.cylinder.height=0.0236
+      - walls.2.plane.point=[0,0,0.0255]
       - materials.0.youngs_modulus=1e8
       - materials.1.youngs_modulus=1e8
       - materials.2.youngs_modulus=1e8
@@ -38,6 +39,6 @@ threads: 1
 parameters:
   - {name: mu, key: interactions.0.friction, min: 0.2, max: 1.0}
 targets:
-  - {test: triaxial, property: phi_peak_deg, value: 36.0, tolerance: 0.5, confining_pressure: 100e3}
-  - {test: torsion, property: damping_ratio, value: 0.10, tolerance: 0.01, shear_strain_amplitude: 3e-3}
+  - {test: triaxial, property: phi_peak_deg, value: 31.0, tolerance: 0.5, confining_pressure: 100e3}
+  - {test: torsion, property: damping_ratio, value: 0.105, tolerance: 0.01, shear_strain_amplitude: 3e-3}
 optimiser: {algorithm: LN_BOBYQA, max_evaluations: 12}

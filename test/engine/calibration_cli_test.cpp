@@ -153,7 +153,7 @@ const std::vector<std::string> kTriaxialSets = {
     "labtest.max_axial_strain=0.06"};
 const std::vector<std::string> kTorsionSets = {
     "particles.0.random.count=150", "walls.0.cylinder.radius=0.007", "particles.0.random.region.cylinder.radius=0.0058",
-    "particles.0.random.region.cylinder.height=0.0196", "walls.2.plane.point=[0,0,0.0215]",
+    "particles.0.random.region.cylinder.height=0.0236", "walls.2.plane.point=[0,0,0.0255]",
     "materials.0.youngs_modulus=1e8", "materials.1.youngs_modulus=1e8", "materials.2.youngs_modulus=1e8",
     "labtest.min_particles_across=5", "labtest.vertical_stress=5e4", "labtest.shear_strain_amplitudes=[3e-3]",
     "labtest.frequency=100", "labtest.cycles=2", "labtest.servo.max_speed=1.0", "labtest.consolidation.kinetic_ratio=1e-2"};
