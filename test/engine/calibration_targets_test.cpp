@@ -111,7 +111,7 @@ TEST(CalibrationTargets, MixedTestsBadKeysNameTheirPath) {
               HasSubstr("targets.1.test: unknown value 'tor' (allowed: the tests' names tx, torsional_shear)"));
   EXPECT_THAT(targets_error(with("  - {test: torsional_shear, property: phi_peak_deg, value: 30, tolerance: 1}\n")),
               HasSubstr("targets.1.property: unknown value 'phi_peak_deg' (allowed: shear_modulus_Pa, damping_ratio;"
-                        " the properties of a torsional_shear test)"));
+                        " the properties of kind torsional_shear)"));
   EXPECT_THAT(targets_error(with("  - {test: torsional_shear, property: damping_ratio, value: 0.1, tolerance: 0.01}\n")),
               HasSubstr("targets.1.shear_strain_amplitude: missing required key"));
   EXPECT_THAT(targets_error(with("  - {test: torsional_shear, property: damping_ratio, value: 0.1, tolerance: 0.01,"

@@ -192,7 +192,7 @@ Target read_target(const Node& n, const TargetsConfig& c) {
   t.property = find_property(kind, name);
   if (!t.property)
     n.at("property").fail("unknown value '" + name + "' (allowed: " + joined(property_names(kind)) +
-                          "; the properties of a " + kind + " test)");
+                          "; the properties of kind " + kind + ")");
   const ConditionSpec& cond = condition_spec(t.property->condition);
   // The one-test form has no `test` to name: its targets keep their old keys.
   std::vector<std::string> keys;
