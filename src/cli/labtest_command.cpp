@@ -99,11 +99,13 @@ int labtest_command(const std::vector<std::string>& raw) {
       progress->done(run.rows.back().time, sim.step_count() - steps0);
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       wall_total += wall;
-      std::printf("  consolidated in %.4g s (%ld steps), porosity %.4f, face stresses (%.4g, %.4g, %.4g) kPa;"
-                  " loaded to e1 = %.3g in %ld steps; %.1f s of wall time for both\n",
+      std::printf("  consolidated in %.4g s (%ld steps), porosity %.4f, face stresses (%.4g, %.4g, %.4g) kPa"
+                  " (peak %.4g, %.4g, %.4g); loaded to e1 = %.3g in %ld steps; %.1f s of wall time for both\n",
                   run.consolidation.time, run.consolidation.steps, run.consolidation.porosity,
                   run.consolidation.stress.x() * 1e-3, run.consolidation.stress.y() * 1e-3,
-                  run.consolidation.stress.z() * 1e-3, lt.max_axial_strain, run.steps, wall);
+                  run.consolidation.stress.z() * 1e-3, run.consolidation.peak_stress.x() * 1e-3,
+                  run.consolidation.peak_stress.y() * 1e-3, run.consolidation.peak_stress.z() * 1e-3,
+                  lt.max_axial_strain, run.steps, wall);
       std::printf("  contact (Love-Weber) stress check: consolidated (%.4g, %.4g, %.4g) kPa; at the end faces"
                   " (%.4g, %.4g, %.4g), contacts (%.4g, %.4g, %.4g) kPa\n",
                   run.consolidation.contact_stress.x() * 1e-3, run.consolidation.contact_stress.y() * 1e-3,

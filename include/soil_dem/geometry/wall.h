@@ -20,6 +20,11 @@ struct Wall {
   Vec3 point = Vec3::Zero();   // m: a point of the plane, or of the cylinder axis
   Vec3 normal = Vec3::UnitZ(); // plane: unit normal into the particle side; cylinder: unit axis
   double radius = 0;           // m, cylinder only
+  // m/s, cylinder only: the rate of change of `radius` (outward positive), set each step by a
+  // radius controller (Simulation::set_wall_radius_controller). Zero for a rigid cylinder; the
+  // step kernels skip the term unless `breathing`.
+  double radial_velocity = 0;
+  bool breathing() const { return radial_velocity != 0.0; }
   Vec3 velocity = Vec3::Zero();  // m/s, current translation velocity
   scene::WallMotion motion;      // the law that sets `velocity` each step
   // rad/s, world frame, about the line through `point` along `normal`: a plane turns about its
@@ -35,6 +40,10 @@ struct Wall {
   Vec3 torque = Vec3::Zero();    // N m, world frame, about `point`
   double work = 0;               // J, cumulative work done by the wall on the particles
   Vec3 displacement = Vec3::Zero();  // m, since the neighbour list was built
+  double radial_displacement = 0;    // m, change of `radius` since the neighbour list was built
+  // N, cylinder only: the particles' outward push summed over the contacts of the last step
+  // (the force record is their vector sum, which cancels around the axis).
+  double radial_load = 0;
 
   // Signed gap between a sphere surface and the wall, and the unit normal from the sphere toward
   // the wall. Negative gap is overlap.
@@ -58,6 +67,9 @@ struct Wall {
 // Lab tests install a controller to drive a wall from its measured state (e.g. a servo that holds
 // a stress). It returns the wall velocity for the next step, m/s.
 using WallController = std::function<Vec3(const Wall& wall, double time)>;
+// The same for a cylinder's radius: returns its radial velocity for the next step, m/s (outward
+// positive).
+using RadiusController = std::function<double(const Wall& wall, double time)>;
 
 // Expands scene walls (boxes into faces) into runtime walls; material names become ids by their
 // order in `scene.materials`.

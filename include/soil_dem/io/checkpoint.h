@@ -6,7 +6,10 @@
 //                        force_rebuild; ledger (J, names in ledger_names); per wall (wall_names
 //                        order) wall_point, wall_normal, wall_velocity, wall_force,
 //                        wall_displacement, wall_angular_velocity, wall_torque (W x 3; m, 1, m/s,
-//                        N, m, rad/s, N m), wall_work (W, J), wall_rotation (W, rad)
+//                        N, m, rad/s, N m), wall_work (W, J), wall_rotation (W, rad), and the
+//                        cylinders' breathing (0 for a plane): wall_radius (W, m),
+//                        wall_radial_velocity (W, m/s), wall_radial_displacement (W, m),
+//                        wall_radial_load (W, N)
 //   /checkpoint/tools/K  attribute name; pose (4 x 4, world <- body, column-major), velocity,
 //                        angular_velocity, force, torque (3; m/s, rad/s, N, N m), attributes work (J),
 //                        displacement_bound (m), surface_elapsed (s); the contacts (particle,

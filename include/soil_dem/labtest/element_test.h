@@ -1,4 +1,5 @@
-// The triaxial and biaxial element tests (docs/lab-tests.md): a sample in a six-faced cell is
+// The triaxial and biaxial element tests (docs/lab-tests.md): a sample in a six-faced cell (or,
+// triaxial only, a cylinder whose radius is servo-controlled: labtest.cell.shape) is
 // consolidated isotropically to a confining pressure by stress-controlled faces, then loaded
 // along z at a constant axial strain rate while the lateral faces hold the confining stress.
 // Triaxial: the four lateral faces are servo-held. Biaxial (plane strain, the seed 001
@@ -21,6 +22,9 @@ struct ConsolidationReport {
   double max_error = 0;      // -, largest |sigma - target| / target of the servo faces at the end
   double kinetic_ratio = 0;  // -, kinetic over elastic energy at the end
   Vec3 stress = Vec3::Zero();  // Pa, per axis at the end
+  // Pa, per axis: the largest stress seen after any step (the servo approaches its target from
+  // below; above it is overshoot).
+  Vec3 peak_stress = Vec3::Zero();
   double porosity = 0;       // -, 1 - solid volume / cell volume
   Vec3 contact_stress = Vec3::Zero();  // Pa, diagonal of the Love-Weber stress (contact_stress.h)
 };

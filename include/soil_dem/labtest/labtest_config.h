@@ -45,9 +45,20 @@ struct ConsolidationConfig {
   std::optional<double> global_damping;  // -, [0, 1): Cundall damping while consolidating
 };
 
+// The element tests' cell: a six-faced box, or (triaxial only) a cylinder whose radius is
+// servo-controlled between two plane platens normal to its axis, which must be z.
+enum class CellShape { box, cylinder };
+
+struct CylinderCellConfig {
+  std::string cylinder, bottom, top;   // wall names
+  double min_particles_across = 10;    // -, [1, inf): cylinder diameter / mean grain diameter
+};
+
 struct LabtestConfig {
   LabtestKind kind = LabtestKind::triaxial;
-  std::string cell;                         // name of a six-faced box wall around the sample
+  CellShape cell_shape = CellShape::box;
+  std::string cell;                         // box: name of a six-faced box wall around the sample
+  CylinderCellConfig cylinder_cell;         // cylinder: its walls
   std::vector<double> confining_pressures;  // Pa, each (0, inf), strictly increasing
   double axial_strain_rate = 0;             // 1/s, (0, inf)
   double max_axial_strain = 0.15;           // -, (0, 0.5]

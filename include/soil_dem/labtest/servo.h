@@ -26,7 +26,8 @@ double contact_normal_stiffness(const PairParams& p, double radius, double overl
 // sigma pi r^2: the floor of the servo's stiffness while the wall has no contact yet, N/m.
 double share_stiffness(const PairParams& p, double radius, double stress);
 
-// Sum of the contact stiffnesses of the spheres overlapping a plane wall now, N/m.
+// Sum of the contact stiffnesses of the spheres overlapping a wall now (plane, or cylinder: a
+// change of its radius changes every overlap on it by the same amount), N/m.
 double wall_contact_stiffness(const Wall& wall, const ParticleState& particles, const PairTable& pairs);
 
 class StressServo {

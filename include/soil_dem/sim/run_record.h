@@ -23,6 +23,10 @@ struct WallRecord {
   Vec3 angular_velocity = Vec3::Zero();               // rad/s
   double rotation = 0;                                // rad
   Vec3 torque = Vec3::Zero();                         // N m
+  double radius = 0;                                  // m, cylinder only
+  double radial_velocity = 0;                         // m/s
+  double radial_displacement = 0;                     // m, since the last neighbour build
+  double radial_load = 0;                             // N
 };
 
 struct ToolRecord {

@@ -74,6 +74,9 @@ class Simulation {
   void resume(const RunRecord& record);
   const std::vector<Wall>& walls() const { return state_.walls; }
   void set_wall_controller(std::size_t wall, WallController controller);
+  // Drives a cylinder's radius (its radial velocity each step); an empty function stops it.
+  // Throws Error for a plane.
+  void set_wall_radius_controller(std::size_t wall, RadiusController controller);
   // rad/s from the next step on, about the wall's normal (plane) or axis (cylinder) through its
   // point; throws Error for any other direction, which would move the surface.
   void set_wall_angular_velocity(std::size_t wall, const Vec3& omega);

@@ -41,6 +41,7 @@ struct SimulationState {
   ClumpState clumps;
   std::vector<Wall> walls;
   std::vector<WallController> wall_controllers;  // empty function: the wall's own motion
+  std::vector<RadiusController> radius_controllers;  // empty function: the radius stays
   std::vector<ToolBody> tools;
   std::vector<ToolDriver> tool_drivers;
   std::vector<std::optional<tool::CavityTest>> tool_cavities;

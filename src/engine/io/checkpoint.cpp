@@ -86,8 +86,12 @@ void write_run(const h5::File& f, hid_t root, const RunRecord& r) {
   f.attr(g, "ledger_names", names);
   std::vector<std::string> walls;
   std::vector<Vec3> point, normal, velocity, force, displacement, spin, torque;
-  std::vector<double> work, rotation;
+  std::vector<double> work, rotation, radius, radial_velocity, radial_displacement, radial_load;
   for (const WallRecord& w : r.walls) {
+    radius.push_back(w.radius);
+    radial_velocity.push_back(w.radial_velocity);
+    radial_displacement.push_back(w.radial_displacement);
+    radial_load.push_back(w.radial_load);
     spin.push_back(w.angular_velocity);
     torque.push_back(w.torque);
     rotation.push_back(w.rotation);
@@ -110,6 +114,10 @@ void write_run(const h5::File& f, hid_t root, const RunRecord& r) {
   f.vec3s(g, "wall_angular_velocity", spin, "rad/s");
   f.vec3s(g, "wall_torque", torque, "N m");
   f.doubles(g, "wall_rotation", rotation, 0, "rad");
+  f.doubles(g, "wall_radius", radius, 0, "m");
+  f.doubles(g, "wall_radial_velocity", radial_velocity, 0, "m/s");
+  f.doubles(g, "wall_radial_displacement", radial_displacement, 0, "m");
+  f.doubles(g, "wall_radial_load", radial_load, 0, "N");
 
   for (std::size_t k = 0; k < r.tools.size(); ++k) {
     const ToolRecord& t = r.tools[k];
@@ -190,12 +198,17 @@ RunRecord read_run(const h5::File& f, hid_t root) {
   const std::vector<double> work = f.read_doubles(g, "wall_work");
   const auto spin = f.read_vec3s(g, "wall_angular_velocity"), torque = f.read_vec3s(g, "wall_torque");
   const std::vector<double> rotation = f.read_doubles(g, "wall_rotation");
+  const std::vector<double> radius = f.read_doubles(g, "wall_radius"),
+                            radial_velocity = f.read_doubles(g, "wall_radial_velocity"),
+                            radial_displacement = f.read_doubles(g, "wall_radial_displacement"),
+                            radial_load = f.read_doubles(g, "wall_radial_load");
   for (const std::size_t size : {wall_names.size(), point.size(), normal.size(), velocity.size(), force.size(),
-                                 displacement.size(), work.size(), spin.size(), torque.size(), rotation.size()})
+                                 displacement.size(), work.size(), spin.size(), torque.size(), rotation.size(),
+                                 radius.size(), radial_velocity.size(), radial_displacement.size(), radial_load.size()})
     if (size != walls) f.fail("checkpoint/run: the wall datasets do not all have wall_count rows");
   for (std::size_t w = 0; w < walls; ++w)
     r.walls.push_back({wall_names[w], point[w], normal[w], velocity[w], force[w], displacement[w], work[w], spin[w],
-                       rotation[w], torque[w]});
+                       rotation[w], torque[w], radius[w], radial_velocity[w], radial_displacement[w], radial_load[w]});
 
   const auto tools = static_cast<std::size_t>(read_ll(f, g, "tool_count"));
   for (std::size_t k = 0; k < tools; ++k) {

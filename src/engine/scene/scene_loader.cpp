@@ -1736,6 +1736,27 @@ void read_torsional(MapReader& m, labtest::LabtestConfig& c) {
   read_labtest_common(m, c);
 }
 
+// The element tests' cell: a box wall's name, or a map naming its shape and walls.
+void read_element_cell(const Value& v, labtest::LabtestConfig& c) {
+  if (!v.node().IsMap()) {
+    c.cell = v.name();
+    return;
+  }
+  MapReader m(v);
+  c.cell_shape = m.get("shape").choice<labtest::CellShape>(
+      {{"box", labtest::CellShape::box}, {"cylinder", labtest::CellShape::cylinder}});
+  if (c.cell_shape == labtest::CellShape::box) {
+    c.cell = m.get("wall").name();
+  } else {
+    labtest::CylinderCellConfig& y = c.cylinder_cell;
+    y.cylinder = m.get("cylinder").name();
+    y.bottom = m.get("bottom").name();
+    y.top = m.get("top").name();
+    y.min_particles_across = m.number_or("min_particles_across", y.min_particles_across, Range::at_least(1));
+  }
+  m.finish();
+}
+
 std::shared_ptr<const labtest::LabtestConfig> read_labtest(const Value& v, ParseState& state) {
   MapReader m(v);
   auto c = std::make_shared<labtest::LabtestConfig>();
@@ -1765,7 +1786,7 @@ std::shared_ptr<const labtest::LabtestConfig> read_labtest(const Value& v, Parse
     m.finish();
     return c;
   }
-  c->cell = m.get("cell").name();
+  read_element_cell(m.get("cell"), *c);
   const Value pressures = m.get("confining_pressures");
   for (const Value& item : pressures.non_empty_list()) {
     const double p = item.number(Range::greater(0));
@@ -1831,25 +1852,23 @@ struct CylinderCellNames {
   std::string cylinder, bottom, top;
 };
 
-void check_oedometer_walls(const SceneConfig& scene) {
+// `prefix`: where the keys naming the walls live ("labtest." or "labtest.cell.").
+void check_cylinder_cell(const SceneConfig& scene, const CylinderCellNames& o, const std::string& prefix) {
   const labtest::LabtestConfig& lt = *scene.labtest;
-  const bool torsional = lt.kind == labtest::LabtestKind::torsional_shear;
-  const CylinderCellNames o = torsional ? CylinderCellNames{lt.torsional.cylinder, lt.torsional.bottom, lt.torsional.top}
-                                        : CylinderCellNames{lt.oedometer.cylinder, lt.oedometer.bottom, lt.oedometer.top};
   std::vector<std::string> names;
   for (const WallConfig& w : scene.walls) names.push_back(w.name);
   auto get = [&](const std::string& key, const std::string& name) -> const WallConfig& {
     const WallConfig* w = find_wall(scene, name);
     if (!w)
-      throw_error(scene.source, "labtest." + key, "unknown wall '" + name + "' (defined: " + join_quoted(names) + ")");
+      throw_error(scene.source, prefix + key, "unknown wall '" + name + "' (defined: " + join_quoted(names) + ")");
     if (!std::holds_alternative<FixedMotion>(w->motion) ||
         Vec3(w->angular_velocity.x, w->angular_velocity.y, w->angular_velocity.z).squaredNorm() > 0)
-      throw_error(scene.source, "labtest." + key, "wall '" + name + "' must have no motion: the lab test drives the plate");
+      throw_error(scene.source, prefix + key, "wall '" + name + "' must have no motion: the lab test drives the plate");
     return *w;
   };
   const WallConfig& cyl = get("cylinder", o.cylinder);
   const auto* c = std::get_if<CylinderWall>(&cyl.geometry);
-  if (!c) throw_error(scene.source, "labtest.cylinder", "wall '" + o.cylinder + "' must be a cylinder");
+  if (!c) throw_error(scene.source, prefix + "cylinder", "wall '" + o.cylinder + "' must be a cylinder");
   if (scene.simulation.plane_strain)
     throw_error(scene.source, "labtest.kind", std::string(labtest::kind_name(lt.kind)) +
                                                   " needs a 3-D sample (simulation.plane_strain is true)");
@@ -1857,9 +1876,9 @@ void check_oedometer_walls(const SceneConfig& scene) {
   for (const char* key : {"bottom", "top"}) {
     const std::string& name = std::string(key) == "bottom" ? o.bottom : o.top;
     const auto* p = std::get_if<PlaneWall>(&get(key, name).geometry);
-    if (!p) throw_error(scene.source, std::string("labtest.") + key, "wall '" + name + "' must be a plane");
+    if (!p) throw_error(scene.source, prefix + key, "wall '" + name + "' must be a plane");
     if (std::abs(std::abs(to_vec3(p->normal).dot(axis)) - 1) > 1e-9)
-      throw_error(scene.source, std::string("labtest.") + key,
+      throw_error(scene.source, prefix + key,
                   "plane '" + name + "' must be normal to the axis of cylinder '" + o.cylinder + "'");
   }
   const PlaneWall& top = std::get<PlaneWall>(find_wall(scene, o.top)->geometry);
@@ -1867,9 +1886,50 @@ void check_oedometer_walls(const SceneConfig& scene) {
   const Vec3 n_bottom = to_vec3(bottom.normal);
   if (n_bottom.dot(to_vec3(top.normal)) > 0 ||
       (to_vec3(top.point) - to_vec3(bottom.point)).dot(n_bottom) <= 0)
-    throw_error(scene.source, "labtest.top",
+    throw_error(scene.source, prefix + "top",
                 "plane '" + o.top + "' must face plane '" + o.bottom + "' across the sample (normals opposite, "
                 "each pointing into the sample)");
+}
+
+void check_oedometer_walls(const SceneConfig& scene) {
+  const labtest::LabtestConfig& lt = *scene.labtest;
+  const bool torsional = lt.kind == labtest::LabtestKind::torsional_shear;
+  check_cylinder_cell(scene,
+                      torsional ? CylinderCellNames{lt.torsional.cylinder, lt.torsional.bottom, lt.torsional.top}
+                                : CylinderCellNames{lt.oedometer.cylinder, lt.oedometer.bottom, lt.oedometer.top},
+                      "labtest.");
+}
+
+constexpr double kMinCylinderAspect = 0.5, kMaxCylinderAspect = 3;  // -, height / diameter
+
+// The triaxial test's cylindrical cell: as the oedometer's, with its axis along z (the axial
+// stress and strain are z's, as in the box).
+void check_element_cylinder(const SceneConfig& scene) {
+  const labtest::LabtestConfig& lt = *scene.labtest;
+  if (lt.kind != labtest::LabtestKind::triaxial)
+    throw_error(scene.source, "labtest.cell.shape",
+                "a cylinder cell is for kind triaxial only (" + std::string(labtest::kind_name(lt.kind)) +
+                    " needs a box: plane strain has flat sides)");
+  const labtest::CylinderCellConfig& y = lt.cylinder_cell;
+  check_cylinder_cell(scene, CylinderCellNames{y.cylinder, y.bottom, y.top}, "labtest.cell.");
+  const auto& c = std::get<CylinderWall>(find_wall(scene, y.cylinder)->geometry);
+  const Vec3 axis = to_vec3(c.axis_direction).normalized();
+  if (std::abs(std::abs(axis.z()) - 1) > 1e-9)
+    throw_error(scene.source, "labtest.cell.cylinder",
+                "cylinder '" + y.cylinder + "' must have its axis along z (axis_direction (0, 0, 1)); got " +
+                    format_vec3(c.axis_direction));
+  // A squat sample is held by its platens (their end restraint reaches across it), a slender one
+  // buckles; lab practice is H/D = 1 to 2.5.
+  const auto& top = std::get<PlaneWall>(find_wall(scene, y.top)->geometry);
+  const auto& bottom = std::get<PlaneWall>(find_wall(scene, y.bottom)->geometry);
+  const double h = (to_vec3(top.point) - to_vec3(bottom.point)).dot(to_vec3(bottom.normal).normalized());
+  const double aspect = h / (2 * c.radius);
+  if (!(aspect >= kMinCylinderAspect && aspect <= kMaxCylinderAspect))
+    throw_error(scene.source, "labtest.cell.top",
+                "the cell's height over diameter, " + format_number(aspect) + " (height " + format_number(h) +
+                    " m between '" + y.bottom + "' and '" + y.top + "', diameter " + format_number(2 * c.radius) +
+                    " m), must be in [" + format_number(kMinCylinderAspect) + ", " +
+                    format_number(kMaxCylinderAspect) + "]");
 }
 
 // The footing's bin: a box wall left to the test, open at the top, that leaves at least B of bed
@@ -1951,6 +2011,7 @@ void check_labtest_cell(const SceneConfig& scene) {
     return check_oedometer_walls(scene);
   if (c.kind == labtest::LabtestKind::footing) return check_footing(scene);
   if (c.kind == labtest::LabtestKind::direct_shear) return check_direct_shear_walls(scene);
+  if (c.cell_shape == labtest::CellShape::cylinder) return check_element_cylinder(scene);
   for (const WallConfig& w : scene.walls) {
     if (w.name != c.cell) continue;
     const auto* box = std::get_if<BoxWall>(&w.geometry);

@@ -171,6 +171,7 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   }
   s.walls = build_walls(m.scene);
   s.wall_controllers.resize(s.walls.size());
+  s.radius_controllers.resize(s.walls.size());
   double tool_time = m.scene.simulation.duration;  // s, over which the tools' speed is sampled
   for (const auto& tc : m.scene.tools) {
     MaterialId material = 0;
@@ -353,6 +354,15 @@ void Simulation::set_wall_controller(std::size_t wall, WallController controller
   state_.wall_controllers.at(wall) = std::move(controller);
 }
 
+void Simulation::set_wall_radius_controller(std::size_t wall, RadiusController controller) {
+  Wall& w = state_.walls.at(wall);
+  if (w.kind != WallKind::cylinder)
+    throw Error("wall '" + w.name + "': only a cylinder has a radius to control");
+  // Without a controller the radius stays where it is.
+  if (!controller) w.radial_velocity = 0;
+  state_.radius_controllers.at(wall) = std::move(controller);
+}
+
 void Simulation::set_wall_angular_velocity(std::size_t wall, const Vec3& omega) {
   Wall& w = state_.walls.at(wall);
   if (omega.cross(w.normal).norm() > 1e-9 * omega.norm())
@@ -382,7 +392,7 @@ RunRecord Simulation::run_record() const {
   r.ledger = s.ledger;
   for (const Wall& w : s.walls)
     r.walls.push_back({w.name, w.point, w.normal, w.velocity, w.force, w.displacement, w.work, w.angular_velocity,
-                       w.rotation, w.torque});
+                       w.rotation, w.torque, w.radius, w.radial_velocity, w.radial_displacement, w.radial_load});
   for (const ToolBody& t : s.tools) {
     ToolRecord tr;
     tr.name = t.name();
@@ -452,6 +462,10 @@ void Simulation::resume(const RunRecord& r) {
     w.angular_velocity = wr.angular_velocity;
     w.rotation = wr.rotation;
     w.torque = wr.torque;
+    w.radius = wr.radius;
+    w.radial_velocity = wr.radial_velocity;
+    w.radial_displacement = wr.radial_displacement;
+    w.radial_load = wr.radial_load;
   }
   for (std::size_t k = 0; k < r.tools.size(); ++k) {
     ToolBody& t = s.tools[k];

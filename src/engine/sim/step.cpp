@@ -90,7 +90,10 @@ void rebuild_neighbors(const SceneModel& /*model*/, const Phase& phase, Simulati
     }
     state.ledger.cohesion_budget = b;
   }
-  for (auto& wall : state.walls) wall.displacement.setZero();
+  for (auto& wall : state.walls) {
+    wall.displacement.setZero();
+    wall.radial_displacement = 0;
+  }
   for (auto& tool : state.tools) {
     // Particles that can reach the dilated tool before the next rebuild.
     tool.candidates.clear();
@@ -151,6 +154,7 @@ void compute_forces(const SceneModel& model, const Phase& phase, SimulationState
   c.wall_forces = &ws.wall_forces;
   c.wall_works = &ws.wall_works;
   c.wall_torques = &ws.wall_torques;
+  c.wall_radial_loads = &ws.wall_radial_loads;
   for (const Wall& w : state.walls) c.walls_spin = c.walls_spin || w.spinning();
   c.gravity = phase.gravity();
   c.global_damping = phase.global_damping();
@@ -163,6 +167,7 @@ void compute_forces(const SceneModel& model, const Phase& phase, SimulationState
   for (auto& wf : ws.wall_forces) std::fill(wf.begin(), wf.end(), Vec3::Zero());
   for (auto& ww : ws.wall_works) std::fill(ww.begin(), ww.end(), 0.0);
   for (auto& wt : ws.wall_torques) std::fill(wt.begin(), wt.end(), Vec3::Zero());
+  for (auto& wr : ws.wall_radial_loads) std::fill(wr.begin(), wr.end(), 0.0);
   const bool observe = model.options.track_dissipation;
   const bool plane = model.scene.simulation.plane_strain;
   const bool with_clumps = state.clumps.size() > 0;
@@ -226,13 +231,15 @@ void compute_forces(const SceneModel& model, const Phase& phase, SimulationState
   }
   for (std::size_t w = 0; w < state.walls.size(); ++w) {
     Vec3 f = Vec3::Zero(), torque = Vec3::Zero();
-    double work = 0;
+    double work = 0, radial = 0;
     for (int t = 0; t < model.threads; ++t) {
       f += ws.wall_forces[t][w];
       torque += ws.wall_torques[t][w];
       work += ws.wall_works[t][w];
+      radial += ws.wall_radial_loads[t][w];
     }
     state.walls[w].force = f;
+    state.walls[w].radial_load = radial;
     state.walls[w].torque = torque;
     state.walls[w].work += work;
     state.ledger.wall_work += work;
@@ -408,7 +415,19 @@ void step_once(const SceneModel& model, const Phase& phase, SimulationState& sta
     wall.displacement += dt * wall.velocity;
     // The turn does not move the surface (about its own normal or axis): no rebuild for it.
     if (wall.spinning()) wall.rotation += dt * wall.angular_velocity.dot(wall.normal);
-    max_wall_disp = std::max(max_wall_disp, wall.displacement.norm());
+    if (state.radius_controllers[w]) {
+      wall.radial_velocity = state.radius_controllers[w](wall, state.time);
+      wall.radius += dt * wall.radial_velocity;
+      wall.radial_displacement += dt * wall.radial_velocity;
+      if (!(wall.radius > 0))
+        throw SimulationError("step " + std::to_string(state.steps + 1) + ": cylinder '" + wall.name +
+                              "' shrank to radius " + fmt(wall.radius) + " m (its radius controller drove it)");
+    } else {
+      // Without a controller the radius stays (a resumed record may carry the last rate).
+      wall.radial_velocity = 0;
+    }
+    // A surface point moves by at most the translation plus the radius change.
+    max_wall_disp = std::max(max_wall_disp, wall.displacement.norm() + std::abs(wall.radial_displacement));
   }
   for (std::size_t k = 0; k < state.tools.size(); ++k) {
     ToolBody& tool = state.tools[k];
@@ -514,6 +533,7 @@ StepWorkspacePtr make_step_workspace(const SceneModel& model, const SimulationSt
   ws->wall_forces.assign(threads, std::vector<Vec3>(state.walls.size(), Vec3::Zero()));
   ws->wall_works.assign(threads, std::vector<double>(state.walls.size(), 0.0));
   ws->wall_torques.assign(threads, std::vector<Vec3>(state.walls.size(), Vec3::Zero()));
+  ws->wall_radial_loads.assign(threads, std::vector<double>(state.walls.size(), 0.0));
   return ws;
 }
 

@@ -79,6 +79,7 @@ struct StepContext {
   std::vector<std::vector<Vec3>>* wall_forces;     // [thread][wall]
   std::vector<std::vector<double>>* wall_works;    // [thread][wall], J this step
   std::vector<std::vector<Vec3>>* wall_torques;    // [thread][wall], N m about the wall's point
+  std::vector<std::vector<double>>* wall_radial_loads;  // [thread][wall], N, cylinders' outward push
   bool walls_spin = false;  // some wall turns: only then the kernels add omega x r at wall contacts
   Vec3 gravity;
   double global_damping;
@@ -255,6 +256,7 @@ void particle_pass(StepContext& c) {
     std::vector<Vec3>& wall_force = (*c.wall_forces)[t];
     std::vector<double>& wall_work = (*c.wall_works)[t];
     std::vector<Vec3>& wall_torque = (*c.wall_torques)[t];
+    std::vector<double>& wall_radial = (*c.wall_radial_loads)[t];
 #pragma omp for schedule(static)
     for (long i = 0; i < n; ++i) {
       if (!s.active(i)) continue;
@@ -305,6 +307,9 @@ void particle_pass(StepContext& c) {
         const bool spin = c.walls_spin && wall.spinning();
         in.v_rel = s.velocity[i] - wall.velocity;
         if (spin) in.v_rel -= wall.angular_velocity.cross(lever);
+        // A cylinder whose radius changes moves its surface along the contact normal (radial).
+        const bool breathe = wall.breathing();
+        if (breathe) in.v_rel -= wall.radial_velocity * in.n;
         if constexpr (Law::kHasTangential) {
           in.v_rel += arm * s.angular_velocity[i].cross(in.n);
           in.w_mean = 0.5 * s.angular_velocity[i];
@@ -328,6 +333,11 @@ void particle_pass(StepContext& c) {
         if constexpr (Law::kHasRolling) on_wall -= out.rolling_torque_i;
         wall_torque[nl.wall[e]] += on_wall;
         wall_work[nl.wall[e]] += out.force_i.dot(wall.velocity) * c.history_dt;
+        if (wall.kind == WallKind::cylinder) {
+          const double push = -out.force_i.dot(in.n);
+          wall_radial[nl.wall[e]] += push;
+          if (breathe) wall_work[nl.wall[e]] -= push * wall.radial_velocity * c.history_dt;
+        }
         // Power of the wall's turning on the particle: omega . (lever x F) plus the rolling
         // torque's omega . M (its reaction on the wall is -M).
         if (spin) wall_work[nl.wall[e]] -= wall.angular_velocity.dot(on_wall) * c.history_dt;

@@ -20,6 +20,7 @@ struct StepWorkspace {
   std::vector<std::vector<Vec3>> wall_forces;     // [thread][wall]
   std::vector<std::vector<double>> wall_works;    // [thread][wall]
   std::vector<std::vector<Vec3>> wall_torques;    // [thread][wall]
+  std::vector<std::vector<double>> wall_radial_loads;  // [thread][wall], N
   std::vector<std::int32_t> clump_of;             // body of each particle, -1 for free spheres
   std::vector<Eigen::Matrix3d> body_inv_inertia;  // world frame, per body, this evaluation
   std::vector<detail::ToolShare> tool_shares;     // tool pass ranges, kept for their capacity
