@@ -51,7 +51,9 @@ enum class CellShape { box, cylinder };
 
 struct CylinderCellConfig {
   std::string cylinder, bottom, top;   // wall names
-  double min_particles_across = 10;    // -, [1, inf): cylinder diameter / mean grain diameter
+  // -, [1, inf): the cylinder's diameter over the largest grain's, generated and consolidated
+  // (6: ASTM D4767's least specimen diameter).
+  double min_particles_across = 6;
 };
 
 struct LabtestConfig {

@@ -33,6 +33,8 @@ class ElementCell {
   // integral action (biaxial: the y faces stop).
   virtual void start_loading(double confining, double axial_strain_rate) = 0;
   virtual void step() = 0;
+  // Throws Error naming the offending key when the consolidated sample does not suit the cell.
+  virtual void check_consolidated() const {}
   // Largest |sigma - target| / target over the stress-controlled boundaries now.
   virtual double largest_error() const = 0;
   virtual CellReading reading() const = 0;

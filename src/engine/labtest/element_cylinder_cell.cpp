@@ -4,6 +4,7 @@
 // (labtest/servo.h): a change dR of the radius changes the push of the particles on it by at
 // most K dR, K the sum of its contact stiffnesses, so v_r = -fraction (sigma - sigma_r) A / (K dt)
 // with A = 2 pi R H removes at most `fraction` of the force error per step.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <sstream>
@@ -28,17 +29,14 @@ std::string fmt(double v) {
 
 class CylinderCell final : public ElementCell {
  public:
-  CylinderCell(Simulation& sim, const LabtestConfig& cfg) : sim_(sim) {
+  CylinderCell(Simulation& sim, const LabtestConfig& cfg) : sim_(sim), cfg_(cfg.cylinder_cell) {
     walls_ = find_cylinder_cell(sim.walls(), cfg.cylinder_cell);
     cell_ = measure_cylinder(sim.walls(), walls_);
     grains_ = grain_stats(sim.particles(), false, 0);
-    // Too few grains across and the radial push is that of a few chains, no continuum stress.
-    const double across = 2 * cell_.radius / grains_.mean_diameter;
-    if (grains_.count == 0 || across < cfg.cylinder_cell.min_particles_across)
-      throw Error("labtest.cell.min_particles_across: cylinder '" + cfg.cylinder_cell.cylinder + "' of radius " +
-                  fmt(cell_.radius) + " m is " + fmt(across) + " mean grain diameters (" +
-                  fmt(grains_.mean_diameter) + " m) across, fewer than " +
-                  fmt(cfg.cylinder_cell.min_particles_across) + "; use a wider cylinder or smaller grains");
+    const ParticleState& ps = sim.particles();
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      if (ps.active(i)) largest_ = std::max(largest_, 2 * ps.radius[i]);
+    check_width("generated");
     const double max_speed = cfg.servo.max_speed ? *cfg.servo.max_speed : 1e-4 * grains_.mean_diameter / sim.dt();
     for (auto& s : servo_) s = StressServo(cfg.servo.fraction, max_speed);
     sim_.set_wall_radius_controller(walls_.cylinder, [this](const Wall&, double) -> double {
@@ -85,6 +83,8 @@ class CylinderCell final : public ElementCell {
     cell_ = measure_cylinder(sim_.walls(), walls_);
   }
 
+  void check_consolidated() const override { check_width("consolidated"); }
+
   double largest_error() const override {
     double e = 0;
     for (int k = 0; k < 3; ++k) {
@@ -100,6 +100,17 @@ class CylinderCell final : public ElementCell {
   }
 
  private:
+  // Too few grains across and the radial push is that of a few force chains, not a continuum
+  // stress; the consolidated sample is the narrowest before loading.
+  void check_width(const char* state) const {
+    const double across = largest_ > 0 ? 2 * cell_.radius / largest_ : 0;
+    if (across < cfg_.min_particles_across)
+      throw Error("labtest.cell.min_particles_across: the " + std::string(state) + " sample in cylinder '" +
+                  cfg_.cylinder + "' (radius " + fmt(cell_.radius) + " m) is " + fmt(across) +
+                  " largest grain diameters (" + fmt(largest_) + " m) across, fewer than " +
+                  fmt(cfg_.min_particles_across) + "; use a wider cylinder or smaller grains");
+  }
+
   std::size_t index(int k) const { return k == kSide ? walls_.cylinder : k == kBottom ? walls_.bottom : walls_.top; }
 
   void refresh_gains() {
@@ -116,6 +127,8 @@ class CylinderCell final : public ElementCell {
   }
 
   Simulation& sim_;
+  const CylinderCellConfig& cfg_;
+  double largest_ = 0;  // m, diameter of the largest grain
   CylinderCellWalls walls_;
   std::array<Mode, 3> mode_{};
   std::array<StressServo, 3> servo_{};

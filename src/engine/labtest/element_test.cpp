@@ -75,6 +75,7 @@ ConsolidationReport consolidate_with(Simulation& sim, ElementCell& d, const Labt
                 " (tolerance " + fmt(c.tolerance) + "), kinetic/elastic energy " + fmt(rep.kinetic_ratio) +
                 " (limit " + fmt(c.kinetic_ratio) +
                 "); raise max_time or servo.max_speed, or add consolidation.global_damping");
+  d.check_consolidated();
   return rep;
 }
 
