@@ -13,6 +13,7 @@ namespace soil_dem::labtest {
 
 struct LabtestResult {
   LabtestKind kind = LabtestKind::triaxial;
+  CellShape cell = CellShape::box;
   std::vector<TestRun> runs;                 // one per confining pressure, in order
   std::vector<CurveProperties> properties;   // fitted to each run
   std::vector<double> void_ratio_residual;   // -, mean over each run's residual part

@@ -57,6 +57,7 @@ const Column kColumns[] = {
 LabtestResult analyse(const LabtestConfig& cfg, std::vector<TestRun> runs) {
   LabtestResult r;
   r.kind = cfg.kind;
+  r.cell = cfg.cell_shape;
   r.runs = std::move(runs);
   std::vector<double> s1p, s3p, s1r, s3r, pr, qr;
   for (const TestRun& run : r.runs) {
@@ -169,6 +170,7 @@ std::vector<std::string> write_results(const std::string& dir, const LabtestResu
   io::h5::File f(h5path, "lab test file");
   io::h5::Id file = f.create();
   f.attr(file, "kind", kind);
+  f.attr(file, "cell", std::string(r.cell == CellShape::cylinder ? "cylinder" : "box"));
   io::h5::Id tests = f.create_group(file, "tests");
   for (std::size_t k = 0; k < r.runs.size(); ++k) {
     const TestRun& run = r.runs[k];
@@ -181,6 +183,8 @@ std::vector<std::string> write_results(const std::string& dir, const LabtestResu
     f.attr(g, "particles", static_cast<long long>(run.grains.count));
     f.attr(g, "consolidation_time_s", run.consolidation.time);
     f.attr(g, "consolidated_porosity", run.consolidation.porosity);
+    const Vec3& peak = run.consolidation.peak_stress;
+    f.attr(g, "consolidation_peak_stress_Pa", std::vector<double>{peak.x(), peak.y(), peak.z()});
     for (const Column& c : kColumns) {
       std::vector<double> v;
       for (const TestRow& row : run.rows) v.push_back(row.*c.field);
