@@ -160,5 +160,37 @@ TEST_F(LabtestCli, ADynamicRateIsRefusedWhenAskedAndAWrongKindIsNamed) {
   EXPECT_EQ(r.code, 1) << r.output;
 }
 
+TEST_F(LabtestCli, CylinderCellRunsAndATooNarrowOneIsBadInput) {
+  // 350 grains in a cylinder of radius 11.3 mm and height 20 mm (labtest_cylinder_test.cpp).
+  std::ofstream(dir_ + "/cyl.yaml")
+      << "name: cyl\n"
+         "materials: [{name: g, density: 2650, youngs_modulus: 2e7}, {name: s, density: 7800, youngs_modulus: 2e7}]\n"
+         "interactions:\n"
+         "  - {materials: [g, g], normal: scaled_linear, restitution: 0.3, friction: 0.5}\n"
+         "  - {materials: [g, s], normal: scaled_linear, restitution: 0.3, friction: 0.0}\n"
+         "domain: {min: [-0.03, -0.03, -0.02], max: [0.03, 0.03, 0.04]}\n"
+         "particles:\n"
+         "  - random: {material: g, region: {cylinder: {base_center: [0, 0, 0.0012], radius: 0.0101, height: 0.0176}},\n"
+         "             grading: {uniform: {min_diameter: 0.0016, max_diameter: 0.0024}}, count: 350}\n"
+         "walls:\n"
+         "  - {name: side, material: s, cylinder: {axis_point: [0, 0, 0], axis_direction: [0, 0, 1], radius: 0.0113}}\n"
+         "  - {name: base, material: s, plane: {point: [0, 0, 0], normal: [0, 0, 1]}}\n"
+         "  - {name: cap, material: s, plane: {point: [0, 0, 0.02], normal: [0, 0, -1]}}\n"
+         "simulation: {gravity: [0, 0, 0], duration: 1, threads: 1, seed: 2, global_damping: 0.1}\n"
+         "labtest: {kind: triaxial, cell: {shape: cylinder, cylinder: side, bottom: base, top: cap},\n"
+         "          confining_pressures: [40e3], axial_strain_rate: 3, max_axial_strain: 0.02,\n"
+         "          record_strain_interval: 0.001, dilatancy_window: 0.005, servo: {max_speed: 0.2},\n"
+         "          consolidation: {friction: 0, global_damping: 0.5}}\n";
+  CliResult r = run_cli("labtest triaxial " + dir_ + "/cyl.yaml --out " + dir_ + "/cyl");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("sigma3 40 kPa: consolidated"));
+  EXPECT_THAT(r.output, ::testing::ContainsRegex("face stresses \\([0-9.]+, [0-9.]+, [0-9.]+\\) kPa \\(peak "));
+  EXPECT_TRUE(fs::exists(dir_ + "/cyl/triaxial_40kPa.csv"));
+  // The consolidated sample is 6.6 largest grains across: 8 are asked for.
+  r = run_cli("labtest triaxial " + dir_ + "/cyl.yaml --set labtest.cell.min_particles_across=8");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("labtest.cell.min_particles_across: the consolidated sample in cylinder 'side'"));
+}
+
 }  // namespace
 }  // namespace soil_dem
