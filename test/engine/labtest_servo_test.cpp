@@ -45,10 +45,11 @@ struct ServoRun {
   double min_stress_after = 1e300;  // Pa, lowest stress once the bottom moves
 };
 
-// The bottom face rises at `bottom_speed` (m/s): to hold its stress the top face must retreat as
-// fast, which a proportional servo only does while it trails its target.
+// The bottom face rises at `bottom_speed` (m/s) plus `bottom_acceleration` (m/s^2) times the time
+// since it started: to hold its stress the top face must retreat as fast, which a proportional
+// servo only does while it trails its target.
 ServoRun run_top_servo(double target, double fraction, long steps, double bottom_speed = 0, bool integral = false,
-                       long start_integral = 0) {
+                       long start_integral = 0, double bottom_acceleration = 0) {
   const auto cfg = scene::parse_scene_text(lattice_bed(), "bed.yaml");
   Simulation sim(cfg);
   const auto faces = labtest::find_cell_faces(sim.walls(), "cell");
@@ -64,9 +65,12 @@ ServoRun run_top_servo(double target, double fraction, long steps, double bottom
   ServoRun r;
   double tail = 0;
   for (long s = 0; s < steps; ++s) {
-    if (s == start_integral && bottom_speed != 0) {
+    if (s == start_integral && (bottom_speed != 0 || bottom_acceleration != 0)) {
       servo.set_integral(integral);
-      sim.set_wall_controller(bottom, [bottom_speed](const Wall& w, double) -> Vec3 { return bottom_speed * w.normal; });
+      const double t0 = sim.time();
+      sim.set_wall_controller(bottom, [=](const Wall& w, double t) -> Vec3 {
+        return (bottom_speed + bottom_acceleration * (t - t0)) * w.normal;
+      });
     }
     if (s >= start_integral) r.min_stress_after = std::min(r.min_stress_after, sim.walls()[top].normal_load() / cell.area.z());
     cell = labtest::measure_cell(sim.walls(), faces);
@@ -129,6 +133,23 @@ TEST(LabtestServo, IntegralActionRemovesTheLagBehindAMovingSample) {
   EXPECT_NEAR(pi.final_stress / target, 1.0, 0.005);
   // The error decays without crossing the target.
   EXPECT_GE(pi.min_stress_after, 0.995 * target);
+}
+
+TEST(LabtestServo, IntegralActionTrailsAnAcceleratingSampleByTheRampError) {
+  // The cause of the lateral faces' lag in the triaxial test (docs/lab-tests.md, "Limits"): a
+  // sample whose expansion keeps accelerating asks the wall for a speed that grows at a; the PI
+  // loop on the kinematic wall then trails by the constant force K dt^2 a kIntegralSteps /
+  // fraction^2, whatever the stiffness of the sample behind (here a fifth of K).
+  const double target = 50e3, a = 0.75;
+  const ServoRun pi = run_top_servo(target, 0.05, 8000, 0, true, 2000, a);
+  const auto cfg = scene::parse_scene_text(lattice_bed(), "bed.yaml");
+  const double dt = Simulation(cfg).dt();
+  const double K = 16 * 0.5 * M_PI * kE * kR;
+  const double lag = K * dt * dt * a * labtest::StressServo::kIntegralSteps / (0.05 * 0.05) / std::pow(2 * kR * kN, 2);
+  RecordProperty("lag_over_target", std::to_string((pi.final_stress - target) / target));
+  RecordProperty("lag_over_formula", std::to_string((pi.final_stress - target) / lag));
+  EXPECT_GT(lag, 0.01 * target) << "the ramp is too gentle to test anything";
+  EXPECT_NEAR((pi.final_stress - target) / lag, 1.0, 0.1);
 }
 
 std::string loose_cell(const std::string& labtest) {
