@@ -19,8 +19,10 @@ export ROS_HOME=${ROS_HOME:-$OUT/ros_home}
 port=$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("", 0)); print(s.getsockname()[1])')
 export ROS_MASTER_URI=http://localhost:$port
 rm -f "$OUT/dig.h5" "$OUT/dig.xmf" "$OUT/dig.bag"
-echo "make demo: roslaunch soil_dem dig.launch demo:=true record:=true (master $ROS_MASTER_URI, output $OUT)"
-roslaunch -p "$port" soil_dem dig.launch demo:=true record:=true bag:="$OUT/dig.bag" \
+# The interactive preset (docs/speed-accuracy.md): PRESET=accurate for the reference setting.
+PRESET=${PRESET:-interactive}
+echo "make demo: roslaunch soil_dem dig.launch demo:=true record:=true preset:=$PRESET (master $ROS_MASTER_URI, output $OUT)"
+roslaunch -p "$port" soil_dem dig.launch demo:=true record:=true bag:="$OUT/dig.bag" preset:="$PRESET" \
   log_file:="$OUT/dig.h5" real_time_factor:=0 max_sim_time:=6.0 threads:="${THREADS:-0}" 2>&1 |
   grep -v "^\s*$" | tee "$OUT/roslaunch.log" | grep -E "soil_dem_node:|demo_trajectory:|ERROR|FATAL" || true
 # rosbag record writes BAG.active until it is stopped; it is renamed when it closes.
