@@ -11,6 +11,7 @@
 #include "labtest_footing.h"
 #include "labtest_direct_shear.h"
 #include "labtest_oedometer.h"
+#include "labtest_repose.h"
 #include "labtest_torsional.h"
 #include "options.h"
 #include "progress.h"
@@ -28,12 +29,12 @@ int labtest_command(const std::vector<std::string>& raw) {
     args = parse_args(raw, {"out", "set", "threads"});
     if (args.positional.size() != 2)
       throw std::invalid_argument(
-          "labtest needs KIND (triaxial, biaxial, oedometer, footing, direct_shear or torsional_shear) and SCENE.yaml");
+          "labtest needs KIND (triaxial, biaxial, oedometer, footing, direct_shear, torsional_shear or repose) and SCENE.yaml");
     if (args.positional[0] != "triaxial" && args.positional[0] != "biaxial" && args.positional[0] != "oedometer" &&
         args.positional[0] != "footing" && args.positional[0] != "direct_shear" &&
-        args.positional[0] != "torsional_shear")
+        args.positional[0] != "torsional_shear" && args.positional[0] != "repose")
       throw std::invalid_argument("unknown lab test '" + args.positional[0] +
-                                  "' (allowed: triaxial, biaxial, oedometer, footing, direct_shear, torsional_shear)");
+                                  "' (allowed: triaxial, biaxial, oedometer, footing, direct_shear, torsional_shear, repose)");
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "soil_dem labtest: %s\n", e.what());
     return kExitUsage;
@@ -57,6 +58,7 @@ int labtest_command(const std::vector<std::string>& raw) {
     if (lt.kind == labtest::LabtestKind::footing) return labtest_footing(cfg, path, out_dir, opt);
     if (lt.kind == labtest::LabtestKind::direct_shear) return labtest_direct_shear(cfg, path, out_dir, opt);
     if (lt.kind == labtest::LabtestKind::torsional_shear) return labtest_torsional(cfg, path, out_dir, opt);
+    if (lt.kind == labtest::LabtestKind::repose) return labtest_repose(cfg, path, out_dir, opt);
     std::vector<labtest::TestRun> runs;
     double wall_total = 0;
     for (std::size_t k = 0; k < lt.confining_pressures.size(); ++k) {

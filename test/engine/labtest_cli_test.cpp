@@ -78,7 +78,7 @@ TEST(LabtestScene, BadValuesNameTheirKey) {
   EXPECT_THAT(load_error(scene_with(head + "confining_pressures: [1e5], gain: 1}\n")),
               HasSubstr("labtest.gain: unknown key (allowed: kind, cell, confining_pressures"));
   EXPECT_THAT(load_error(scene_with("labtest: {kind: shear, cell: cell, axial_strain_rate: 2, confining_pressures: [1e5]}\n")),
-              HasSubstr("labtest.kind: unknown value 'shear' (allowed: triaxial, biaxial, oedometer, footing, direct_shear, torsional_shear)"));
+              HasSubstr("labtest.kind: unknown value 'shear' (allowed: triaxial, biaxial, oedometer, footing, direct_shear, torsional_shear, repose)"));
   EXPECT_THAT(load_error(scene_with(head + "confining_pressures: [1e5], max_axial_strain: 0.005}\n")),
               HasSubstr("labtest.max_axial_strain: value 0.005 gives fewer than 10 rows of record_strain_interval 0.001"));
   EXPECT_THAT(load_error(scene_with("labtest: {kind: triaxial, cell: box, axial_strain_rate: 2, confining_pressures: [1e5]}\n")),

@@ -10,11 +10,12 @@
 #include "soil_dem/labtest/footing_config.h"
 #include "soil_dem/labtest/direct_shear_config.h"
 #include "soil_dem/labtest/oedometer_config.h"
+#include "soil_dem/labtest/repose_config.h"
 #include "soil_dem/labtest/torsional_config.h"
 
 namespace soil_dem::labtest {
 
-enum class LabtestKind { triaxial, biaxial, oedometer, footing, direct_shear, torsional_shear };
+enum class LabtestKind { triaxial, biaxial, oedometer, footing, direct_shear, torsional_shear, repose };
 
 inline const char* kind_name(LabtestKind k) {
   switch (k) {
@@ -24,6 +25,7 @@ inline const char* kind_name(LabtestKind k) {
     case LabtestKind::footing: return "footing";
     case LabtestKind::direct_shear: return "direct_shear";
     case LabtestKind::torsional_shear: return "torsional_shear";
+    case LabtestKind::repose: return "repose";
   }
   return "?";
 }
@@ -67,6 +69,8 @@ struct LabtestConfig {
   DirectShearConfig direct_shear;
   // kind torsional_shear only: its own keys, like the oedometer's.
   TorsionalConfig torsional;
+  // kind repose only: its own keys, with inertial_number_limit and refuse_dynamic.
+  ReposeConfig repose;
 };
 
 }  // namespace soil_dem::labtest

@@ -1736,6 +1736,47 @@ void read_torsional(MapReader& m, labtest::LabtestConfig& c) {
   read_labtest_common(m, c);
 }
 
+// The angle of repose (docs/lab-tests.md): the floor, the tube (material, axis, size), its lift,
+// when the heap counts as settled, how its surface is fitted, and the seeds. It shares only the
+// dynamic-loading check with the other tests, with a default limit of its own.
+void read_repose(MapReader& m, ParseState& state, labtest::LabtestConfig& c) {
+  labtest::ReposeConfig& r = c.repose;
+  r.floor = m.get("floor").name();
+  r.material = read_material_ref(m.get("material"), state);
+  add_unique(state.tool_materials, r.material);
+  if (const auto centre = m.find("centre")) {
+    const std::vector<double> xy = read_numbers(*centre, 2, "numbers (x, y of the axis, m)");
+    r.centre_x = xy[0];
+    r.centre_y = xy[1];
+  }
+  r.radius = m.number("radius", Range::greater(0));
+  r.height = m.number("height", Range::greater(0));
+  r.facets = static_cast<int>(m.integer_or("facets", r.facets, Range::closed(12, 360)));
+  r.lift_speed = m.number("lift_speed", Range::greater(0));
+  r.lift_clearance = m.number_or("lift_clearance", r.lift_clearance, Range::open_closed(0, 100));
+  r.min_particles_across = m.number_or("min_particles_across", r.min_particles_across, Range::at_least(1));
+  r.kinetic_ratio = m.number_or("kinetic_ratio", r.kinetic_ratio, Range{0.0, 1.0, true, true});
+  r.settle_max_time = m.number_or("settle_max_time", r.settle_max_time, Range::greater(0));
+  r.check_interval = m.number_or("check_interval", r.check_interval, Range::greater(0));
+  r.sectors = static_cast<int>(m.integer_or("sectors", r.sectors, Range::closed(1, 72)));
+  r.bin_width = m.number_or("bin_width", r.bin_width, Range::at_least(0));
+  r.toe_height = m.number_or("toe_height", r.toe_height, Range::closed(0.5, 20));
+  r.fit_from = m.number_or("fit_from", r.fit_from, Range::closed_open(0, 1));
+  r.fit_to = m.number_or("fit_to", r.fit_to, Range::open_closed(r.fit_from, 1));
+  if (const auto seeds = m.find("seeds")) {
+    for (const Value& item : seeds->non_empty_list()) {
+      const auto seed = static_cast<unsigned long>(item.integer(Range::at_least(0)));
+      if (std::find(r.seeds.begin(), r.seeds.end(), seed) != r.seeds.end())
+        item.fail("seed " + std::to_string(seed) + " is listed twice (each seed gives one heap)");
+      r.seeds.push_back(seed);
+    }
+  }
+  // A heap forms from a column that collapses over a fraction of a second: a lift much slower
+  // than that is quasi-static at a far higher inertial number than a slow shear test's.
+  c.inertial_number_limit = m.number_or("inertial_number_limit", 0.05, Range{0.0, 1.0, true, true});
+  c.refuse_dynamic = m.boolean_or("refuse_dynamic", c.refuse_dynamic);
+}
+
 std::shared_ptr<const labtest::LabtestConfig> read_labtest(const Value& v, ParseState& state) {
   MapReader m(v);
   auto c = std::make_shared<labtest::LabtestConfig>();
@@ -1744,7 +1785,13 @@ std::shared_ptr<const labtest::LabtestConfig> read_labtest(const Value& v, Parse
                                                          {"oedometer", labtest::LabtestKind::oedometer},
                                                          {"footing", labtest::LabtestKind::footing},
                                                          {"direct_shear", labtest::LabtestKind::direct_shear},
-                                                         {"torsional_shear", labtest::LabtestKind::torsional_shear}});
+                                                         {"torsional_shear", labtest::LabtestKind::torsional_shear},
+                                                         {"repose", labtest::LabtestKind::repose}});
+  if (c->kind == labtest::LabtestKind::repose) {
+    read_repose(m, state, *c);
+    m.finish();
+    return c;
+  }
   if (c->kind == labtest::LabtestKind::torsional_shear) {
     read_torsional(m, *c);
     m.finish();
@@ -1944,6 +1991,34 @@ void check_direct_shear_walls(const SceneConfig& scene) {
     throw_error(scene.source, "labtest.kind", "direct_shear needs a 3-D sample (simulation.plane_strain is true)");
 }
 
+// The repose test's floor: a fixed plane facing up (+z) under the tube; gravity down z, a 3-D
+// scene, and a deposition that fills the tube.
+void check_repose(const SceneConfig& scene) {
+  const labtest::ReposeConfig& r = scene.labtest->repose;
+  const WallConfig* w = find_wall(scene, r.floor);
+  if (!w) {
+    std::vector<std::string> names;
+    for (const WallConfig& x : scene.walls) names.push_back(x.name);
+    throw_error(scene.source, "labtest.floor", "unknown wall '" + r.floor + "' (defined: " + join_quoted(names) + ")");
+  }
+  if (!std::holds_alternative<FixedMotion>(w->motion) ||
+      Vec3(w->angular_velocity.x, w->angular_velocity.y, w->angular_velocity.z).squaredNorm() > 0)
+    throw_error(scene.source, "labtest.floor", "wall '" + r.floor + "' must have no motion");
+  const auto* p = std::get_if<PlaneWall>(&w->geometry);
+  if (!p) throw_error(scene.source, "labtest.floor", "wall '" + r.floor + "' must be a plane");
+  if (to_vec3(p->normal).normalized().z() < 1 - 1e-9)
+    throw_error(scene.source, "labtest.floor", "plane '" + r.floor + "' must face up (normal (0, 0, 1))");
+  const Vec3Config& g = scene.simulation.gravity;
+  if (!(g.x == 0 && g.y == 0 && g.z < 0))
+    throw_error(scene.source, "simulation.gravity",
+                "the repose test needs gravity along -z (the heap's slope is measured from the horizontal); got " +
+                    format_vec3(g));
+  if (scene.simulation.plane_strain)
+    throw_error(scene.source, "labtest.kind", "repose needs a 3-D sample (simulation.plane_strain is true)");
+  if (!scene.deposition.enabled)
+    throw_error(scene.source, "labtest.kind", "repose fills its tube by the scene's deposition: add a deposition section");
+}
+
 // The cell must be a box wall with all six faces, left to the test to drive.
 void check_labtest_cell(const SceneConfig& scene) {
   const labtest::LabtestConfig& c = *scene.labtest;
@@ -1951,6 +2026,7 @@ void check_labtest_cell(const SceneConfig& scene) {
     return check_oedometer_walls(scene);
   if (c.kind == labtest::LabtestKind::footing) return check_footing(scene);
   if (c.kind == labtest::LabtestKind::direct_shear) return check_direct_shear_walls(scene);
+  if (c.kind == labtest::LabtestKind::repose) return check_repose(scene);
   for (const WallConfig& w : scene.walls) {
     if (w.name != c.cell) continue;
     const auto* box = std::get_if<BoxWall>(&w.geometry);
