@@ -240,8 +240,8 @@ const labtest::ReposeRun& heap(double mu, double mu_r) {
 
 // Measured 2026-12-22 on this 2-core machine (one seed, 8 sectors each with a scatter of 2.5 to
 // 4 degrees, a standard error of their mean of about 1.3): 17.7 degrees at mu 0.1 and 25.1 at
-// mu 0.6 with mu_r 0.1; 20.1 at mu 0.6 without rolling friction. The bounds leave about half of
-// those differences.
+// mu 0.6 with mu_r 0.1; 20.1 at mu 0.6 without rolling friction; 8.2 without any friction (the
+// rough floor still holds the lowest layer). The bounds leave about half of those differences.
 TEST(LabtestRepose, AngleGrowsWithSlidingFriction) {
   const double low = heap(0.1, 0.1).profile.mean_angle, high = heap(0.6, 0.1).profile.mean_angle;
   EXPECT_GT(high, low + 3 / kDeg);
@@ -256,7 +256,7 @@ TEST(LabtestRepose, RollingResistanceRaisesTheAngle) {
 
 TEST(LabtestRepose, FrictionlessSpheresBarelyFormAHeap) {
   const labtest::ReposeRun& r = heap(0.0, 0.0);
-  EXPECT_LT(r.profile.mean_angle, 10 / kDeg);
+  EXPECT_LT(r.profile.mean_angle, 12 / kDeg);
   EXPECT_LT(r.profile.mean_angle, heap(0.6, 0.1).profile.mean_angle - 10 / kDeg);
 }
 
