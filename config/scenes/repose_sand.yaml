@@ -1,7 +1,7 @@
 # Angle of repose of a sand-like material by a lifted tube (docs/lab-tests.md, "Angle of repose"):
 #   soil_dem labtest repose config/scenes/repose_sand.yaml
-# 1000 spheres of 1.6-2.4 mm rained into a steel tube of 20 mm diameter (10 grains across) standing
-# on a rough floor, a column about 27 mm high; the tube is lifted at 10 mm/s (inertial number about
+# 1000 spheres of 1.6-2.4 mm rained into a steel tube of 22 mm diameter (11 grains across) standing
+# on a rough floor, a column about 23 mm high; the tube is lifted at 10 mm/s (inertial number about
 # 0.03), the grains flow out into a heap, and once it is still the flank's slope is fitted in 8
 # sectors, for three seeds. The grains' rolling friction stands for the angular shape of sand
 # grains that spheres lack. The linear contacts are soft (overlap under the column's weight about
@@ -26,7 +26,7 @@ domain: {min: [-0.05, -0.05, -0.002], max: [0.05, 0.05, 0.08]}
 particles:
   - random:
       material: sand
-      region: {cylinder: {base_center: [0, 0, 0.0012], radius: 0.0088, height: 0.06}}
+      region: {cylinder: {base_center: [0, 0, 0.0012], radius: 0.0096, height: 0.06}}
       grading: {uniform: {min_diameter: 0.0016, max_diameter: 0.0024}}
       count: 1000
 
@@ -48,7 +48,7 @@ labtest:
   floor: floor
   material: steel
   centre: [0, 0]
-  radius: 0.010              # m, inner
+  radius: 0.011              # m, inner
   height: 0.06               # m
   facets: 48
   lift_speed: 0.01           # m/s
