@@ -93,6 +93,17 @@ TEST(LabtestReposeCli, WritesPropertiesProfileAndRefusesBadInput) {
   EXPECT_GT(angle(props[1]), 5.0);
   EXPECT_EQ(lines(dir + "/out/repose_sectors.csv").size(), 1u + 2 * 4);
   EXPECT_EQ(lines(dir + "/out/repose_profile.csv")[0], "seed,sector,bin,radius_m,height_m,grains,fitted");
+  // Every dataset of the HDF5 file names its units (skipped where h5py is missing).
+  if (std::system("/usr/bin/python3 -c 'import h5py' 2>/dev/null") == 0) {
+    const std::string check = "/usr/bin/python3 -c \"import h5py, sys\n"
+                              "bad = []\n"
+                              "def visit(name, obj):\n"
+                              "    if isinstance(obj, h5py.Dataset) and 'units' not in obj.attrs: bad.append(name)\n"
+                              "f = h5py.File(sys.argv[1], 'r'); f.visititems(visit)\n"
+                              "print(bad); sys.exit(1 if bad or 'heaps/seed_2/profile_height_m' not in f else 0)\n\" '" +
+                              dir + "/out/repose.h5'";
+    EXPECT_EQ(std::system(check.c_str()), 0);
+  }
   // The plot script reads what the run wrote (skipped where matplotlib is missing).
   const std::string plot =
       std::string("/usr/bin/python3 '") + SOIL_DEM_SOURCE_DIR + "/scripts/plot_repose.py' '" + dir + "/out' > /dev/null";
