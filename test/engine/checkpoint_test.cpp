@@ -222,6 +222,30 @@ TEST_F(Checkpoint, ResumeIsRefusedWhenItCannotContinueTheRun) {
   r = run(dir_ / "other", "--resume");
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_THAT(r.output, HasSubstr("not a checkpoint"));
+
+  // A checkpoint of an older layout is refused by its format, not by a missing dataset.
+  ASSERT_EQ(run(dir_ / "old").code, 0);
+  const std::string old_file = (dir_ / "old" / "checkpoint.h5").string();
+  {
+    const hid_t f = H5Fopen(old_file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    H5Adelete(f, "checkpoint_format");
+    const hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, H5T_VARIABLE);
+    H5Tset_cset(t, H5T_CSET_UTF8);  // as the writer's strings
+    const hid_t space = H5Screate(H5S_SCALAR);
+    const hid_t a = H5Acreate2(f, "checkpoint_format", t, space, H5P_DEFAULT, H5P_DEFAULT);
+    const char* older = "soil_dem checkpoint 1";
+    H5Awrite(a, t, &older);
+    H5Aclose(a);
+    H5Sclose(space);
+    H5Tclose(t);
+    H5Fclose(f);
+  }
+  r = run(dir_ / "old", "--resume");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("written as 'soil_dem checkpoint 1', and this soil_dem resumes only"
+                                  " 'soil_dem checkpoint 2'"));
 }
 
 TEST_F(Checkpoint, OutputsKeyIsValidated) {

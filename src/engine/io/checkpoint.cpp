@@ -16,7 +16,9 @@ namespace soil_dem::io {
 
 namespace {
 
-constexpr const char* kFormat = "soil_dem checkpoint 1";
+// Raised whenever the layout changes (2: the walls' radius, radial rate, displacement and load),
+// so that an older checkpoint is refused by name instead of failing on a missing dataset.
+constexpr const char* kFormat = "soil_dem checkpoint 2";
 
 using h5::Id;
 
@@ -369,7 +371,10 @@ Checkpoint read_checkpoint(const std::string& path) {
     f.fail("not a checkpoint (not HDF5)");
   }
   Id file = f.open_read();
-  if (!f.has_attr(file, "checkpoint_format") || f.read_string(file, "checkpoint_format") != kFormat)
+  if (f.has_attr(file, "checkpoint_format") && f.read_string(file, "checkpoint_format") != kFormat)
+    f.fail("written as '" + f.read_string(file, "checkpoint_format") + "', and this soil_dem resumes only '" +
+           kFormat + "': start the run afresh (the file is still a bed for particles.from_file)");
+  if (!f.has_attr(file, "checkpoint_format"))
     f.fail(std::string("not a checkpoint: no checkpoint_format '") + kFormat +
            "' (a bed saved with --save-bed starts a run with particles.from_file, it does not resume one)");
   Checkpoint c;
