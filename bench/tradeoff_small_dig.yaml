@@ -2,12 +2,15 @@
 # Each run is `soil_dem run SCENE --set ...`; the first is the reference, a run named "seed*"
 # is the noise floor (another random bed, the same setting). `group` runs share a reference:
 # the coarse-grained beds need a taller insertion region (the scene's jams at f = 1.5), so they
-# are compared with f = 1 in that region.
+# are compared with f = 1 in that region. An entry's `threads` replaces --threads for that run.
 scene: ../config/scenes/small_dig.yaml
 runs:
   - {name: accurate, set: [simulation.preset=accurate]}
   - {name: seed 3, set: [simulation.preset=accurate, simulation.seed=3]}
   - {name: time step 0.4, set: [simulation.time_step.fraction_of_critical=0.4]}
+  - {name: skin 2 mm, set: [simulation.skin=0.002]}
+  - {name: skin 8 mm, set: [simulation.skin=0.008]}
+  - {name: 2 threads, threads: 2, set: []}
   - {name: balanced, set: [simulation.preset=balanced]}
   - {name: softening 4, set: [simulation.softening=4]}
   - {name: interactive, set: [simulation.preset=interactive]}
