@@ -48,6 +48,13 @@ void print_summary(const Simulation& sim, double wall, long steps_run, const io:
   std::printf("  kinetic energy   %.6g J (rotational %.3g J)\n", e.kinetic(), e.kinetic_rotational);
   std::printf("  contacts         %ld particle-particle, %ld wall; coordination %.3f; max overlap/R* %.3g\n",
               cs.contacts, cs.wall_contacts, cs.coordination, cs.max_overlap_ratio);
+  if (const SleepState& sl = sim.state().sleep; sl.steps > 0) {
+    const double n = static_cast<double>(sim.particles().size() - sim.removed_particles());
+    std::printf("  sleeping grains  %.1f %% of the grains asleep on average over %ld steps (%ld now); %ld put to"
+                " sleep, %ld woken; %.4g J taken out\n",
+                n > 0 ? 100.0 * sl.asleep_steps / (n * static_cast<double>(sl.steps)) : 0.0, sl.steps, sl.asleep,
+                sl.sleeps, sl.wakes, sim.state().ledger.sleep);
+  }
   // The bond set's own totals: for a bed that brought its bonds they include the saved run's.
   if (sim.bonds().created > 0)
     std::printf("  bonds            %ld made, %ld broken (%.5g J released), %zu intact\n", sim.bonds().created,

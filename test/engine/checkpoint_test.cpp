@@ -245,7 +245,7 @@ TEST_F(Checkpoint, ResumeIsRefusedWhenItCannotContinueTheRun) {
   r = run(dir_ / "old", "--resume");
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_THAT(r.output, HasSubstr("written as 'soil_dem checkpoint 1', and this soil_dem resumes only"
-                                  " 'soil_dem checkpoint 2'"));
+                                  " 'soil_dem checkpoint 3'"));
 }
 
 TEST_F(Checkpoint, OutputsKeyIsValidated) {

@@ -494,7 +494,7 @@ TEST(SceneKeys, UnknownKeyListsAllowedKeys) {
   EXPECT_EQ(error_of(t.str()),
             "scene.yaml: simulation.gravty: unknown key (allowed: gravity, preset, time_step, softening,"
             " coarse_graining, duration, seed, skin,"
-            " global_damping, threads, blowup_factor, energy_growth_factor, overlap_limit, plane_strain)");
+            " global_damping, threads, blowup_factor, energy_growth_factor, overlap_limit, plane_strain, sleep)");
 }
 
 TEST(SceneKeys, UnknownNestedKey) {

@@ -316,6 +316,20 @@ struct TimeStepConfig {
   bool allow_unstable = false;
 };
 
+// Sleeping grains (docs/speed-accuracy.md#sleeping-grains): in a dig most of the bin is at rest,
+// far from the bucket. A grain that has stayed slow for rest_time, outside every tool's reach
+// grown by tool_clearance, is put to sleep: it is no longer integrated, and pairs of sleepers are
+// not evaluated (their springs keep their history). It wakes when a tool's reach comes within the
+// clearance, when an awake grain touching it moves faster than wake_speed, or when a wall it
+// touches moves. Off unless enabled; a scene without it runs the kernels it ran before.
+struct SleepConfig {
+  bool enabled = false;
+  double speed = 0.005;         // m/s, > 0: slower than this (and spinning slower than speed / r) is at rest
+  double rest_time = 0.05;      // s, > 0: at rest this long before sleeping
+  double tool_clearance = 0.1;  // m, > 0: no sleep within the tools' bounding spheres grown by this
+  double wake_speed = 0;        // m/s, >= speed: a touching grain this fast wakes a sleeper; 0 = 4 x speed
+};
+
 struct SimulationConfig {
   Vec3Config gravity{0, 0, -9.81};  // m/s^2
   TimeStepConfig time_step;
@@ -339,6 +353,7 @@ struct SimulationConfig {
   Preset preset = Preset::none;
   double softening = 1;        // -, [1, 1e4]: contact stiffnesses divided by this
   double coarse_graining = 1;  // -, [1, 5]: generated grain diameters multiplied by this
+  SleepConfig sleep;           // `simulation.sleep`
 };
 
 struct DomainConfig {

@@ -3,6 +3,7 @@
 // ledger. Copyable: a state can be saved, restored or branched on the same model.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -34,6 +35,19 @@ struct EnergyLedger {
   // Slow-growth guard: the total energy and the wall work when counting began.
   double growth_energy = 0;
   double growth_work = 0;
+  double sleep = 0;  // J: kinetic energy of the grains put to sleep (simulation.sleep), taken out
+};
+
+// Sleeping grains (scene SleepConfig): sized to the particles while sleeping is enabled, empty
+// otherwise. A grain's state is its kAsleep flag; these are its timers and wake marks.
+struct SleepState {
+  std::vector<float> rest;          // s each grain has been at rest (awake grains)
+  std::vector<std::uint8_t> wake;   // 1: a fast grain touched this sleeper in the last pair pass
+  std::vector<std::uint8_t> wall_moving;  // scratch: [wall] moves, turns or breathes this step
+  long asleep = 0;                  // grains asleep now
+  long sleeps = 0, wakes = 0;       // since the start
+  double asleep_steps = 0;          // sum over steps of the grains asleep (mean fraction)
+  long steps = 0;                   // steps with sleeping active
 };
 
 struct SimulationState {
@@ -48,6 +62,7 @@ struct SimulationState {
   NeighborList neighbors;
   BondSet bonds;
   EnergyLedger ledger;
+  SleepState sleep;
   double time = 0;  // s
   long steps = 0;
   long removed = 0;         // particles that left the domain

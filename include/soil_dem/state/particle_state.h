@@ -14,7 +14,8 @@ enum ParticleFlags : std::uint8_t {
   kFixed = 1u << 0,     // never integrated; still exerts contact forces (a rigid obstacle)
   kRemoved = 1u << 1,   // left the domain; ignored everywhere
   kNoRotation = 1u << 2, // translational only (rotations locked)
-  kClumpMember = 1u << 3 // moved by its clump (state/clump_state.h), not integrated on its own
+  kClumpMember = 1u << 3, // moved by its clump (state/clump_state.h), not integrated on its own
+  kAsleep = 1u << 4       // at rest and frozen (simulation.sleep); woken by what disturbs it
 };
 
 struct ParticleState {

@@ -222,7 +222,10 @@ void write_bed(const BedView& bed, const std::string& path) {
   f.doubles(g, "inv_mass", p.inv_mass, 0, "1/kg");
   f.doubles(g, "inv_inertia", p.inv_inertia, 0, "1/(kg m^2)");
   f.ints(g, "material", p.material, H5T_STD_U16LE, H5T_NATIVE_UINT16);
-  f.ints(g, "flags", p.flags, H5T_STD_U8LE, H5T_NATIVE_UINT8);
+  // A sleeper is saved awake: the flag is a run's decision, not the bed's.
+  std::vector<std::uint8_t> flags(p.flags);
+  for (auto& fl : flags) fl &= static_cast<std::uint8_t>(~kAsleep);
+  f.ints(g, "flags", flags, H5T_STD_U8LE, H5T_NATIVE_UINT8);
   f.ints(g, "id", p.id, H5T_STD_I64LE, H5T_NATIVE_INT64);
   std::vector<std::int32_t> clump(p.size(), -1);
   const ClumpState& cs = bed.clumps;

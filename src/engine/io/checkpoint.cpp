@@ -18,7 +18,7 @@ namespace {
 
 // Raised whenever the layout changes (2: the walls' radius, radial rate, displacement and load),
 // so that an older checkpoint is refused by name instead of failing on a missing dataset.
-constexpr const char* kFormat = "soil_dem checkpoint 2";
+constexpr const char* kFormat = "soil_dem checkpoint 3";
 
 using h5::Id;
 
@@ -37,10 +37,11 @@ const std::vector<std::pair<const char*, double EnergyLedger::*>>& ledger_fields
       {"last_kinetic", &EnergyLedger::last_kinetic},
       {"cohesion_budget", &EnergyLedger::cohesion_budget},
       {"growth_energy", &EnergyLedger::growth_energy},
-      {"growth_work", &EnergyLedger::growth_work}};
+      {"growth_work", &EnergyLedger::growth_work},
+      {"sleep", &EnergyLedger::sleep}};
   return fields;
 }
-static_assert(sizeof(EnergyLedger) == 12 * sizeof(double), "a new EnergyLedger member needs its checkpoint entry");
+static_assert(sizeof(EnergyLedger) == 13 * sizeof(double), "a new EnergyLedger member needs its checkpoint entry");
 
 template <class T>
 void ints(const h5::File& f, hid_t g, const char* name, const std::vector<T>& v, hid_t ftype, hid_t mtype,

@@ -1245,6 +1245,19 @@ TimeStepConfig read_time_step(const Value& v, double default_fraction) {
   return t;
 }
 
+SleepConfig read_sleep(const Value& v) {
+  MapReader m(v);
+  SleepConfig c;
+  c.enabled = m.boolean_or("enabled", true);  // writing the section means "sleep"
+  c.speed = m.number_or("speed", c.speed, Range::greater(0));
+  c.rest_time = m.number_or("rest_time", c.rest_time, Range::greater(0));
+  c.tool_clearance = m.number_or("tool_clearance", c.tool_clearance, Range::greater(0));
+  if (const auto w = m.find("wake_speed")) c.wake_speed = w->number(Range::at_least(c.speed));
+  else c.wake_speed = 4.0 * c.speed;
+  m.finish();
+  return c;
+}
+
 SimulationConfig read_simulation(const Value& v) {
   MapReader m(v);
   SimulationConfig s;
@@ -1272,6 +1285,7 @@ SimulationConfig read_simulation(const Value& v) {
   s.energy_growth_factor = m.number_or("energy_growth_factor", s.energy_growth_factor, Range::greater(1));
   s.overlap_limit = m.number_or("overlap_limit", s.overlap_limit, Range::greater(0));
   s.plane_strain = m.boolean_or("plane_strain", s.plane_strain);
+  if (const auto sl = m.find("sleep")) s.sleep = read_sleep(*sl);
   m.finish();
   return s;
 }
@@ -2121,6 +2135,30 @@ void check_labtest_cell(const SceneConfig& scene) {
               "unknown wall '" + c.cell + "' (defined: " + join_quoted(names) + ")");
 }
 
+// Sleeping freezes grains that are at rest; where the whole sample deforms slowly, or where a
+// model the sleeping step does not carry is used, it would be a silent wrong answer.
+void check_sleep(const SceneConfig& scene) {
+  if (!scene.simulation.sleep.enabled) return;
+  const auto refuse = [&](const std::string& key, const std::string& why) {
+    throw_error(scene.source, "simulation.sleep", "sleeping grains cannot be used with " + key + ": " + why);
+  };
+  if (scene.labtest)
+    refuse("labtest", "a lab test deforms its whole sample, slowly, and a sleeping grain would not follow it");
+  if (scene.simulation.plane_strain) refuse("simulation.plane_strain", "not supported yet");
+  if (scene.outputs.checkpoint)
+    refuse("outputs.checkpoint", "a checkpoint does not keep the grains' rest timers yet (a resumed run would differ)");
+  for (std::size_t k = 0; k < scene.interactions.size(); ++k) {
+    const InteractionConfig& ic = scene.interactions[k];
+    const std::string key = "interactions." + std::to_string(k);
+    if (ic.bond) refuse(key + ".bond", "bonded grains are not supported yet");
+    if (ic.cohesion.model == CohesionModel::capillary)
+      refuse(key + ".cohesion", "capillary bridges act between separated sleepers, which are not evaluated");
+  }
+  for (std::size_t k = 0; k < scene.particles.size(); ++k)
+    if (std::holds_alternative<ClumpParticles>(scene.particles[k]))
+      refuse("particles." + std::to_string(k) + " (clumps)", "clumps are not supported yet");
+}
+
 // "dir/settle.yaml" -> "settle".
 std::string default_name(const std::string& source) {
   const auto slash = source.find_last_of("/\\");
@@ -2187,6 +2225,7 @@ SceneConfig read_scene(const Value& root) {
   check_plane_strain(scene);
   if (target_porosity) check_target_porosity(scene, *target_porosity);
   if (scene.labtest) check_labtest_cell(scene);
+  check_sleep(scene);
   return scene;
 }
 

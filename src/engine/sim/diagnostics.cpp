@@ -44,14 +44,14 @@ EnergyReport energies(const SceneModel& model, const Phase& phase, const Simulat
   e.elastic = el;
   e.fracture_energy = state.bonds.released_energy - state.ledger.fracture_reference;
   if (model.options.track_dissipation) {
-    e.damping_dissipation = state.ledger.contact_damping + state.ledger.global_damping;
+    e.damping_dissipation = state.ledger.contact_damping + state.ledger.global_damping + state.ledger.sleep;
     // Booked per contact in the step (ContactOutput::friction_work): Coulomb sliding and rolling
     // slip as force times slip, what the rescale of Mindlin's springs takes when the overlap
     // changes, and Luding's plastic work. Nothing here is a residual, so the balance checks the
     // integration, the stored energy and every dissipation term against each other.
     e.friction_dissipation = state.ledger.friction;
   } else {
-    e.damping_dissipation = state.ledger.global_damping;
+    e.damping_dissipation = state.ledger.global_damping + state.ledger.sleep;
   }
   e.wall_work = state.ledger.wall_work;
   return e;

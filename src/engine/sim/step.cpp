@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <type_traits>
 #include <variant>
 
 #include "soil_dem/core/parallel.h"
@@ -124,6 +125,47 @@ void rebuild_neighbors(const SceneModel& /*model*/, const Phase& phase, Simulati
 }
 
 
+// Whether this evaluation runs the sleeping kernels, with their context filled in. Sleeping
+// acts while the tools are driven (not in the deposition, which holds them); when it does not,
+// every sleeper is woken.
+bool prepare_sleep(const SceneModel& model, const Phase& phase, SimulationState& state, detail::StepContext& c,
+                   bool unsupported) {
+  const scene::SleepConfig& cfg = model.scene.simulation.sleep;
+  ParticleState& ps = state.particles;
+  SleepState& sl = state.sleep;
+  const bool on = cfg.enabled && !phase.hold_tools() && !unsupported;
+  if (!on) {
+    if (sl.asleep > 0) {
+      for (auto& fl : ps.flags) fl = static_cast<std::uint8_t>(fl & ~kAsleep);
+      sl.wakes += sl.asleep;
+      sl.asleep = 0;
+      std::fill(sl.rest.begin(), sl.rest.end(), 0.0f);
+    }
+    return false;
+  }
+  if (sl.rest.size() != ps.size()) {
+    sl.rest.resize(ps.size(), 0.0f);
+    sl.wake.resize(ps.size(), 0);
+  }
+  c.sleep_rest = sl.rest.data();
+  c.sleep_wake = sl.wake.data();
+  c.sleep_speed2 = cfg.speed * cfg.speed;
+  c.wake_speed2 = cfg.wake_speed * cfg.wake_speed;
+  c.rest_time = cfg.rest_time;
+  c.tool_reach.clear();
+  for (const ToolBody& tool : state.tools)
+    c.tool_reach.emplace_back(tool.state().T_world_body * Vec3(tool.bounding_centre()),
+                              tool.bounding_radius() + tool.sphero_radius() + cfg.tool_clearance);
+  sl.wall_moving.resize(state.walls.size());
+  for (std::size_t w = 0; w < state.walls.size(); ++w) {
+    const Wall& wall = state.walls[w];
+    sl.wall_moving[w] = wall.velocity.squaredNorm() > 0 || wall.spinning() || wall.breathing() ||
+                        static_cast<bool>(state.wall_controllers[w]) || static_cast<bool>(state.radius_controllers[w]);
+  }
+  c.wall_moving = sl.wall_moving.data();
+  return true;
+}
+
 void compute_forces(const SceneModel& model, const Phase& phase, SimulationState& state, StepWorkspace& ws,
                     double history_dt) {
   ParticleState& ps = state.particles;
@@ -190,9 +232,26 @@ void compute_forces(const SceneModel& model, const Phase& phase, SimulationState
   }
   double tool_work = 0;
   std::vector<BrokenBondLoad> broken_loads;
+  const bool sleeping = prepare_sleep(model, phase, state, c, with_clumps || plane || !state.bonds.empty());
   std::visit(
       [&](const auto& law) {
         using Law = std::decay_t<decltype(law)>;
+        if constexpr (!Law::kLongRange) {
+          if (sleeping) {
+            const auto run = [&](auto observe_tag) {
+              constexpr bool kObs = decltype(observe_tag)::value;
+              detail::pair_pass<Law, kObs, false, true>(c);
+              for (std::size_t k = 0; k < state.tools.size(); ++k) {
+                c.tool_index = static_cast<long>(k);
+                detail::tool_pass<Law, kObs>(c, state.tools[k], ws.tool_shares, tool_work);
+              }
+              detail::particle_pass<Law, kObs, false, false, true>(c);
+            };
+            if (observe) run(std::true_type{});
+            else run(std::false_type{});
+            return;
+          }
+        }
         if (observe) {
           if (with_clumps) detail::pair_pass<Law, true, true>(c);
           else detail::pair_pass<Law, true>(c);
@@ -266,6 +325,19 @@ void compute_forces(const SceneModel& model, const Phase& phase, SimulationState
     for (const BrokenBondLoad& b : broken_loads) {
       take_off(b.i, b.force_i, b.torque_i);
       take_off(b.j, -b.force_i, b.torque_j);
+    }
+  }
+  if (sleeping) {
+    SleepState& sl = state.sleep;
+    for (const auto& a : ws.accumulators) {
+      state.ledger.sleep += a.sleep_energy;
+      sl.sleeps += a.sleeps;
+      sl.wakes += a.wakes;
+      sl.asleep += a.sleeps - a.wakes;
+    }
+    if (history_dt > 0) {
+      sl.asleep_steps += static_cast<double>(sl.asleep);
+      ++sl.steps;
     }
   }
   long bad = -1;
@@ -379,7 +451,12 @@ void step_once(const SceneModel& model, const Phase& phase, SimulationState& sta
 #pragma omp parallel for schedule(static) num_threads(model.threads) reduction(max : max_disp2) \
     reduction(+ : left) reduction(min : entered_bad)
   for (long i = 0; i < n; ++i) {
-    if (!ps.active(i)) continue;
+    if (ps.flags[i] & (kRemoved | kAsleep)) {
+      // A sleeper stays where it fell asleep, which may be away from where the list was built.
+      if (ps.active(i))
+        max_disp2 = std::max(max_disp2, (ps.position[i] - state.neighbors.position_at_build[i]).squaredNorm());
+      continue;
+    }
     if (!std::isfinite(ps.velocity[i].sum() + ps.angular_velocity[i].sum() +
                        ps.position[i].sum()))
       entered_bad = std::min(entered_bad, i);

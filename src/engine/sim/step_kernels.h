@@ -44,6 +44,9 @@ struct alignas(64) ThreadAccumulator {
   // inside its own block, so the reduction costs next to nothing.
   long touched_lo = std::numeric_limits<long>::max();
   long touched_hi = -1;
+  // Sleeping grains (kSleep kernels): what this thread put to sleep and woke this step.
+  double sleep_energy = 0;  // J, kinetic energy of the grains put to sleep
+  long sleeps = 0, wakes = 0;
 };
 
 inline constexpr long kWallOther = -1;           // overlap_other = kWallOther - wall index
@@ -94,7 +97,25 @@ struct StepContext {
   const std::int32_t* body_of = nullptr;
   const Vec3* body_com = nullptr;
   const Eigen::Matrix3d* body_inv_inertia = nullptr;
+  // Sleeping grains (kSleep kernels only; scene SleepConfig): the grains' rest timers and wake
+  // marks, the thresholds squared, and each tool's bounding sphere grown by the clearance.
+  float* sleep_rest = nullptr;
+  std::uint8_t* sleep_wake = nullptr;
+  double sleep_speed2 = 0;  // (m/s)^2
+  double wake_speed2 = 0;   // (m/s)^2
+  double rest_time = 0;     // s
+  std::vector<std::pair<Vec3, double>> tool_reach;  // m: centre, bounding radius + clearance
+  const std::uint8_t* wall_moving = nullptr;        // [wall]: the wall moves, turns or breathes
 };
+
+// A grain that a tool may reach soon, or that touches a moving wall, stays awake.
+inline bool kept_awake(const StepContext& c, const NeighborList& nl, std::size_t i, const Vec3& x, double r) {
+  for (const auto& [centre, reach] : c.tool_reach)
+    if ((x - centre).squaredNorm() < (reach + r) * (reach + r)) return true;
+  for (std::uint32_t e = nl.wall_start[i]; e < nl.wall_start[i + 1]; ++e)
+    if (c.wall_moving[nl.wall[e]]) return true;
+  return false;
+}
 
 // Inverse of the mass a contact on particle i sees along n. A clump member moves with its body,
 // whose impulse response at the contact point along n is 1/m_b = 1/M + (d x n) . I^-1 (d x n)
@@ -118,7 +139,9 @@ inline double contact_mass(const StepContext& c, const ParticleState& s, std::si
 // particle pass give each thread the same particles and a thread's writes stay in its cache.
 
 // kClumps: the effective mass of a pair touching a clump member is the body's at the contact.
-template <class Law, bool kObserve, bool kClumps = false>
+// kSleep: pairs of sleepers are skipped (their springs keep their history); a fast awake grain
+// touching a sleeper marks it to wake.
+template <class Law, bool kObserve, bool kClumps = false, bool kSleep = false>
 void pair_pass(StepContext& c) {
   ParticleState& s = *c.state;
   NeighborList& nl = *c.neighbors;
@@ -135,6 +158,7 @@ void pair_pass(StepContext& c) {
   const std::uint32_t* __restrict start = nl.start.data();
   const ParticleIndex* __restrict jl = nl.j.data();
   double* __restrict hist = nl.history.data();
+  const std::uint8_t* __restrict flags = s.flags.data();
 
 #pragma omp parallel num_threads(c.threads)
   {
@@ -159,9 +183,15 @@ void pair_pass(StepContext& c) {
       acc.touched_hi = std::max(acc.touched_hi, static_cast<long>(jl[ke - 1]));  // sorted by j
       const Vec3 xi = x[i];
       const double ri = r[i];
+      [[maybe_unused]] const bool asleep_i = kSleep && (flags[i] & kAsleep);
       Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
       for (std::uint32_t k = kb; k < ke; ++k) {
         const ParticleIndex j = jl[k];
+        [[maybe_unused]] bool asleep_j = false;
+        if constexpr (kSleep) {
+          asleep_j = flags[j] & kAsleep;
+          if (asleep_i && asleep_j) continue;
+        }
         const Vec3 d = x[j] - xi;
         const double rsum = ri + r[j];
         const double dist2 = d.squaredNorm();
@@ -212,6 +242,14 @@ void pair_pass(StepContext& c) {
         in.dt = c.history_dt;
         const PairParams& p = table(mat[i], mat[j]);
         const contact::ContactOutput out = Law::template evaluate<kObserve>(p, in, h);
+        if constexpr (kSleep) {
+          if (asleep_i != asleep_j) {
+            const std::size_t awake = asleep_i ? j : static_cast<std::size_t>(i);
+            const std::size_t sleeper = asleep_i ? static_cast<std::size_t>(i) : j;
+            // Every writer stores the same 1, so the result does not depend on the threads.
+            if (v[awake].squaredNorm() > c.wake_speed2) __atomic_store_n(c.sleep_wake + sleeper, 1, __ATOMIC_RELAXED);
+          }
+        }
         fi += out.force_i;
         f[j] -= out.force_i;
         if constexpr (Law::kHasTangential) {
@@ -238,7 +276,9 @@ void pair_pass(StepContext& c) {
 // velocity keeps y, v_y, w_x and w_z exactly zero (the kicks add exact zeros).
 // kClumps: a clump member keeps its contact force and torque for its body (clump_kernels.h) and
 // gets no gravity, damping or kick of its own.
-template <class Law, bool kObserve, bool kPlane = false, bool kClumps = false>
+// kSleep: a sleeper is not moved; it wakes when marked by the pair pass or kept_awake(); an awake
+// grain slow for rest_time outside kept_awake() is put to sleep, its kinetic energy booked.
+template <class Law, bool kObserve, bool kPlane = false, bool kClumps = false, bool kSleep = false>
 void particle_pass(StepContext& c) {
   ParticleState& s = *c.state;
   NeighborList& nl = *c.neighbors;
@@ -279,6 +319,21 @@ void particle_pass(StepContext& c) {
       }
       const Vec3 xi = s.position[i];
       const double ri = s.radius[i];
+      if constexpr (kSleep) {
+        if (s.flags[i] & kAsleep) {
+          // Its force is not evaluated (pairs with other sleepers are skipped): stored as zero,
+          // so that a woken grain's first half kick adds nothing it does not have.
+          s.force[i].setZero();
+          s.torque[i].setZero();
+          if (c.sleep_wake[i] || kept_awake(c, nl, static_cast<std::size_t>(i), xi, ri)) {
+            s.flags[i] = static_cast<std::uint8_t>(s.flags[i] & ~kAsleep);
+            c.sleep_rest[i] = 0;
+            ++acc.wakes;
+          }
+          c.sleep_wake[i] = 0;
+          continue;
+        }
+      }
       for (std::uint32_t e = nl.wall_start[i]; e < nl.wall_start[i + 1]; ++e) {
         const Wall& wall = walls[nl.wall[e]];
         double* h = nl.wall_history.data() + static_cast<std::size_t>(e) * stride;
@@ -386,6 +441,21 @@ void particle_pass(StepContext& c) {
         acc.global_damping -= (fd.dot(v_new) + td.dot(w_new)) * c.dt;
         acc.kinetic += 0.5 * s.mass[i] * v_new.squaredNorm();
         if (s.inv_inertia[i] > 0) acc.kinetic += 0.5 * w_new.squaredNorm() / s.inv_inertia[i];
+        if constexpr (kSleep) {
+          const double v2 = v_new.squaredNorm(), w2 = w_new.squaredNorm() * ri * ri;
+          if (!(v2 < c.sleep_speed2 && w2 < c.sleep_speed2) || kept_awake(c, nl, static_cast<std::size_t>(i), xi, ri)) {
+            c.sleep_rest[i] = 0;
+          } else if ((c.sleep_rest[i] = static_cast<float>(c.sleep_rest[i] + c.dt)) >= c.rest_time) {
+            double ke = 0.5 * s.mass[i] * v2;
+            if (s.inv_inertia[i] > 0) ke += 0.5 * w_new.squaredNorm() / s.inv_inertia[i];
+            acc.kinetic -= ke;
+            acc.sleep_energy += ke;
+            s.velocity[i].setZero();
+            s.angular_velocity[i].setZero();
+            s.flags[i] = static_cast<std::uint8_t>(s.flags[i] | kAsleep);
+            ++acc.sleeps;
+          }
+        }
       }
       const double check = s.velocity[i].sum() + s.angular_velocity[i].sum() + f.sum() + tq.sum();
       if (!std::isfinite(check) && acc.bad_particle < 0) acc.bad_particle = i;
