@@ -182,6 +182,27 @@ TEST_F(Sleep, RunsAreBitIdenticalAtAFixedThreadCount) {
   EXPECT_EQ(a.particles().flags, b.particles().flags);
 }
 
+TEST_F(Sleep, AResumedRunSleepsAsTheOneThatNeverStopped) {
+  const scene::SceneConfig s = scene("{speed: 0.01, rest_time: 0.01}");
+  Simulation whole(s), first(s);
+  whole.run_until(0.02);
+  first.run_until(0.02);
+  ASSERT_GT(first.state().sleep.asleep, 0);
+  const std::string bed = (dir_ / "resume.h5").string();
+  first.save_bed(bed);
+  const RunRecord record = first.run_record();
+  scene::SceneConfig again = s;
+  again.bed_file = bed;
+  Simulation resumed(again);
+  resumed.resume(record);
+  EXPECT_EQ(resumed.state().sleep.asleep, first.state().sleep.asleep);
+  whole.run_until(0.04);
+  resumed.run_until(0.04);
+  EXPECT_EQ(resumed.particles().position, whole.particles().position);
+  EXPECT_EQ(resumed.particles().flags, whole.particles().flags);
+  EXPECT_EQ(resumed.state().sleep.sleeps, whole.state().sleep.sleeps);
+}
+
 TEST_F(Sleep, ScenesItCannotServeAreRefusedNamingTheKey) {
   const std::string particles =
       "particles:\n"
@@ -189,10 +210,6 @@ TEST_F(Sleep, ScenesItCannotServeAreRefusedNamingTheKey) {
       "             grading: {uniform: {min_diameter: 0.004, max_diameter: 0.006}}, count: 10}\n";
   EXPECT_THAT(error_of(kHead + particles + "simulation: {duration: 0.1, plane_strain: true, sleep: {}}\n"),
               HasSubstr("simulation.sleep: sleeping grains cannot be used with simulation.plane_strain"));
-  EXPECT_THAT(error_of(kHead + particles +
-                       "simulation: {duration: 0.1, sleep: {}}\n"
-                       "outputs: {checkpoint: {file: c.h5, interval: 0.01}}\n"),
-              HasSubstr("simulation.sleep: sleeping grains cannot be used with outputs.checkpoint"));
   EXPECT_THAT(error_of(kHead + particles + "simulation: {duration: 0.1, sleep: {speed: 0.01, wake_speed: 0.001}}\n"),
               HasSubstr("simulation.sleep.wake_speed"));
   EXPECT_THAT(error_of(kHead + particles + "simulation: {duration: 0.1, sleep: {speed: 0.01, nap: 1}}\n"),

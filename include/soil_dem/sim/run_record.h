@@ -42,6 +42,15 @@ struct ToolRecord {
   std::vector<std::uint32_t> candidate_triangle_start, candidate_triangles;
 };
 
+// Sleeping grains (simulation.sleep): a bed saves every grain awake, so the record keeps who
+// sleeps and every grain's rest timer.
+struct SleepRecord {
+  std::vector<ParticleIndex> asleep;
+  std::vector<float> rest;  // s, per particle; empty when sleeping never ran
+  long sleeps = 0, wakes = 0, steps = 0;
+  double asleep_steps = 0;
+};
+
 struct RunRecord {
   double time = 0;  // s
   long steps = 0;
@@ -51,6 +60,7 @@ struct RunRecord {
   EnergyLedger ledger;
   std::vector<WallRecord> walls;
   std::vector<ToolRecord> tools;
+  SleepRecord sleep;
 };
 
 }  // namespace soil_dem

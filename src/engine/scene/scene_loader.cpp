@@ -2145,8 +2145,6 @@ void check_sleep(const SceneConfig& scene) {
   if (scene.labtest)
     refuse("labtest", "a lab test deforms its whole sample, slowly, and a sleeping grain would not follow it");
   if (scene.simulation.plane_strain) refuse("simulation.plane_strain", "not supported yet");
-  if (scene.outputs.checkpoint)
-    refuse("outputs.checkpoint", "a checkpoint does not keep the grains' rest timers yet (a resumed run would differ)");
   for (std::size_t k = 0; k < scene.interactions.size(); ++k) {
     const InteractionConfig& ic = scene.interactions[k];
     const std::string key = "interactions." + std::to_string(k);

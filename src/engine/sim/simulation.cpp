@@ -409,6 +409,13 @@ RunRecord Simulation::run_record() const {
     tr.candidate_triangles = t.candidate_triangles;
     r.tools.push_back(std::move(tr));
   }
+  for (std::size_t i = 0; i < s.particles.size(); ++i)
+    if (s.particles.flags[i] & kAsleep) r.sleep.asleep.push_back(static_cast<ParticleIndex>(i));
+  r.sleep.rest = s.sleep.rest;
+  r.sleep.sleeps = s.sleep.sleeps;
+  r.sleep.wakes = s.sleep.wakes;
+  r.sleep.steps = s.sleep.steps;
+  r.sleep.asleep_steps = s.sleep.asleep_steps;
   return r;
 }
 
@@ -482,6 +489,18 @@ void Simulation::resume(const RunRecord& r) {
     t.candidate_triangle_start = tr.candidate_triangle_start;
     t.candidate_triangles = tr.candidate_triangles;
   }
+  if ((!r.sleep.rest.empty() && r.sleep.rest.size() != n) ||
+      std::any_of(r.sleep.asleep.begin(), r.sleep.asleep.end(), [&](ParticleIndex i) { return i >= n; }))
+    throw Error(where + "the checkpoint's sleeping grains do not fit this scene's " + std::to_string(n) + " particles");
+  for (auto& fl : s.particles.flags) fl = static_cast<std::uint8_t>(fl & ~kAsleep);
+  for (const ParticleIndex i : r.sleep.asleep) s.particles.flags[i] |= kAsleep;
+  s.sleep.rest = r.sleep.rest;
+  s.sleep.wake.assign(r.sleep.rest.size(), 0);
+  s.sleep.asleep = static_cast<long>(r.sleep.asleep.size());
+  s.sleep.sleeps = r.sleep.sleeps;
+  s.sleep.wakes = r.sleep.wakes;
+  s.sleep.steps = r.sleep.steps;
+  s.sleep.asleep_steps = r.sleep.asleep_steps;
 }
 
 }  // namespace soil_dem
