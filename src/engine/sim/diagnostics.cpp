@@ -226,6 +226,7 @@ std::size_t memory_bytes(const SimulationState& state, const StepWorkspace& ws) 
        state.neighbors.position_at_build.capacity() * sizeof(Vec3);
   for (const auto& v : ws.force_buffers) b += v.capacity() * sizeof(Vec3);
   for (const auto& v : ws.torque_buffers) b += v.capacity() * sizeof(Vec3);
+  b += state.sleep.rest.capacity() * sizeof(float) + state.sleep.wake.capacity();  // 5 B per grain, sleeping only
   return b;
 }
 
