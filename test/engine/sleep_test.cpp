@@ -163,6 +163,27 @@ TEST_F(Sleep, AFastGrainWakesWhatItHitsAndDoesNotPassThrough) {
   EXPECT_LT(sim.contact_stats().max_overlap_ratio, 0.2);
 }
 
+// With wake_speed out of reach only the balance check can wake a sleeper: a grain thrown into the
+// sleeping bed wakes what it loads through it, and without the check nothing wakes.
+TEST_F(Sleep, TheBalanceCheckWakesWhatALoadReaches) {
+  for (const bool check : {true, false}) {
+    Simulation sim(scene(std::string("{speed: 0.01, rest_time: 0.01, wake_speed: 1000") +
+                         (check ? ", balance_interval: 10, unbalance: 20}" : "}")));
+    sim.run_until(0.05);
+    ParticleState& p = sim.mutable_particles();
+    std::size_t top = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.position[i].z() > p.position[top].z()) top = i;
+    p.flags[top] = static_cast<std::uint8_t>(p.flags[top] & ~kAsleep);
+    p.velocity[top] = Vec3(0, 0, -1.0);
+    sim.particles_edited();
+    const long wakes = sim.state().sleep.wakes;
+    sim.run_until(0.08);
+    if (check) EXPECT_GT(sim.state().sleep.wakes - wakes, 1) << "with the balance check";
+    else EXPECT_EQ(sim.state().sleep.wakes - wakes, 0) << "without it";
+  }
+}
+
 TEST_F(Sleep, TheEnergyTakenOutClosesTheBalance) {
   Simulation sim(scene("{speed: 0.01, rest_time: 0.01}"));
   const double b0 = sim.energies().balance();

@@ -328,6 +328,13 @@ struct SleepConfig {
   double rest_time = 0.05;      // s, > 0: at rest this long before sleeping
   double tool_clearance = 0.1;  // m, > 0: no sleep within the tools' bounding spheres grown by this
   double wake_speed = 0;        // m/s, >= speed: a touching grain this fast wakes a sleeper; 0 = 4 x speed
+  // Every balance_interval steps every contact of the sleepers is evaluated: a sleeper whose net
+  // force has changed by more than `unbalance` times its weight since its first such check asleep
+  // wakes (a load reached it without moving it).
+  // Off by default (0): measured on a settled bed, a threshold of the grain's weight is crossed by
+  // the neighbours' vibration alone (0.5 m g over a stiffness k is 2e-8 m there), waking the bed.
+  long balance_interval = 0;    // steps, >= 0; 0: no balance check
+  double unbalance = 0.5;       // -, > 0, of the grain's weight
 };
 
 struct SimulationConfig {

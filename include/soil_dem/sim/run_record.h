@@ -47,6 +47,7 @@ struct ToolRecord {
 struct SleepRecord {
   std::vector<ParticleIndex> asleep;
   std::vector<float> rest;  // s, per particle; empty when sleeping never ran
+  std::vector<Vec3> balance_ref;  // N, per particle (NaN where none)
   long sleeps = 0, wakes = 0, steps = 0;
   double asleep_steps = 0;
 };

@@ -44,6 +44,7 @@ struct SleepState {
   std::vector<float> rest;          // s each grain has been at rest (awake grains)
   std::vector<std::uint8_t> wake;   // 1: a fast grain touched this sleeper in the last pair pass
   std::vector<std::uint8_t> wall_moving;  // scratch: [wall] moves, turns or breathes this step
+  std::vector<Vec3> balance_ref;    // N, a sleeper's net force at its first balance check (NaN: none)
   long asleep = 0;                  // grains asleep now
   long sleeps = 0, wakes = 0;       // since the start
   double asleep_steps = 0;          // sum over steps of the grains asleep (mean fraction)

@@ -172,6 +172,7 @@ void write_run(const h5::File& f, hid_t root, const RunRecord& r) {
   f.attr(g, "tool_count", static_cast<long long>(r.tools.size()));
   ints(f, g, "sleep_asleep", r.sleep.asleep, H5T_STD_U32LE, H5T_NATIVE_UINT32, "1 (particle index)");
   f.doubles(g, "sleep_rest", std::vector<double>(r.sleep.rest.begin(), r.sleep.rest.end()), 0, "s");
+  f.vec3s(g, "sleep_balance_ref", r.sleep.balance_ref, "N");
   f.attr(g, "sleep_sleeps", static_cast<long long>(r.sleep.sleeps));
   f.attr(g, "sleep_wakes", static_cast<long long>(r.sleep.wakes));
   f.attr(g, "sleep_steps", static_cast<long long>(r.sleep.steps));
@@ -273,6 +274,7 @@ RunRecord read_run(const h5::File& f, hid_t root) {
   r.sleep.asleep = f.read_ints<std::uint32_t>(g, "sleep_asleep", H5T_NATIVE_UINT32);
   const std::vector<double> rest = f.read_doubles(g, "sleep_rest");
   r.sleep.rest.assign(rest.begin(), rest.end());  // written from floats: exact
+  r.sleep.balance_ref = f.read_vec3s(g, "sleep_balance_ref");
   r.sleep.sleeps = static_cast<long>(read_ll(f, g, "sleep_sleeps"));
   r.sleep.wakes = static_cast<long>(read_ll(f, g, "sleep_wakes"));
   r.sleep.steps = static_cast<long>(read_ll(f, g, "sleep_steps"));

@@ -1254,6 +1254,8 @@ SleepConfig read_sleep(const Value& v) {
   c.tool_clearance = m.number_or("tool_clearance", c.tool_clearance, Range::greater(0));
   if (const auto w = m.find("wake_speed")) c.wake_speed = w->number(Range::at_least(c.speed));
   else c.wake_speed = 4.0 * c.speed;
+  c.balance_interval = static_cast<long>(m.integer_or("balance_interval", c.balance_interval, Range::closed(0, 1e9)));
+  c.unbalance = m.number_or("unbalance", c.unbalance, Range::greater(0));
   m.finish();
   return c;
 }

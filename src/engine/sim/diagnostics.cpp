@@ -226,7 +226,9 @@ std::size_t memory_bytes(const SimulationState& state, const StepWorkspace& ws) 
        state.neighbors.position_at_build.capacity() * sizeof(Vec3);
   for (const auto& v : ws.force_buffers) b += v.capacity() * sizeof(Vec3);
   for (const auto& v : ws.torque_buffers) b += v.capacity() * sizeof(Vec3);
-  b += state.sleep.rest.capacity() * sizeof(float) + state.sleep.wake.capacity();  // 5 B per grain, sleeping only
+  // 29 B per grain, sleeping only.
+  b += state.sleep.rest.capacity() * sizeof(float) + state.sleep.wake.capacity() +
+       state.sleep.balance_ref.capacity() * sizeof(Vec3);
   return b;
 }
 

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <variant>
 
 #include "soil_dem/generate/particle_generation.h"
@@ -412,6 +413,7 @@ RunRecord Simulation::run_record() const {
   for (std::size_t i = 0; i < s.particles.size(); ++i)
     if (s.particles.flags[i] & kAsleep) r.sleep.asleep.push_back(static_cast<ParticleIndex>(i));
   r.sleep.rest = s.sleep.rest;
+  r.sleep.balance_ref = s.sleep.balance_ref;
   r.sleep.sleeps = s.sleep.sleeps;
   r.sleep.wakes = s.sleep.wakes;
   r.sleep.steps = s.sleep.steps;
@@ -495,6 +497,9 @@ void Simulation::resume(const RunRecord& r) {
   for (auto& fl : s.particles.flags) fl = static_cast<std::uint8_t>(fl & ~kAsleep);
   for (const ParticleIndex i : r.sleep.asleep) s.particles.flags[i] |= kAsleep;
   s.sleep.rest = r.sleep.rest;
+  s.sleep.balance_ref = r.sleep.balance_ref;
+  if (s.sleep.balance_ref.size() != s.sleep.rest.size())
+    s.sleep.balance_ref.assign(s.sleep.rest.size(), Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
   s.sleep.wake.assign(r.sleep.rest.size(), 0);
   s.sleep.asleep = static_cast<long>(r.sleep.asleep.size());
   s.sleep.sleeps = r.sleep.sleeps;

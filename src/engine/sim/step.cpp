@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 #include <type_traits>
 #include <variant>
@@ -146,12 +147,17 @@ bool prepare_sleep(const SceneModel& model, const Phase& phase, SimulationState&
   if (sl.rest.size() != ps.size()) {
     sl.rest.resize(ps.size(), 0.0f);
     sl.wake.resize(ps.size(), 0);
+    sl.balance_ref.resize(ps.size(), Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
   }
+  c.sleep_balance_ref = sl.balance_ref.data();
   c.sleep_rest = sl.rest.data();
   c.sleep_wake = sl.wake.data();
   c.sleep_speed2 = cfg.speed * cfg.speed;
   c.wake_speed2 = cfg.wake_speed * cfg.wake_speed;
   c.rest_time = cfg.rest_time;
+  // Stepping only: an evaluation that advances no time leaves the sleepers as they are.
+  c.sleep_balance = c.history_dt > 0 && cfg.balance_interval > 0 && (state.steps + 1) % cfg.balance_interval == 0;
+  c.unbalance = cfg.unbalance * phase.gravity().norm();
   c.tool_reach.clear();
   for (const ToolBody& tool : state.tools)
     c.tool_reach.emplace_back(tool.state().T_world_body * Vec3(tool.bounding_centre()),

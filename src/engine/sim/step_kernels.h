@@ -104,6 +104,12 @@ struct StepContext {
   double sleep_speed2 = 0;  // (m/s)^2
   double wake_speed2 = 0;   // (m/s)^2
   double rest_time = 0;     // s
+  // A balance pass (every balance_interval steps): sleeper pairs are evaluated too (their springs
+  // not moved), and a sleeper whose forces no longer balance its weight within `unbalance` (in
+  // N per kg: the fraction of the weight times g) wakes.
+  bool sleep_balance = false;
+  double unbalance = 0;  // N/kg
+  Vec3* sleep_balance_ref = nullptr;  // N, each sleeper's net force at its first balance (NaN: none yet)
   std::vector<std::pair<Vec3, double>> tool_reach;  // m: centre, bounding radius + clearance
   const std::uint8_t* wall_moving = nullptr;        // [wall]: the wall moves, turns or breathes
 };
@@ -190,7 +196,7 @@ void pair_pass(StepContext& c) {
         [[maybe_unused]] bool asleep_j = false;
         if constexpr (kSleep) {
           asleep_j = flags[j] & kAsleep;
-          if (asleep_i && asleep_j) continue;
+          if (asleep_i && asleep_j && !c.sleep_balance) continue;
         }
         const Vec3 d = x[j] - xi;
         const double rsum = ri + r[j];
@@ -241,7 +247,16 @@ void pair_pass(StepContext& c) {
         }
         in.dt = c.history_dt;
         const PairParams& p = table(mat[i], mat[j]);
-        const contact::ContactOutput out = Law::template evaluate<kObserve>(p, in, h);
+        double* spring = h;
+        [[maybe_unused]] double frozen[Law::kHistory > 0 ? Law::kHistory : 1];
+        if constexpr (kSleep && Law::kHistory > 0) {
+          // Two sleepers, in a balance pass: their spring is read, not moved.
+          if (asleep_i && asleep_j) {
+            std::copy_n(h, stride, frozen);
+            spring = frozen;
+          }
+        }
+        const contact::ContactOutput out = Law::template evaluate<kObserve>(p, in, spring);
         if constexpr (kSleep) {
           if (asleep_i != asleep_j) {
             const std::size_t awake = asleep_i ? j : static_cast<std::size_t>(i);
@@ -261,7 +276,9 @@ void pair_pass(StepContext& c) {
           ti += out.rolling_torque_i;
           tq[j] -= out.rolling_torque_i;
         }
-        if constexpr (kObserve) book_dissipation(acc, out);
+        if constexpr (kObserve) {
+          if (!(kSleep && asleep_i && asleep_j)) book_dissipation(acc, out);
+        }
       }
       f[i] += fi;
       tq[i] += ti;
@@ -323,9 +340,43 @@ void particle_pass(StepContext& c) {
         if (s.flags[i] & kAsleep) {
           // Its force is not evaluated (pairs with other sleepers are skipped): stored as zero,
           // so that a woken grain's first half kick adds nothing it does not have.
+          bool wake = c.sleep_wake[i] || kept_awake(c, nl, static_cast<std::size_t>(i), xi, ri);
+          if (!wake && c.sleep_balance) {
+            // This pass evaluated every pair of the sleeper; with its (still) walls' contacts and
+            // its weight, the force must balance: a load that reached it without moving its
+            // neighbours fast (a force chain from the tool) shows here, and wakes it.
+            for (std::uint32_t e = nl.wall_start[i]; e < nl.wall_start[i + 1]; ++e) {
+              const Wall& wall = walls[nl.wall[e]];
+              contact::ContactInput in;
+              const double gap = wall.gap(xi, ri, in.n);
+              if (gap >= 0) continue;
+              in.overlap = -gap;
+              in.r_eff = ri;
+              in.r_scale = ri;
+              in.m_eff = s.mass[i];
+              in.v_rel = Vec3::Zero();
+              in.w_rel = Vec3::Zero();
+              in.w_mean = Vec3::Zero();
+              in.inertia_eff = s.inv_inertia[i] > 0 ? 1.0 / s.inv_inertia[i] : 0.0;
+              in.dt = c.history_dt;
+              double spring[Law::kHistory > 0 ? Law::kHistory : 1];
+              std::copy_n(nl.wall_history.data() + static_cast<std::size_t>(e) * stride, stride, spring);
+              f += Law::template evaluate<false>(table(s.material[i], wall.material), in, spring).force_i;
+            }
+            // Against its first balance asleep: the frozen contacts hold the grain's last
+            // vibration, so the change of the net force, not the net force, tells a new load.
+            const Vec3 net = f + s.mass[i] * c.gravity;
+            Vec3& ref = c.sleep_balance_ref[i];
+            if (!std::isfinite(ref.x())) {
+              ref = net;
+            } else {
+              const double limit = c.unbalance * s.mass[i];
+              wake = (net - ref).squaredNorm() > limit * limit;
+            }
+          }
           s.force[i].setZero();
           s.torque[i].setZero();
-          if (c.sleep_wake[i] || kept_awake(c, nl, static_cast<std::size_t>(i), xi, ri)) {
+          if (wake) {
             s.flags[i] = static_cast<std::uint8_t>(s.flags[i] & ~kAsleep);
             c.sleep_rest[i] = 0;
             ++acc.wakes;
@@ -453,6 +504,7 @@ void particle_pass(StepContext& c) {
             s.velocity[i].setZero();
             s.angular_velocity[i].setZero();
             s.flags[i] = static_cast<std::uint8_t>(s.flags[i] | kAsleep);
+            c.sleep_balance_ref[i] = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
             ++acc.sleeps;
           }
         }
