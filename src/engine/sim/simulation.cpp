@@ -225,8 +225,16 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   // reloaded bed would otherwise get another step and not continue identically). An explicit
   // simulation.time_step.dt wins.
   const auto keep_bed_step = [&] {
-    if (bed && !m.scene.simulation.time_step.dt && bed->dt > 0 && bed->dt <= m.time_step.critical)
+    if (bed && !m.scene.simulation.time_step.dt && bed->dt > 0 && bed->dt <= m.time_step.critical) {
+      // Said, not silent: a preset or fraction_of_critical that asks for another step is not applied.
+      if (std::abs(bed->dt - m.time_step.dt) > 1e-6 * bed->dt)
+        std::fprintf(stderr,
+                     "warning: %s: particles.from_file: the bed's time step %.6g s (%.3g of critical) is kept, not the "
+                     "%.6g s the scene's time step asks for (a saved bed continues with its own step); set "
+                     "simulation.time_step.dt to change it\n",
+                     m.scene.source.c_str(), bed->dt, bed->dt / m.time_step.critical, m.time_step.dt);
       m.time_step.dt = bed->dt;
+    }
   };
   keep_bed_step();
 
