@@ -45,6 +45,11 @@ int check_command(const std::vector<std::string>& raw) {
                 sim.dt() / ts.critical, ts.contact_time / sim.dt(), ts.unstable ? " (UNSTABLE, allowed)" : "");
     std::printf("steps            %.0f for %.6g s\n", steps, cfg.simulation.duration);
     std::printf("neighbour skin   %.4g m, %zu list entries\n", sim.neighbors().skin, sim.neighbors().entries());
+    if (const scene::SleepConfig& sl = cfg.simulation.sleep; sl.enabled)
+      std::printf("sleeping grains  in the dig: at rest below %.4g m/s for %.4g s, %.4g m beyond the tools' spheres;"
+                  " woken by a touch faster than %.4g m/s%s (docs/speed-accuracy.md#sleeping-grains)\n",
+                  sl.speed, sl.rest_time, sl.tool_clearance, sl.wake_speed,
+                  sl.balance_interval > 0 ? ", or by a load change in the balance check" : "");
     std::printf("memory estimate  %.1f MB (%.0f B per particle)\n", sim.memory_bytes() / 1e6,
                 static_cast<double>(sim.memory_bytes()) / std::max<std::size_t>(1, sim.particles().size()));
     std::printf("contact kernel   %s (%d history doubles per contact)\n", sim.contact_law_name().c_str(),

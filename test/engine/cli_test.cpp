@@ -152,6 +152,11 @@ TEST_F(Cli, CheckPrintsParticleCountAndCriticalStep) {
   EXPECT_NEAR(printed, sim.time_step().critical, 1e-3 * sim.time_step().critical);
   EXPECT_THAT(r.output, HasSubstr(sim.time_step().critical_source));
   EXPECT_FALSE(fs::exists(dir_ / "out")) << "check must not write outputs";
+  // Sleeping grains are named when on, with their thresholds, and not when off.
+  EXPECT_THAT(r.output, ::testing::Not(HasSubstr("sleeping grains")));
+  const CliResult sleepy = run_cli("check '" + path + "' --set simulation.sleep.speed=0.002");
+  ASSERT_EQ(sleepy.code, 0) << sleepy.output;
+  EXPECT_THAT(sleepy.output, HasSubstr("sleeping grains  in the dig: at rest below 0.002 m/s for 0.05 s"));
 }
 
 TEST_F(Cli, SaveBedThenContinueFromIt) {
