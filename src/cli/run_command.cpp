@@ -135,6 +135,7 @@ int run_command(const std::vector<std::string>& raw) {
     RunOptions opt;
     opt.threads = static_cast<int>(args.integer("threads", 0, 0));
     opt.track_dissipation = needs_dissipation(cfg.outputs);
+    opt.continue_bed_time_step = resume;
     // The preparation runs for minutes on large beds: show it (stderr, as the main progress bar).
     auto phases = std::make_shared<PhasePrinter>(stderr);
     opt.progress = [phases](const PhaseProgress& p) { return (*phases)(p); };

@@ -72,6 +72,34 @@ TEST(BedFile, SaveReloadContinueIsBitIdentical) {
   std::remove(bed.c_str());
 }
 
+// A bed keeps its step only where the scene chose none: a preset's or an explicit fraction's step
+// is applied (it was not, and a preset on a saved bed silently ran at the bed's step), and a
+// checkpoint resume (RunOptions::continue_bed_time_step) keeps the bed's whatever the scene says.
+TEST(BedFile, TheScenesChosenStepWinsOverTheBedsExceptOnResume) {
+  const std::string bed = temp_path("step.h5");
+  Simulation original(scene::parse_scene_text(kHead + kGenerated, "bed.yaml"));
+  for (int s = 0; s < 200; ++s) original.step();
+  original.save_bed(bed);
+  const std::string from_bed = "particles: {from_file: " + bed + "}\n";
+  const auto with = [&](const std::string& simulation) {
+    std::string head = kHead;
+    head.replace(head.find("simulation: {"), std::string("simulation: {").size(), "simulation: {" + simulation);
+    return scene::parse_scene_text(head + from_bed, "bed.yaml");
+  };
+  Simulation fraction(with("time_step: {fraction_of_critical: 0.1}, "));
+  EXPECT_DOUBLE_EQ(fraction.dt(), 0.1 * fraction.time_step().critical);
+  EXPECT_NE(fraction.dt(), original.dt());
+  Simulation preset(with("preset: balanced, "));
+  EXPECT_DOUBLE_EQ(preset.dt(), 0.35 * preset.time_step().critical);
+  RunOptions resume;
+  resume.continue_bed_time_step = true;
+  Simulation resumed(with("time_step: {fraction_of_critical: 0.1}, "), resume);
+  EXPECT_EQ(resumed.dt(), original.dt());
+  Simulation unchosen(with(""));
+  EXPECT_EQ(unchosen.dt(), original.dt());
+  std::remove(bed.c_str());
+}
+
 TEST(BedFile, RoundTripKeepsEveryField) {
   const std::string bed = temp_path("roundtrip.h5");
   Simulation sim(scene::parse_scene_text(kHead + kGenerated, "bed.yaml"));

@@ -314,6 +314,9 @@ struct TimeStepConfig {
   std::optional<double> dt;                    // s, absolute
   std::optional<double> fraction_of_critical;  // -, (0, 1]; default 0.2 if neither is given
   bool allow_unstable = false;
+  // The scene named its step (dt, fraction_of_critical or a preset): a saved bed then runs at it.
+  // Otherwise the bed continues at the step it was integrated with (particles.from_file).
+  bool chosen = false;
 };
 
 // Sleeping grains (docs/speed-accuracy.md#sleeping-grains): in a dig most of the bin is at rest,

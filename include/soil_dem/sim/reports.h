@@ -72,6 +72,10 @@ struct RunOptions {
   // drivers (the node's bucket follows commands not known at construction): it enters the
   // critical step as a moving wall's speed does. 0: none known.
   double tool_speed_bound = 0;
+  // A checkpoint resume: the bed's time step is kept whatever the scene says (below its critical
+  // step), so the run continues bit for bit. Otherwise a bed keeps its step only when the scene
+  // chose none (TimeStepConfig::chosen).
+  bool continue_bed_time_step = false;
   // Called at the checks of the long preparation phases (deposit(), generate/bed_preparation.h);
   // returning false cancels the phase (core/progress.h). Empty: no reports.
   ProgressHook progress;

@@ -1241,6 +1241,7 @@ TimeStepConfig read_time_step(const Value& v, double default_fraction) {
   }
   t.allow_unstable = m.boolean_or("allow_unstable", t.allow_unstable);
   m.finish();
+  t.chosen = !kind.empty();
   if (!t.dt && !t.fraction_of_critical) t.fraction_of_critical = default_fraction;
   return t;
 }
@@ -1276,6 +1277,7 @@ SimulationConfig read_simulation(const Value& v) {
   } else {
     s.time_step.fraction_of_critical = knobs.fraction_of_critical;
   }
+  if (s.preset != Preset::none) s.time_step.chosen = true;
   s.softening = m.number_or("softening", knobs.softening, Range::closed(1, 1e4));
   s.coarse_graining = m.number_or("coarse_graining", knobs.coarse_graining, Range::closed(1, 5));
   s.duration = m.number("duration", Range::greater(0));

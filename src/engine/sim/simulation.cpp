@@ -221,20 +221,14 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   tool_speed = std::max(tool_speed, m.options.tool_speed_bound);
   m.time_step = compute_time_step(m.scene, ps, m.pairs, s.walls, &s.clumps, tool_speed);
   // A bed continues with the step it was integrated with while that step is below this scene's
-  // critical step (the fraction_of_critical estimate depends on the current velocities, so a
-  // reloaded bed would otherwise get another step and not continue identically). An explicit
-  // simulation.time_step.dt wins.
+  // critical step and the scene chose no step of its own (the fraction_of_critical estimate depends
+  // on the current velocities, so a reloaded bed would otherwise get another step and not continue
+  // identically). A checkpoint resume always continues with it.
   const auto keep_bed_step = [&] {
-    if (bed && !m.scene.simulation.time_step.dt && bed->dt > 0 && bed->dt <= m.time_step.critical) {
-      // Said, not silent: a preset or fraction_of_critical that asks for another step is not applied.
-      if (std::abs(bed->dt - m.time_step.dt) > 1e-6 * bed->dt)
-        std::fprintf(stderr,
-                     "warning: %s: particles.from_file: the bed's time step %.6g s (%.3g of critical) is kept, not the "
-                     "%.6g s the scene's time step asks for (a saved bed continues with its own step); set "
-                     "simulation.time_step.dt to change it\n",
-                     m.scene.source.c_str(), bed->dt, bed->dt / m.time_step.critical, m.time_step.dt);
+    const scene::TimeStepConfig& ts = m.scene.simulation.time_step;
+    const bool scene_chose = ts.dt || ts.chosen;
+    if (bed && bed->dt > 0 && bed->dt <= m.time_step.critical && (m.options.continue_bed_time_step || !scene_chose))
       m.time_step.dt = bed->dt;
-    }
   };
   keep_bed_step();
 
