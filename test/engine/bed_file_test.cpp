@@ -72,9 +72,10 @@ TEST(BedFile, SaveReloadContinueIsBitIdentical) {
   std::remove(bed.c_str());
 }
 
-// A bed keeps its step only where the scene chose none: a preset's or an explicit fraction's step
-// is applied (it was not, and a preset on a saved bed silently ran at the bed's step), and a
-// checkpoint resume (RunOptions::continue_bed_time_step) keeps the bed's whatever the scene says.
+// A bed keeps its step where the scene asks for no other: a preset's or an explicit fraction's
+// step is applied (it was not, and a preset on a saved bed silently ran at the bed's step), the
+// same fraction as the bed's keeps the bed's step exactly, and a checkpoint resume
+// (RunOptions::continue_bed_time_step) keeps the bed's whatever the scene says.
 TEST(BedFile, TheScenesChosenStepWinsOverTheBedsExceptOnResume) {
   const std::string bed = temp_path("step.h5");
   Simulation original(scene::parse_scene_text(kHead + kGenerated, "bed.yaml"));
@@ -97,6 +98,8 @@ TEST(BedFile, TheScenesChosenStepWinsOverTheBedsExceptOnResume) {
   EXPECT_EQ(resumed.dt(), original.dt());
   Simulation unchosen(with(""));
   EXPECT_EQ(unchosen.dt(), original.dt());
+  Simulation same(with("time_step: {fraction_of_critical: 0.2}, "));  // the bed's own (the default)
+  EXPECT_EQ(same.dt(), original.dt());
   std::remove(bed.c_str());
 }
 

@@ -114,6 +114,50 @@ TEST(Generation, RandomInsertionInBoxHasNoOverlapStaysInsideAndHasTheCount) {
   std::printf("[generation box] 3000 spheres, solid fraction %.3f\n", volume / (0.1 * 0.1 * 0.1));
 }
 
+// Randomly inserted grains of a large source are stored in space order (neighbours near in
+// memory), ids equal to indices, after the particles of earlier sources, which keep their places;
+// a small source keeps its insertion order (largest first).
+TEST(Generation, RandomInsertionIsStoredInSpaceOrderAfterEarlierSources) {
+  SceneConfig c = one_material();
+  scene::ExplicitParticles ex;
+  ex.material = "sand";
+  scene::ExplicitSphere a, b;
+  a.position = {0.5, 0.5, 0.5};
+  b.position = {-0.5, -0.5, -0.5};
+  a.radius = b.radius = 0.004;
+  ex.spheres = {a, b};
+  c.particles.push_back(ex);
+  scene::RandomParticles rp;
+  rp.material = "sand";
+  rp.grading = scene::UniformGrading{0.004, 0.008};
+  rp.count = 10000;
+  rp.region = scene::BoxRegion{{0, 0, 0}, {0.3, 0.3, 0.3}};
+  c.particles.push_back(rp);
+  const ParticleState p = generate(c);
+  ASSERT_EQ(p.size(), 10002u);
+  EXPECT_EQ(p.position[0], Vec3(0.5, 0.5, 0.5));
+  EXPECT_EQ(p.position[1], Vec3(-0.5, -0.5, -0.5));
+  for (std::size_t i = 0; i < p.size(); ++i) ASSERT_EQ(p.id[i], static_cast<std::int64_t>(i));
+  // Along the curve, consecutive grains are close: a random order would put them about half the
+  // box apart on average (0.3 m x 0.66), the curve within a couple of cells of 8 mm.
+  double gap = 0;
+  for (std::size_t i = 3; i < p.size(); ++i) gap += (p.position[i] - p.position[i - 1]).norm();
+  gap /= static_cast<double>(p.size() - 3);
+  EXPECT_LT(gap, 0.04);
+  std::vector<double> largest_first(p.radius.begin() + 2, p.radius.end());
+  EXPECT_FALSE(std::is_sorted(largest_first.rbegin(), largest_first.rend()));  // no longer insertion order
+  EXPECT_TRUE(brute_force_pairs(p, 0.0).empty());
+  std::printf("[generation order] mean distance between consecutive grains %.4f m\n", gap);
+  c.particles.back() = [&] {
+    scene::RandomParticles small = rp;
+    small.count = 3000;
+    return small;
+  }();
+  const ParticleState q = generate(c);
+  std::vector<double> radii(q.radius.begin() + 2, q.radius.end());
+  EXPECT_TRUE(std::is_sorted(radii.rbegin(), radii.rend()));  // insertion order: largest first
+}
+
 TEST(Generation, RandomInsertionInCylinderReachesTheSolidFraction) {
   SceneConfig c = one_material();
   scene::RandomParticles rp;

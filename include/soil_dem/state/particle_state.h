@@ -43,6 +43,9 @@ struct ParticleState {
   // Re-derive inv_mass / inv_inertia after changing flags.
   void refresh_inverse(std::size_t i);
 
+  // Reorders every field: the new particle k is the old order[k] (a permutation of 0..size-1).
+  void permute(const std::vector<std::size_t>& order);
+
   bool active(std::size_t i) const { return (flags[i] & kRemoved) == 0; }
   bool moving(std::size_t i) const { return (flags[i] & (kRemoved | kFixed)) == 0; }
 };

@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include "soil_dem/generate/clump_template.h"
+#include "soil_dem/neighbor/spatial_order.h"
 
 namespace soil_dem {
 
@@ -242,6 +243,35 @@ std::vector<ClumpSphere> clump_source_spheres(const scene::ClumpParticles& cl) {
   return spheres;
 }
 
+namespace {
+
+// Random insertion places the grains in random order (largest first), so neighbours in space are
+// scattered over the whole state, and once the state outgrows the caches every pair reads memory
+// far apart. On the same dense bed in random order the pair pass ran 0.92x as fast as in space
+// order at 1e4 grains, 0.87x at 3e4, 0.8x at 1e5 (docs/speed-accuracy.md, "Particle order"). A
+// source of at least kSpaceOrderMinGrains grains is stored along a Morton curve of cells one
+// largest diameter wide, ids being the new indices as for every generated particle. Smaller
+// sources keep the insertion order: there it buys a few per cent, and their scenes (lab tests,
+// the small dig, the test suite's) keep the results they have. Lattices are generated row by
+// row (cell order already); explicit spheres keep the order given.
+constexpr std::size_t kSpaceOrderMinGrains = 10000;
+
+void store_in_space_order(ParticleState& state, std::size_t first, double cell) {
+  const std::size_t n = state.size() - first;
+  if (n < kSpaceOrderMinGrains || !(cell > 0)) return;
+  const std::vector<Vec3> block(state.position.begin() + static_cast<long>(first), state.position.end());
+  Vec3 lo = block.front();
+  for (const Vec3& x : block) lo = lo.cwiseMin(x);
+  const std::vector<std::size_t> local = morton_order(block, lo, cell);
+  std::vector<std::size_t> order(state.size());
+  for (std::size_t k = 0; k < first; ++k) order[k] = k;
+  for (std::size_t k = 0; k < n; ++k) order[first + k] = first + local[k];
+  state.permute(order);
+  for (std::size_t k = first; k < state.size(); ++k) state.id[k] = static_cast<std::int64_t>(k);
+}
+
+}  // namespace
+
 void generate_particles(const scene::SceneConfig& scene, ParticleState& state, ClumpState* clumps) {
   std::map<std::string, std::pair<MaterialId, double>> materials;
   for (std::size_t i = 0; i < scene.materials.size(); ++i)
@@ -304,6 +334,7 @@ void generate_particles(const scene::SceneConfig& scene, ParticleState& state, C
       for (std::size_t i = 0; i < state.size(); ++i)
         if (state.active(i)) grid.add(state.position[i], state.radius[i]);
       state.reserve(state.size() + diameters.size());
+      const std::size_t first = state.size();
       for (std::size_t k = 0; k < diameters.size(); ++k) {
         const double r = 0.5 * diameters[k];
         bool placed = false;
@@ -323,6 +354,7 @@ void generate_particles(const scene::SceneConfig& scene, ParticleState& state, C
         grid.add(x, r);
         state.add(x, r, rho, mat, static_cast<std::int64_t>(state.size()));
       }
+      store_in_space_order(state, first, d_max);
     }
   }
 }

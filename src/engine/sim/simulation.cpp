@@ -221,14 +221,16 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   tool_speed = std::max(tool_speed, m.options.tool_speed_bound);
   m.time_step = compute_time_step(m.scene, ps, m.pairs, s.walls, &s.clumps, tool_speed);
   // A bed continues with the step it was integrated with while that step is below this scene's
-  // critical step and the scene chose no step of its own (the fraction_of_critical estimate depends
-  // on the current velocities, so a reloaded bed would otherwise get another step and not continue
-  // identically). A checkpoint resume always continues with it.
+  // critical step, and the scene asks for no other: it names no step, or a fraction_of_critical
+  // (a preset's too) within 5 % of the bed's. The fraction's estimate depends on the current
+  // velocities, so the same request estimated on the reloaded bed gives a slightly different
+  // step, and the run would not continue bit for bit; presets' fractions differ by 40 % or more.
+  // A checkpoint resume always continues with the bed's step.
   const auto keep_bed_step = [&] {
+    if (!bed || !(bed->dt > 0) || bed->dt > m.time_step.critical) return;
     const scene::TimeStepConfig& ts = m.scene.simulation.time_step;
-    const bool scene_chose = ts.dt || ts.chosen;
-    if (bed && bed->dt > 0 && bed->dt <= m.time_step.critical && (m.options.continue_bed_time_step || !scene_chose))
-      m.time_step.dt = bed->dt;
+    const bool same_request = !ts.chosen || (!ts.dt && std::abs(bed->dt - m.time_step.dt) <= 0.05 * m.time_step.dt);
+    if (m.options.continue_bed_time_step || same_request) m.time_step.dt = bed->dt;
   };
   keep_bed_step();
 

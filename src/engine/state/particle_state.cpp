@@ -44,4 +44,29 @@ void ParticleState::refresh_inverse(std::size_t i) {
   inv_inertia[i] = (fixed || (flags[i] & kNoRotation)) ? 0.0 : 1.0 / inertia;
 }
 
+namespace {
+template <class T>
+void permute_field(std::vector<T>& field, const std::vector<std::size_t>& order) {
+  std::vector<T> out;
+  out.reserve(field.size());
+  for (std::size_t k : order) out.push_back(field[k]);
+  field.swap(out);
+}
+}  // namespace
+
+void ParticleState::permute(const std::vector<std::size_t>& order) {
+  permute_field(position, order);
+  permute_field(velocity, order);
+  permute_field(angular_velocity, order);
+  permute_field(force, order);
+  permute_field(torque, order);
+  permute_field(radius, order);
+  permute_field(mass, order);
+  permute_field(inv_mass, order);
+  permute_field(inv_inertia, order);
+  permute_field(material, order);
+  permute_field(flags, order);
+  permute_field(id, order);
+}
+
 }  // namespace soil_dem
