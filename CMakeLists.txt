@@ -236,6 +236,12 @@ if(CATKIN_ENABLE_TESTING)
       # tests may run the command-line tool, so it is built before them
       add_dependencies(soil_dem_engine_tests soil_dem)
     endif()
+    # The tests run OpenMP as the tools do (core/openmp_policy.h): beside another busy process a
+    # spinning barrier made a two-thread test 150x slower (Sleep.RunsAreBitIdenticalAtAFixedThreadCount,
+    # 152 s against under 1 s, 2026-12-22).
+    if(TEST _ctest_${PROJECT_NAME}_gtest_soil_dem_engine_tests)
+      set_tests_properties(_ctest_${PROJECT_NAME}_gtest_soil_dem_engine_tests PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
+    endif()
   else()
     message(STATUS "soil_dem: no gtest sources in test/engine/")
   endif()

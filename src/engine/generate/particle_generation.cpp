@@ -248,7 +248,7 @@ namespace {
 // Random insertion places the grains in random order (largest first), so neighbours in space are
 // scattered over the whole state, and once the state outgrows the caches every pair reads memory
 // far apart. On the same dense bed in random order the pair pass ran 0.92x as fast as in space
-// order at 1e4 grains, 0.87x at 3e4, 0.8x at 1e5 (docs/speed-accuracy.md, "Particle order"). A
+// order at 1e4 grains, 0.87x at 3e4, 0.8x at 1e5 (README, "Particle order"). A
 // source of at least kSpaceOrderMinGrains grains is stored along a Morton curve of cells one
 // largest diameter wide, ids being the new indices as for every generated particle. Smaller
 // sources keep the insertion order: there it buys a few per cent, and their scenes (lab tests,
