@@ -1,21 +1,50 @@
 // soil_dem bench settle: the standard throughput benchmark shared with the peer engines (outside
 // this repository; bench/compare_peers.sh runs both): settle from a loose lattice, then time a
 // window on the dense bed. Prints one key=value line.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <numeric>
+#include <random>
+#include <variant>
 
 #include "commands.h"
 #include "options.h"
+#include "soil_dem/generate/particle_generation.h"
 #include "soil_dem/sim/simulation.h"
 #include "soil_dem/scene/builtin_scenes.h"
 
 namespace soil_dem::cli {
+namespace {
+
+// --shuffle SEED: the same lattice stored in random order (explicit spheres keep the order given),
+// to measure what memory order costs the pair pass (README, "Particle order").
+void shuffle_lattice(scene::SceneConfig& cfg, unsigned long seed) {
+  ParticleState lattice;
+  generate_particles(cfg, lattice);
+  std::vector<std::size_t> order(lattice.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::mt19937_64 rng(seed);
+  std::shuffle(order.begin(), order.end(), rng);
+  scene::ExplicitParticles shuffled;
+  shuffled.material = std::get<scene::LatticeParticles>(cfg.particles.front()).material;
+  for (std::size_t k : order) {
+    scene::ExplicitSphere s;
+    const Vec3& x = lattice.position[k];
+    s.position = {x.x(), x.y(), x.z()};
+    s.radius = lattice.radius[k];
+    shuffled.spheres.push_back(s);
+  }
+  cfg.particles = {shuffled};
+}
+
+}  // namespace
 
 int bench_command(const std::vector<std::string>& raw) {
   ParsedArgs args;
   long n = 0, steps = 0, window = 0, threads = 0;
   try {
-    args = parse_args(raw, {"particles", "steps", "window", "threads", "skin"});
+    args = parse_args(raw, {"particles", "steps", "window", "threads", "skin", "shuffle"});
     if (args.positional.size() != 1 || args.positional[0] != "settle")
       throw std::invalid_argument("the benchmark is named: soil_dem bench settle [...]");
     n = args.integer("particles", 10000, 1);
@@ -31,6 +60,7 @@ int bench_command(const std::vector<std::string>& raw) {
     spec.particles = n;
     scene::SceneConfig cfg = scene::settle_scene(spec);
     if (args.has("skin")) cfg.simulation.skin = std::stod(args.value("skin", "0"));
+    if (args.has("shuffle")) shuffle_lattice(cfg, static_cast<unsigned long>(args.integer("shuffle", 1, 0)));
     RunOptions opt;
     opt.threads = static_cast<int>(threads);
     opt.track_dissipation = false;

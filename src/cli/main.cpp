@@ -13,7 +13,7 @@ void usage(FILE* out) {
       "usage:\n"
       "  soil_dem run SCENE.yaml [--out DIR] [--set key.path=value ...] [--threads N] [--save-bed BED.h5] [--resume]\n"
       "  soil_dem check SCENE.yaml [--set key.path=value ...]\n"
-      "  soil_dem bench settle [--particles N] [--steps S] [--window W] [--threads T]\n"
+      "  soil_dem bench settle [--particles N] [--steps S] [--window W] [--threads T] [--skin M] [--shuffle SEED]\n"
       "  soil_dem labtest triaxial|biaxial|oedometer|footing|direct_shear|torsional_shear|repose SCENE.yaml [--out DIR] [--set key.path=value ...] [--threads N]\n"
       "  soil_dem calibrate TARGETS.yaml [--out DIR] [--jobs N] [--scheduler ADDR]\n"
       "exit codes: 0 ok, 1 usage, 2 bad input, 3 run stopped by a stability guard,\n"
