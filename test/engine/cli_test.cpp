@@ -360,6 +360,22 @@ TEST_F(Cli, BenchSettlePrintsThroughput) {
   EXPECT_THAT(r.output, HasSubstr("steps=50 window=50"));
 }
 
+// --shuffle stores the same lattice in random order: the same physics (bed height and contacts to
+// round-off), another memory order.
+TEST_F(Cli, BenchSettleShuffleSettlesTheSameBed) {
+  const auto field = [](const std::string& out, const std::string& key) {
+    const std::size_t at = out.find(" " + key + "=");
+    return at == std::string::npos ? -1.0 : std::stod(out.substr(at + key.size() + 2));
+  };
+  const std::string base = "bench settle --particles 500 --steps 300 --window 20 --threads 1";
+  const CliResult a = run_cli(base), b = run_cli(base + " --shuffle 7");
+  ASSERT_EQ(a.code, 0) << a.output;
+  ASSERT_EQ(b.code, 0) << b.output;
+  EXPECT_EQ(field(a.output, "N"), field(b.output, "N"));
+  EXPECT_NEAR(field(b.output, "h_bed_m"), field(a.output, "h_bed_m"), 1e-6);
+  EXPECT_GT(field(a.output, "h_bed_m"), 0.0);
+}
+
 TEST_F(Cli, UnknownCommandOrOptionIsAUsageError) {
   CliResult r = run_cli("frobnicate");
   EXPECT_EQ(r.code, 1) << r.output;
