@@ -762,3 +762,47 @@ TEST_F(OutputTest, XdmfSidecarReferencesEveryFrame) {
   EXPECT_EQ(items, static_cast<std::size_t>(frames) * 7);  // geometry + 6 attributes per frame
   EXPECT_NE(text.find("<Time Value=\"0\"/>"), std::string::npos);
 }
+
+// The sidecar grows by appending in place (an hour-long log made the whole-file rewrite quadratic
+// and grew the node's heap): frame by frame it ends as the file written whole with the same
+// frames, every frame adds the same bytes whatever came before, and a resume that keeps fewer
+// frames starts again from those.
+TEST_F(OutputTest, XdmfSidecarGrowsByAppendingAndMatchesTheWholeFile) {
+  const auto slurp = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  std::vector<io::XdmfFrame> frames;
+  char name[32];
+  for (int k = 0; k < 50; ++k) {
+    std::snprintf(name, sizeof name, "/frames/%06d", k);
+    frames.push_back({name, 10.0 + k, 1000u + static_cast<std::size_t>(k % 2)});  // texts of one length
+  }
+  fs::create_directories(dir("xdmf_append"));
+  fs::create_directories(dir("xdmf_whole"));
+  const std::string appended = dir("xdmf_append") + "/a.xmf", whole = dir("xdmf_whole") + "/a.xmf";
+  std::vector<std::uintmax_t> sizes;
+  {
+    io::XdmfSidecar sidecar(appended, "a.h5");
+    sizes.push_back(fs::file_size(appended));
+    for (const io::XdmfFrame& f : frames) {
+      sidecar.append(f);
+      sizes.push_back(fs::file_size(appended));
+      // complete after every frame: it ends with the closing tags
+      const std::string text = slurp(appended);
+      ASSERT_EQ(text.substr(text.size() - 8), "</Xdmf>\n") << f.group;
+    }
+    EXPECT_EQ(sidecar.frames(), 50);
+  }
+  { io::XdmfSidecar sidecar(whole, "a.h5", frames); }
+  EXPECT_EQ(slurp(appended), slurp(whole));
+  for (std::size_t k = 2; k < sizes.size(); ++k) EXPECT_EQ(sizes[k] - sizes[k - 1], sizes[1] - sizes[0]) << k;
+
+  // A resume keeps the first 10 frames and appends from there.
+  {
+    io::XdmfSidecar sidecar(appended, "a.h5", {frames.begin(), frames.begin() + 10});
+    for (int k = 10; k < 50; ++k) sidecar.append(frames[k]);
+  }
+  EXPECT_EQ(slurp(appended), slurp(whole));
+  EXPECT_FALSE(fs::exists(appended + ".tmp"));
+}

@@ -41,8 +41,8 @@ class Hdf5FrameWriter {
   Hdf5FrameWriter(const Hdf5FrameWriter&) = delete;
   Hdf5FrameWriter& operator=(const Hdf5FrameWriter&) = delete;
 
-  // Writes one complete frame group, updates /frames frame_count, flushes the file and rewrites
-  // the XDMF sidecar (io/xdmf_writer.h, beside the file: frames.h5 -> frames.xmf).
+  // Writes one complete frame group, updates /frames frame_count, flushes the file and appends it
+  // to the XDMF sidecar (io/xdmf_writer.h, beside the file: frames.h5 -> frames.xmf).
   void write(const Simulation& sim);
   // Same, stamped with the given time and step (a front end whose clock runs on across engine
   // runs, e.g. after a reset of the ROS node).

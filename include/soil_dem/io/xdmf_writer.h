@@ -1,10 +1,16 @@
 // XDMF (eXtensible Data Model and Format, version 3) sidecar of an HDF5 frames file, so that
 // ParaView (and VisIt) open the particle frames as a time series of point clouds: one
 // Polyvertex grid per frame with the vectors velocity, angular_velocity, force and the scalars
-// radius, material, id. The sidecar references the datasets by path; it is rewritten after each
-// frame (it is small), so it is complete whenever the HDF5 file is.
+// radius, material, id. The sidecar references the datasets by path.
+//
+// It grows by appending: each frame's grid is written over the closing tags, which follow it
+// again, so a frame costs the same at the 10th and the 100,000th frame (rewriting the whole file
+// per frame made an hour-long log quadratic in time and, through the heap, in memory:
+// docs/stability.md#memory-of-long-runs). The sidecar is written after the HDF5 frame is flushed,
+// so it never references a frame the HDF5 file lacks.
 #pragma once
 
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -16,10 +22,29 @@ struct XdmfFrame {
   std::size_t rows = 0;  // particles in the frame
 };
 
-// Writes `xmf_path` (via a temporary file and rename, so a reader never sees half a file).
-// `h5_reference` is the HDF5 file name as the sidecar refers to it (relative to the sidecar's
-// folder). Throws soil_dem::Error naming the file when it cannot be written.
-void write_xdmf(const std::string& xmf_path, const std::string& h5_reference, const std::vector<XdmfFrame>& frames);
+class XdmfSidecar {
+ public:
+  // Writes `xmf_path` whole with the frames given (none for a new file, those kept on a resume),
+  // via a temporary file and rename. `h5_reference` is the HDF5 file name as the sidecar refers
+  // to it (relative to the sidecar's folder). Throws soil_dem::Error naming the file when it
+  // cannot be written.
+  XdmfSidecar(std::string xmf_path, std::string h5_reference, const std::vector<XdmfFrame>& frames = {});
+  ~XdmfSidecar();
+  XdmfSidecar(const XdmfSidecar&) = delete;
+  XdmfSidecar& operator=(const XdmfSidecar&) = delete;
+
+  // Appends one frame's grid and flushes the file.
+  void append(const XdmfFrame& frame);
+  long frames() const { return frames_; }
+
+ private:
+  std::string path_;
+  std::string h5_;
+  std::FILE* file_ = nullptr;
+  long tail_offset_ = 0;  // where the closing tags begin
+  long frames_ = 0;
+  std::string buffer_;    // one frame's text, reused
+};
 
 // "dir/frames.h5" -> "dir/frames.xmf".
 std::string xdmf_path_for(const std::string& h5_path);

@@ -26,7 +26,7 @@ struct Hdf5FrameWriter::Impl {
   std::vector<std::int64_t> buf_i64;
   std::vector<std::uint16_t> buf_u16;
   std::vector<std::uint8_t> buf_u8;
-  std::vector<XdmfFrame> xdmf_frames;
+  std::unique_ptr<XdmfSidecar> sidecar;
 
   // Frame datasets: chunked along rows, shuffle + deflate at the configured level.
   h5::Layout layout() const { return {65536, cfg.compression, true}; }
@@ -38,6 +38,14 @@ struct Hdf5FrameWriter::Impl {
     dataset(parent, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, rows, 3, buf3.data(), units);
   }
 };
+
+namespace {
+// The sidecar refers to the HDF5 file by name: both lie in one folder.
+std::string file_name(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+}  // namespace
 
 Hdf5FrameWriter::Hdf5FrameWriter(const scene::FrameOutput& cfg, const std::string& path,
                                  const Simulation& sim)
@@ -97,6 +105,7 @@ Hdf5FrameWriter::Hdf5FrameWriter(const scene::FrameOutput& cfg, const std::strin
   m.frames_group = h.create_group(root, "frames");
   m.frame_count_attr = h.counter(m.frames_group, "frame_count");
   h.ok(H5Fflush(m.file, H5F_SCOPE_GLOBAL), "H5Fflush");
+  m.sidecar = std::make_unique<XdmfSidecar>(xdmf_path_, file_name(path_));
 }
 
 Hdf5FrameWriter::Hdf5FrameWriter(const scene::FrameOutput& cfg, const std::string& path, const Simulation& sim,
@@ -119,14 +128,16 @@ Hdf5FrameWriter::Hdf5FrameWriter(const scene::FrameOutput& cfg, const std::strin
     if (h.exists(m.frames_group, name)) h.ok(H5Ldelete(m.frames_group, name, H5P_DEFAULT), "H5Ldelete", name);
   }
   m.frame_count_attr = h.counter(m.frames_group, "frame_count", frames);
+  std::vector<XdmfFrame> kept;
   for (long k = 0; k < frames; ++k) {
     std::snprintf(name, sizeof name, "%06ld", k);
     h5::Id g = h.open_group(m.frames_group, name);
     double time_s = 0;
     h.read_attr(g, "time_s", H5T_NATIVE_DOUBLE, &time_s);
-    m.xdmf_frames.push_back({"/frames/" + std::string(name), time_s, h.rows(g, "position", 3)});
+    kept.push_back({"/frames/" + std::string(name), time_s, h.rows(g, "position", 3)});
   }
   h.ok(H5Fflush(m.file, H5F_SCOPE_GLOBAL), "H5Fflush");
+  m.sidecar = std::make_unique<XdmfSidecar>(xdmf_path_, file_name(path_), kept);
 }
 
 Hdf5FrameWriter::~Hdf5FrameWriter() {
@@ -142,6 +153,7 @@ std::int64_t Hdf5FrameWriter::file_id() const { return impl_ ? impl_->file.get()
 void Hdf5FrameWriter::close() {
   if (!impl_ || !impl_->file.valid()) return;
   Impl& m = *impl_;
+  m.sidecar.reset();
   m.frame_count_attr.close();
   m.frames_group.close();
   m.hdf.ok(m.file.close(), "H5Fclose");
@@ -231,9 +243,7 @@ void Hdf5FrameWriter::write(const Simulation& sim, double time_s, long step) {
   m.hdf.set_counter(m.frame_count_attr, count, "frames/frame_count");
   m.hdf.ok(H5Fflush(m.file, H5F_SCOPE_GLOBAL), "H5Fflush", "frame " + std::string(name));
   frames_ = count;
-  m.xdmf_frames.push_back({"/frames/" + std::string(name), time_s, n});
-  const std::size_t slash = path_.find_last_of('/');
-  write_xdmf(xdmf_path_, slash == std::string::npos ? path_ : path_.substr(slash + 1), m.xdmf_frames);
+  m.sidecar->append({"/frames/" + std::string(name), time_s, n});
 }
 
 }  // namespace soil_dem::io
