@@ -12,7 +12,8 @@
 # Environment: MODE (cli | node), SECONDS_TOTAL (wall seconds, default 3600), SAMPLE (seconds
 # between samples, default 10), FRAME_INTERVAL (simulated seconds between frames, default 0.02),
 # THREADS (default 1), SCENE (CLI: default config/scenes/settle.yaml), OUT (working folder,
-# default a new folder under /tmp), BIN (the CLI, default build/bin/soil_dem).
+# default a new folder under /tmp), BIN (the CLI, default build/bin/soil_dem), LAUNCH_PREFIX (node:
+# a tool to run soil_dem_node under, e.g. heaptrack, to find what grows).
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -40,7 +41,7 @@ case "$MODE" in
   node)
     command -v roslaunch >/dev/null || { echo "MODE=node needs a ROS environment (roslaunch)" >&2; exit 1; }
     roslaunch soil_dem dig.launch demo:=true real_time_factor:=0 threads:="$THREADS" \
-      log_file:="$OUT/dig.h5" >"$OUT/run.log" 2>&1 &
+      log_file:="$OUT/dig.h5" launch_prefix:="${LAUNCH_PREFIX:-}" >"$OUT/run.log" 2>&1 &
     launch_pid=$!
     pid=""
     for _ in $(seq 1 120); do

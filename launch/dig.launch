@@ -23,6 +23,7 @@
   <arg name="scene_overrides" default="[]" doc="YAML list of &quot;key.path=value&quot; applied to the scene"/>
   <arg name="start_paused" default="false" doc="wait for ~resume or ~step"/>
   <arg name="publish_clock" default="true" doc="false for a second simulator on the same master"/>
+  <arg name="launch_prefix" default="" doc="run soil_dem_node under a tool, e.g. &quot;heaptrack&quot; or &quot;gdb -ex run --args&quot;"/>
 
   <!-- Global, also when this file is included in a namespace (<include ns="...">): every node
        of the master runs on the simulator's clock. -->
@@ -37,7 +38,8 @@
     <param name="ignore_timestamp" value="true"/>
   </node>
 
-  <node pkg="soil_dem" type="soil_dem_node" name="soil_dem" output="screen" required="true">
+  <node pkg="soil_dem" type="soil_dem_node" name="soil_dem" output="screen" required="true"
+        launch-prefix="$(arg launch_prefix)">
     <rosparam command="load" file="$(arg params)"/>
     <param name="scene" value="$(arg scene)"/>
     <param name="log_file" value="$(arg log_file)"/>

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "soil_dem/core/types.h"
+#include "soil_dem/generate/particle_generation.h"
 #include "soil_dem/scene/scene_config.h"
 #include "soil_dem/scene/scene_loader.h"
 #include "soil_dem/sim/simulation.h"
@@ -201,6 +202,95 @@ TEST(ModelReduction, WhatHasNoScaleLawIsRefusedNamingTheKey) {
       "  - lattice: {material: sand, region: {min: [0.01, 0.01, 0.01], max: [0.09, 0.09, 0.09]},"
       " radius: 0.004, spacing: 0.01, counts: [8, 8, 8]}\n";
   EXPECT_THAT(error_of(lattice, {"simulation.coarse_graining=2"}), HasSubstr("particles.0.lattice.counts"));
+}
+
+// A grain budget (interactive's, or simulation.grain_budget) coarse-grains the generated bed to
+// at most that many grains: about 5 budgets' worth by about cbrt(5), a scene within it not at
+// all; an explicit coarse_graining wins; where the scene cannot be coarse-grained the preset's
+// budget is dropped with a note while an explicit one is refused naming the key.
+TEST(ModelReduction, AGrainBudgetCoarseGrainsTheBedToIt) {
+  Text t;
+  t.particles =
+      "particles:\n"
+      "  - random: {material: sand, region: {box: {min: [0, 0, 0], max: [0.1, 0.1, 0.2]}},\n"
+      "             grading: {uniform: {min_diameter: 0.004, max_diameter: 0.006}}, count: 20000}\n";
+  const long budget = preset_knobs(Preset::interactive).grain_budget;
+  ASSERT_GT(budget, 0);
+  const SceneConfig c = parse(t, {"simulation.grain_budget=4000"});
+  EXPECT_NEAR(c.simulation.coarse_graining, std::cbrt(5.0), 1e-3);
+  EXPECT_LE(*random_source(c).count, 4000);
+  EXPECT_GE(*random_source(c).count, 3990);
+  EXPECT_NEAR(std::get<UniformGrading>(random_source(c).grading).max_diameter, 0.006 * c.simulation.coarse_graining,
+              1e-12);
+  const SceneConfig fits = parse(t, {"simulation.grain_budget=20000"});
+  EXPECT_DOUBLE_EQ(fits.simulation.coarse_graining, 1);
+  EXPECT_EQ(*random_source(fits).count, 20000);
+  EXPECT_THAT(describe_model_reduction(fits), HasSubstr("the scene fits"));
+
+  const SceneConfig preset = parse(t, {"simulation.preset=interactive"});
+  EXPECT_NEAR(std::pow(preset.simulation.coarse_graining, 3), 20000.0 / static_cast<double>(budget), 0.01);
+  EXPECT_LE(*random_source(preset).count, budget);
+  EXPECT_THAT(describe_model_reduction(preset), HasSubstr("grain budget     " + std::to_string(budget)));
+  const SceneConfig own = parse(t, {"simulation.preset=interactive", "simulation.coarse_graining=1"});
+  EXPECT_DOUBLE_EQ(own.simulation.coarse_graining, 1);
+  EXPECT_EQ(*random_source(own).count, 20000);
+  EXPECT_THAT(error_of(t, {"simulation.coarse_graining=2", "simulation.grain_budget=10"}),
+              HasSubstr("reduction.yaml: simulation"));
+
+  Text lattice = t;
+  lattice.particles =
+      "particles:\n"
+      "  - lattice: {material: sand, region: {min: [0.01, 0.01, 0.01], max: [0.09, 0.09, 0.09]},"
+      " radius: 0.001, spacing: 0.0025, counts: [30, 30, 30]}\n";
+  EXPECT_THAT(error_of(lattice, {"simulation.grain_budget=100"}),
+              HasSubstr("reduction.yaml: simulation.grain_budget: a grain budget of 100 grains (coarse graining 5)"));
+  const SceneConfig dropped = parse(lattice, {"simulation.preset=interactive"});
+  EXPECT_DOUBLE_EQ(dropped.simulation.coarse_graining, 1);
+  EXPECT_THAT(dropped.simulation.preset_note, HasSubstr("not applied: particles.0.lattice.counts"));
+  EXPECT_THAT(describe_model_reduction(dropped), HasSubstr("not applied: particles.0.lattice.counts"));
+}
+
+// The count a budget divides is generate_particles' own: exact for counted sources and lattices,
+// within a few per cent for a solid fraction.
+TEST(ModelReduction, TheExpectedCountIsTheGeneratedOne) {
+  Text t;
+  t.particles =
+      "particles:\n"
+      "  - random: {material: sand, region: {box: {min: [0, 0, 0], max: [0.1, 0.1, 0.2]}},\n"
+      "             grading: {uniform: {min_diameter: 0.004, max_diameter: 0.006}}, solid_fraction: 0.25}\n"
+      "  - lattice: {material: sand, region: {min: [0.0, 0.0, 0.22], max: [0.1, 0.1, 0.28]}, radius: 0.004,"
+      " spacing: 0.01}\n"
+      "  - random: {material: sand, region: {box: {min: [0, 0, 0.3], max: [0.1, 0.1, 0.4]}},\n"
+      "             grading: {uniform: {min_diameter: 0.004, max_diameter: 0.006}}, count: 300}\n";
+  const SceneConfig c = parse(t);
+  ParticleState state;
+  generate_particles(c, state);
+  const double expected = expected_particle_count(c);
+  EXPECT_NEAR(expected, static_cast<double>(state.size()), 0.03 * static_cast<double>(state.size()));
+  EXPECT_GT(state.size(), 3000u);
+}
+
+// balanced and interactive put grains to sleep in digs (scenes with tools), with the sleeping
+// defaults; an explicit sleep map wins; scenes without tools (a lab test, a settle) do not sleep.
+TEST(ModelReduction, PresetsSleepInDigsOnly) {
+  const std::string dig = std::string(SOIL_DEM_SOURCE_DIR) + "/config/scenes/small_dig.yaml";
+  const std::string triaxial = std::string(SOIL_DEM_SOURCE_DIR) + "/config/scenes/triaxial_sand.yaml";
+  EXPECT_FALSE(load_scene_file(dig).simulation.sleep.enabled);  // accurate
+  for (const char* p : {"balanced", "interactive"}) {
+    const SceneConfig c = load_scene_file(dig, {std::string("simulation.preset=") + p});
+    EXPECT_TRUE(c.simulation.sleep.enabled) << p;
+    EXPECT_TRUE(c.simulation.sleep_from_preset) << p;
+    EXPECT_DOUBLE_EQ(c.simulation.sleep.speed, SleepConfig{}.speed) << p;
+    EXPECT_DOUBLE_EQ(c.simulation.sleep.wake_speed, 4 * SleepConfig{}.speed) << p;  // read_sleep's default
+    EXPECT_FALSE(load_scene_file(dig, {std::string("simulation.preset=") + p, "simulation.sleep.enabled=false"})
+                     .simulation.sleep.enabled)
+        << p;
+    const SceneConfig lab = load_scene_file(triaxial, {std::string("simulation.preset=") + p});
+    EXPECT_FALSE(lab.simulation.sleep.enabled) << p;
+  }
+  // interactive's grain budget applies to the small dig as to any generated bed.
+  EXPECT_DOUBLE_EQ(load_scene_file(dig, {"simulation.preset=interactive"}).simulation.coarse_graining,
+                   coarse_graining_for_budget(load_scene_file(dig), preset_knobs(Preset::interactive).grain_budget));
 }
 
 TEST(ModelReduction, SofteningLengthensTheCriticalStepAsItsSquareRoot) {

@@ -19,6 +19,11 @@ namespace soil_dem {
 // `clumps` (required when the scene has clump sources).
 void generate_particles(const scene::SceneConfig& scene, ParticleState& state, ClumpState* clumps = nullptr);
 
+// How many spheres generate_particles would make (clumps count their member spheres): exact
+// for explicit lists, lattices and counted sources, an estimate for a solid fraction (its
+// volume over the grading's mean grain volume). For choosing a coarse graining before generating.
+double expected_particle_count(const scene::SceneConfig& scene);
+
 // The spheres of a clump source's template (built-in or given), scaled by its `scale`.
 std::vector<ClumpSphere> clump_source_spheres(const scene::ClumpParticles& source);
 

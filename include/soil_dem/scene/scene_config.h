@@ -363,7 +363,17 @@ struct SimulationConfig {
   Preset preset = Preset::none;
   double softening = 1;        // -, [1, 1e4]: contact stiffnesses divided by this
   double coarse_graining = 1;  // -, [1, 5]: generated grain diameters multiplied by this
+  // grains, >= 0; 0: none. The generated bed coarse-grained to at most this many grains: the
+  // loader turns it into coarse_graining from the scene's expected count (capped at 5).
+  long grain_budget = 0;
   SleepConfig sleep;           // `simulation.sleep`
+  // The knobs a preset filled rather than the scene: where the scene cannot take one (a saved
+  // bed cannot be coarse-grained, a lab test cannot sleep) the preset's is dropped and
+  // preset_note says why (printed by the loader and by `soil_dem check`); an explicit key is
+  // refused there instead.
+  bool grain_budget_from_preset = false;
+  bool sleep_from_preset = false;
+  std::string preset_note;
 };
 
 struct DomainConfig {

@@ -76,6 +76,12 @@ class CavityTest {
   double bulk_volume_by_definition(const std::vector<Vec3>& centres_body, const std::vector<double>& radii,
                                    double closing_radius) const;
   double voxel_size() const { return voxel_; }
+  // With the automatic voxel size, coarsens the grid before its first use so that a voxel is no
+  // smaller than a third of `grain_radius` (m): the closing resolves such grains as finely as the
+  // default grid resolves grains of a third of its voxel, and a coarse-grained bed (grains 3x
+  // larger) no longer pays for voxels 27x finer than it needs. A no-op once the grid is built,
+  // with an explicit voxel size, or when the default is coarser.
+  void fit_voxels_to_grains(double grain_radius) const;
 
  private:
   TriangleMesh mesh_;  // a copy: the test outlives the mesh it was built from
@@ -95,9 +101,10 @@ class CavityTest {
   bool in_opening(double a, double b) const;
   double rim_distance(double a, double b) const;
   // Voxel grid of R (body frame, axis-aligned): origin of voxel (0,0,0)'s corner, dims, mask.
-  double voxel_ = 0;
-  Vec3 vox_origin_;
-  std::array<int, 3> vox_dims_{0, 0, 0};
+  mutable double voxel_ = 0;
+  Vec3 vox_origin_, vox_hi_;
+  mutable std::array<int, 3> vox_dims_{0, 0, 0};
+  bool auto_voxel_ = false;
   mutable std::vector<std::uint8_t> region_;  // 1 in R
   void build_region() const;
   std::vector<std::uint8_t> dilate(const std::vector<Vec3>& centres, const std::vector<double>& radii,

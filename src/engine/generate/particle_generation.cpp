@@ -117,6 +117,43 @@ double sample_diameter(const scene::Grading& grading, Rng& rng) {
   return rng.uniform(pts[k].diameter, pts[k + 1].diameter);
 }
 
+double expected_particle_count(const scene::SceneConfig& scene) {
+  const bool plane = scene.simulation.plane_strain;
+  double total = 0;
+  for (const auto& source : scene.particles) {
+    if (const auto* ex = std::get_if<scene::ExplicitParticles>(&source)) {
+      total += static_cast<double>(ex->spheres.size());
+    } else if (const auto* lat = std::get_if<scene::LatticeParticles>(&source)) {
+      const Vec3 extent = to_vec(lat->region.max) - to_vec(lat->region.min);
+      double n = 1;
+      for (int a = 0; a < 3; ++a) {
+        if (plane && a == 1) continue;  // one layer
+        n *= lat->counts ? (*lat->counts)[a] : std::max(0.0, std::floor(extent[a] / lat->spacing));
+      }
+      total += n;
+    } else if (const auto* cl = std::get_if<scene::ClumpParticles>(&source)) {
+      total += static_cast<double>(cl->count) * static_cast<double>(clump_source_spheres(*cl).size());
+    } else {
+      const auto& rnd = std::get<scene::RandomParticles>(source);
+      if (rnd.count) {
+        total += static_cast<double>(*rnd.count);
+        continue;
+      }
+      // The grading's mean grain volume (area in plane strain) from a fixed sample: the same
+      // estimate for the same scene, whatever its seed.
+      Rng rng(12345);
+      constexpr int kSample = 1 << 16;
+      double mean = 0;
+      for (int k = 0; k < kSample; ++k) {
+        const double d = sample_diameter(rnd.grading, rng);
+        mean += (plane ? 0.25 * M_PI * d * d : sphere_volume(d)) / kSample;
+      }
+      total += *rnd.solid_fraction * region_volume(rnd.region, plane) / mean;
+    }
+  }
+  return total;
+}
+
 double percent_passing(const std::vector<double>& diameters, double d) {
   double below = 0, total = 0;
   for (double x : diameters) {

@@ -8,22 +8,23 @@
 #include <variant>
 
 #include "soil_dem/core/types.h"
+#include "soil_dem/generate/particle_generation.h"
 #include "soil_dem/scene/scene_config.h"
 
 namespace soil_dem::scene {
 namespace {
 
 // The measured column: docs/speed-accuracy.md, "Presets", gives the runs behind each figure.
-const PresetKnobs kAccurate{0.25, 1, 1,
+const PresetKnobs kAccurate{0.25, 1, 1, 0, false,
                             "the reference. Small dig (config/scenes/small_dig.yaml, 1 thread, 2026-12-22): a second"
                             " seed differs by 8 % in draft RMS, 18 % in draft peak, 0.5 % in fill, 2 % in work"};
-const PresetKnobs kBalanced{0.35, 2, 1,
+const PresetKnobs kBalanced{0.35, 2, 1, 0, true,
                             "small dig, 2026-12-22: 1.7x less CPU than accurate; draft RMS -19 %, draft peak -6 %,"
                             " fill -3 %, work -3.5 %"};
-const PresetKnobs kInteractive{0.35, 4, 1,
+const PresetKnobs kInteractive{0.35, 4, 1, 4000, true,
                                "small dig, 2026-12-22: 2.2x less CPU than accurate; draft RMS -32 %, draft peak -43 %,"
                                " fill -3 %, work -13 %"};
-const PresetKnobs kNone{0.2, 1, 1, ""};
+const PresetKnobs kNone{0.2, 1, 1, 0, false, ""};
 
 [[noreturn]] void refuse(const SceneConfig& scene, const std::string& key, const std::string& message) {
   throw Error(scene.source + ": " + key + ": " + message);
@@ -100,7 +101,57 @@ const char* preset_name(Preset preset) {
   return "none";
 }
 
+namespace {
+
+// What keeps the scene from being coarse-grained ("" when nothing): the key and the reason.
+std::string coarse_graining_obstacle(const SceneConfig& scene) {
+  if (!scene.bed_file.empty()) return "particles.from_file: a saved bed cannot be resized";
+  for (std::size_t k = 0; k < scene.interactions.size(); ++k) {
+    const InteractionConfig& ic = scene.interactions[k];
+    const std::string key = "interactions." + std::to_string(k);
+    if (ic.bond) return key + ".bond: bonded grains have no scale law yet";
+    if (ic.cohesion.model != CohesionModel::none) return key + ".cohesion: cohesion has no scale law yet";
+  }
+  for (std::size_t k = 0; k < scene.particles.size(); ++k) {
+    const std::string key = "particles." + std::to_string(k);
+    if (std::holds_alternative<ExplicitParticles>(scene.particles[k]))
+      return key + ": spheres placed one by one are not generated";
+    if (const auto* lat = std::get_if<LatticeParticles>(&scene.particles[k]); lat && lat->counts)
+      return key + ".lattice.counts: a fixed cell count would change the bed's size";
+  }
+  return "";
+}
+
+void resolve_grain_budget(SceneConfig& scene) {
+  SimulationConfig& sim = scene.simulation;
+  if (sim.grain_budget <= 0) return;
+  // A bed's count is in its file; a budget cannot resize it whatever the count.
+  const double f = scene.bed_file.empty() ? coarse_graining_for_budget(scene, sim.grain_budget) : 0.0;
+  if (f == 1) return;
+  const std::string obstacle = coarse_graining_obstacle(scene);
+  if (obstacle.empty()) {
+    sim.coarse_graining = f;
+    return;
+  }
+  const std::string what = "a grain budget of " + std::to_string(sim.grain_budget) + " grains" +
+                           (f > 0 ? " (coarse graining " + number(f) + ")" : std::string());
+  if (!sim.grain_budget_from_preset) refuse(scene, "simulation.grain_budget", what + " cannot apply: " + obstacle);
+  sim.preset_note += std::string("preset ") + preset_name(sim.preset) + ": " + what + " not applied: " + obstacle + "\n";
+}
+
+}  // namespace
+
+double coarse_graining_for_budget(const SceneConfig& scene, long budget) {
+  const double n = expected_particle_count(scene);
+  if (budget <= 0 || n <= static_cast<double>(budget)) return 1.0;
+  const double f = std::pow(n / static_cast<double>(budget), scene.simulation.plane_strain ? 0.5 : 1.0 / 3.0);
+  // Rounded up to three digits, so that the count stays within the budget and the printed
+  // factor is the one used.
+  return std::min(5.0, std::ceil(f * 1000.0) / 1000.0);
+}
+
 void apply_model_reduction(SceneConfig& scene) {
+  resolve_grain_budget(scene);
   const double s = scene.simulation.softening, f = scene.simulation.coarse_graining;
   if (s == 1 && f == 1) return;
   for (std::size_t k = 0; k < scene.interactions.size(); ++k) {
@@ -149,9 +200,20 @@ std::string describe_model_reduction(const SceneConfig& scene) {
   if (sim.preset != Preset::none) {
     const PresetKnobs& k = preset_knobs(sim.preset);
     out += std::string("preset           ") + preset_name(sim.preset) + ": time step " + number(k.fraction_of_critical) +
-           " of critical, softening " + number(k.softening) + ", coarse graining " + number(k.coarse_graining) +
-           " (explicit keys win); measured: " + k.measured + "\n";
+           " of critical, softening " + number(k.softening) +
+           (k.grain_budget > 0 ? ", at most " + std::to_string(k.grain_budget) + " grains (coarse graining)"
+                               : ", coarse graining " + number(k.coarse_graining)) +
+           (k.sleep ? ", sleeping grains in digs" : "") + " (explicit keys win); measured: " + k.measured + "\n";
   }
+  if (!sim.preset_note.empty()) out += sim.preset_note;
+  if (sim.grain_budget > 0 && scene.bed_file.empty() && sim.preset_note.find("grain budget") == std::string::npos)
+    out += "grain budget     " + std::to_string(sim.grain_budget) + " grains: " +
+           (sim.coarse_graining != 1 ? "coarse graining " + number(sim.coarse_graining) + " of about " +
+                                           number(expected_particle_count(scene) *
+                                                  std::pow(sim.coarse_graining, sim.plane_strain ? 2 : 3)) +
+                                           " grains"
+                                     : std::string("the scene fits, nothing changed")) +
+           "\n";
   if (sim.softening != 1)
     out += "softening        contact stiffnesses divided by " + number(sim.softening) + "\n";
   if (sim.coarse_graining != 1)

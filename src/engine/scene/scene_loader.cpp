@@ -16,6 +16,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -1279,7 +1280,15 @@ SimulationConfig read_simulation(const Value& v) {
   }
   if (s.preset != Preset::none) s.time_step.chosen = true;
   s.softening = m.number_or("softening", knobs.softening, Range::closed(1, 1e4));
-  s.coarse_graining = m.number_or("coarse_graining", knobs.coarse_graining, Range::closed(1, 5));
+  if (m.find("coarse_graining") || m.find("grain_budget")) {
+    const std::string size = m.one_of({"coarse_graining", "grain_budget"});
+    if (size == "coarse_graining") s.coarse_graining = m.find("coarse_graining")->number(Range::closed(1, 5));
+    else s.grain_budget = static_cast<long>(m.find("grain_budget")->integer(Range::at_least(1)));
+  } else {
+    s.coarse_graining = knobs.coarse_graining;
+    s.grain_budget = knobs.grain_budget;
+    s.grain_budget_from_preset = knobs.grain_budget > 0;
+  }
   s.duration = m.number("duration", Range::greater(0));
   s.seed = static_cast<unsigned long>(m.integer_or("seed", static_cast<long long>(s.seed), Range::at_least(0)));
   s.skin = m.number_or("skin", s.skin, Range::at_least(0));
@@ -1289,7 +1298,13 @@ SimulationConfig read_simulation(const Value& v) {
   s.energy_growth_factor = m.number_or("energy_growth_factor", s.energy_growth_factor, Range::greater(1));
   s.overlap_limit = m.number_or("overlap_limit", s.overlap_limit, Range::greater(0));
   s.plane_strain = m.boolean_or("plane_strain", s.plane_strain);
-  if (const auto sl = m.find("sleep")) s.sleep = read_sleep(*sl);
+  if (const auto sl = m.find("sleep")) {
+    s.sleep = read_sleep(*sl);
+  } else if (knobs.sleep) {
+    s.sleep.enabled = true;  // with read_sleep's defaults; check_sleep drops it where the scene cannot sleep
+    s.sleep.wake_speed = 4.0 * s.sleep.speed;
+    s.sleep_from_preset = true;
+  }
   m.finish();
   return s;
 }
@@ -2141,9 +2156,23 @@ void check_labtest_cell(const SceneConfig& scene) {
 
 // Sleeping freezes grains that are at rest; where the whole sample deforms slowly, or where a
 // model the sleeping step does not carry is used, it would be a silent wrong answer.
-void check_sleep(const SceneConfig& scene) {
-  if (!scene.simulation.sleep.enabled) return;
+// A preset's sleeping (SimulationConfig::sleep_from_preset) is dropped there instead, with a note,
+// and applies to digs only (scenes with tools).
+void check_sleep(SceneConfig& scene) {
+  SimulationConfig& sim = scene.simulation;
+  if (!sim.sleep.enabled) return;
+  if (sim.sleep_from_preset && scene.tools.empty()) {
+    sim.sleep.enabled = false;
+    return;
+  }
   const auto refuse = [&](const std::string& key, const std::string& why) {
+    if (!sim.sleep.enabled) return;  // a preset's, dropped for an earlier reason
+    if (sim.sleep_from_preset) {
+      sim.sleep.enabled = false;
+      sim.preset_note += std::string("preset ") + preset_name(sim.preset) + ": sleeping grains not applied: " + key +
+                         ": " + why + "\n";
+      return;
+    }
     throw_error(scene.source, "simulation.sleep", "sleeping grains cannot be used with " + key + ": " + why);
   };
   if (scene.labtest)
@@ -2228,6 +2257,9 @@ SceneConfig read_scene(const Value& root) {
   if (target_porosity) check_target_porosity(scene, *target_porosity);
   if (scene.labtest) check_labtest_cell(scene);
   check_sleep(scene);
+  // Said where the run starts, not only by `soil_dem check`: the run is slower than asked.
+  if (!scene.simulation.preset_note.empty())
+    std::fprintf(stderr, "warning: %s: %s", scene.source.c_str(), scene.simulation.preset_note.c_str());
   return scene;
 }
 

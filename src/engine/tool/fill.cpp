@@ -194,9 +194,18 @@ CavityTest::CavityTest(const TriangleMesh& mesh_body, const Vec3& plane_point, c
       lo = lo.cwiseMin(top);
       hi = hi.cwiseMax(top);
     }
+  auto_voxel_ = !(voxel_size > 0);
   voxel_ = voxel_size > 0 ? voxel_size : (hi - lo).maxCoeff() / 100.0;
   vox_origin_ = lo;
+  vox_hi_ = hi;
   for (int a = 0; a < 3; ++a) vox_dims_[a] = std::max(1, static_cast<int>(std::ceil((hi[a] - lo[a]) / voxel_)));
+}
+
+void CavityTest::fit_voxels_to_grains(double grain_radius) const {
+  if (!auto_voxel_ || !region_.empty() || !(grain_radius / 3.0 > voxel_)) return;
+  voxel_ = grain_radius / 3.0;
+  for (int a = 0; a < 3; ++a)
+    vox_dims_[a] = std::max(1, static_cast<int>(std::ceil((vox_hi_[a] - vox_origin_[a]) / voxel_)));
 }
 
 bool CavityTest::in_opening(double a, double b) const {
@@ -486,7 +495,9 @@ FillResult fill_inside(const CavityTest& cavity, const Eigen::Isometry3d& T_worl
     radius_sum += s.radius[i];
   }
   if (!centres.empty()) {
-    r.bulk_volume = cavity.bulk_volume(centres, radii, radius_sum / static_cast<double>(centres.size()));
+    const double mean_radius = radius_sum / static_cast<double>(centres.size());
+    cavity.fit_voxels_to_grains(mean_radius);  // the first grains in the bucket fix the grid
+    r.bulk_volume = cavity.bulk_volume(centres, radii, mean_radius);
     if (cavity.struck_capacity() > 0) r.ratio_struck = r.bulk_volume / cavity.struck_capacity();
     if (cavity.heaped_capacity() > 0) r.ratio_heaped = r.bulk_volume / cavity.heaped_capacity();
   }
