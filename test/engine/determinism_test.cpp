@@ -226,6 +226,24 @@ TEST(Determinism, BondedBlockIsBitIdenticalAtTwoThreadsAndAgreesWithOne) {
   });
 }
 
+// The neighbour skin is a pure speed knob (the presets widen it for digs): the list holds every
+// contact whatever its margin, a pair out of contact contributes nothing, and a particle's
+// contacts are summed in the same order, so a skin of a whole radius gives the same bits as the
+// default 0.2 with the plate stirring the gas.
+TEST(Determinism, TheSkinChangesNoBit) {
+  for (bool tool : {false, true}) {
+    scene::SceneConfig wide = gas_box();
+    wide.simulation.skin_fraction = 1.0;
+    Runner narrow_run(gas_box(), 1, tool, false), wide_run(wide, 1, tool, false);
+    narrow_run.steps(600);
+    wide_run.steps(600);
+    EXPECT_GT(wide_run.sim->neighbors().skin, 4.9 * narrow_run.sim->neighbors().skin);
+    const ParticleState &p = narrow_run.sim->particles(), &q = wide_run.sim->particles();
+    EXPECT_TRUE(same_bits(p.position, q.position)) << (tool ? "with the plate" : "gas");
+    EXPECT_TRUE(same_bits(p.angular_velocity, q.angular_velocity)) << (tool ? "with the plate" : "gas");
+  }
+}
+
 // Booking the energy terms must not change the run: the kernels that observe them do the same
 // arithmetic on the forces as those that do not. (With the compiler's default contraction of
 // a * b + c into fused multiply-adds, the two instantiations fused differently and parted after

@@ -74,6 +74,7 @@ TEST(ModelReduction, PresetsFillTheKnobsTheSceneLeavesOpen) {
     EXPECT_DOUBLE_EQ(*c.simulation.time_step.fraction_of_critical, k.fraction_of_critical) << preset_name(p);
     EXPECT_DOUBLE_EQ(c.simulation.softening, k.softening) << preset_name(p);
     EXPECT_DOUBLE_EQ(c.simulation.coarse_graining, k.coarse_graining) << preset_name(p);
+    EXPECT_DOUBLE_EQ(c.simulation.skin_fraction, k.skin_fraction) << preset_name(p);
     EXPECT_STRNE(k.measured, "") << preset_name(p);
   }
   // The presets trade in one direction: each step cheaper than the one before.

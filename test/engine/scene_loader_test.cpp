@@ -493,7 +493,7 @@ TEST(SceneKeys, UnknownKeyListsAllowedKeys) {
   t.simulation += "  gravty: [0, 0, -1]\n";
   EXPECT_EQ(error_of(t.str()),
             "scene.yaml: simulation.gravty: unknown key (allowed: gravity, preset, time_step, softening,"
-            " coarse_graining, duration, seed, skin,"
+            " coarse_graining, grain_budget, duration, seed, skin, skin_fraction,"
             " global_damping, threads, blowup_factor, energy_growth_factor, overlap_limit, plane_strain, sleep)");
 }
 

@@ -20,6 +20,7 @@ struct PresetKnobs {
   double coarse_graining;       // -, generated grain diameters multiplied by this
   long grain_budget;            // grains; 0: none (simulation.grain_budget)
   bool sleep;                   // sleeping grains with their defaults, in scenes with tools
+  double skin_fraction;        // -, the neighbour skin over the smallest radius (speed only)
   // The preset's cost and gain as measured (where, when, with which command): printed by
   // `soil_dem check` and quoted in docs/speed-accuracy.md.
   const char* measured;

@@ -345,7 +345,12 @@ struct SimulationConfig {
   TimeStepConfig time_step;
   double duration = 0;       // s, > 0
   unsigned long seed = 1;    // random generation and jitter
-  double skin = 0;           // m, >= 0; 0 means 0.2 * smallest radius
+  double skin = 0;           // m, >= 0; 0 means skin_fraction * smallest radius
+  // -, (0, 2]: the skin as a share of the smallest radius when `skin` is 0. A larger skin
+  // rebuilds the neighbour list less often and checks more pairs per step; the forces are the
+  // same bits either way (the list holds every contact), so it is a pure speed knob, which the
+  // presets set for digs, where the bucket keeps the grains moving.
+  double skin_fraction = 0.2;
   double global_damping = 0; // Cundall lambda, -, [0, 1)
   int threads = 0;           // 0 = OpenMP default
   double blowup_factor = 10; // stop if total energy grows by this factor in 100 steps, > 1

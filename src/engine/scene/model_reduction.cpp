@@ -15,16 +15,19 @@ namespace soil_dem::scene {
 namespace {
 
 // The measured column: docs/speed-accuracy.md, "Presets", gives the runs behind each figure.
-const PresetKnobs kAccurate{0.25, 1, 1, 0, false,
-                            "the reference. Small dig (config/scenes/small_dig.yaml, 1 thread, 2026-12-22): a second"
-                            " seed differs by 8 % in draft RMS, 18 % in draft peak, 0.5 % in fill, 2 % in work"};
-const PresetKnobs kBalanced{0.35, 2, 1, 0, true,
-                            "small dig, 2026-12-22: 1.7x less CPU than accurate; draft RMS -19 %, draft peak -6 %,"
-                            " fill -3 %, work -3.5 %"};
-const PresetKnobs kInteractive{0.35, 4, 1, 4000, true,
-                               "small dig, 2026-12-22: 2.2x less CPU than accurate; draft RMS -32 %, draft peak -43 %,"
-                               " fill -3 %, work -13 %"};
-const PresetKnobs kNone{0.2, 1, 1, 0, false, ""};
+const PresetKnobs kAccurate{0.25, 1, 1, 0, false, 0.2,
+                            "the reference. Full-size reference dig (1 thread, 2026-12-22): about 6,500 s of CPU; its"
+                            " noise floor (a 1e-7 change of the step) 0.1 % in draft RMS, 0.0 % in fill, 5 % in draft"
+                            " peak. Small dig: a second seed differs by 8 % in draft RMS, 0.5 % in fill"};
+const PresetKnobs kBalanced{0.35, 4, 1, 0, true, 0.5,
+                            "reference dig (1 thread, 2026-12-22): 5.4x less CPU than accurate; draft RMS -7.5 %,"
+                            " draft peak -8.8 %, fill -3.6 %, work -8.0 %"};
+const PresetKnobs kInteractive{0.35, 4, 1, 3500, true, 0.5,
+                               "reference dig (111,730 grains kept as 3,527, 1 thread, 2026-12-22): about 410x less CPU"
+                               " than accurate; draft RMS +58 %, draft peak +72 %, fill +30 %, work +61 % (coarse graining's"
+                               " cost); through the node at 2 threads a real-time factor of 1.27. Small dig through the node:"
+                               " 3.5x faster, draft mean -16 %, fill +1 %"};
+const PresetKnobs kNone{0.2, 1, 1, 0, false, 0.2, ""};
 
 [[noreturn]] void refuse(const SceneConfig& scene, const std::string& key, const std::string& message) {
   throw Error(scene.source + ": " + key + ": " + message);
@@ -203,7 +206,8 @@ std::string describe_model_reduction(const SceneConfig& scene) {
            " of critical, softening " + number(k.softening) +
            (k.grain_budget > 0 ? ", at most " + std::to_string(k.grain_budget) + " grains (coarse graining)"
                                : ", coarse graining " + number(k.coarse_graining)) +
-           (k.sleep ? ", sleeping grains in digs" : "") + " (explicit keys win); measured: " + k.measured + "\n";
+           (k.sleep ? ", sleeping grains in digs" : "") + ", neighbour skin " + number(k.skin_fraction) +
+           " of the smallest radius (explicit keys win); measured: " + k.measured + "\n";
   }
   if (!sim.preset_note.empty()) out += sim.preset_note;
   if (sim.grain_budget > 0 && scene.bed_file.empty() && sim.preset_note.find("grain budget") == std::string::npos)

@@ -1292,6 +1292,7 @@ SimulationConfig read_simulation(const Value& v) {
   s.duration = m.number("duration", Range::greater(0));
   s.seed = static_cast<unsigned long>(m.integer_or("seed", static_cast<long long>(s.seed), Range::at_least(0)));
   s.skin = m.number_or("skin", s.skin, Range::at_least(0));
+  s.skin_fraction = m.number_or("skin_fraction", knobs.skin_fraction, Range::open_closed(0, 2));
   s.global_damping = m.number_or("global_damping", s.global_damping, Range::closed_open(0, 1));
   s.threads = static_cast<int>(m.integer_or("threads", s.threads, Range::closed(0, 1e6)));
   s.blowup_factor = m.number_or("blowup_factor", s.blowup_factor, Range::greater(1));

@@ -244,7 +244,7 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   nl.threads = m.threads;
   double r_min = std::numeric_limits<double>::infinity();
   for (double r : ps.radius) r_min = std::min(r_min, r);
-  nl.skin = m.scene.simulation.skin > 0 ? m.scene.simulation.skin : 0.2 * r_min;
+  nl.skin = m.scene.simulation.skin > 0 ? m.scene.simulation.skin : m.scene.simulation.skin_fraction * r_min;
 
   workspace_ = make_step_workspace(m, s);
   phase_ = Phase(m);
