@@ -68,6 +68,12 @@ Id File::access_properties(Caches caches) const {
     mdc.max_size = 4 << 20;
     ok(H5Pset_mdc_config(fapl, &mdc), "H5Pset_mdc_config");
     ok(H5set_free_list_limits(1 << 20, 1 << 18, 1 << 20, 1 << 18, 1 << 20, 1 << 18), "H5set_free_list_limits");
+    // Each dataset's chunk cache (1 MiB by default) keeps written chunks until it is full, and a
+    // log's series are dozens of columns appended a row at a time: 1 MiB each, filled over hours
+    // of rows, was the node's slow RSS growth (heaptrack: H5Dwrite from Column::append). An
+    // appended column needs only the chunk it is writing; larger chunks (the frames') are
+    // written whole and bypass the cache. w0 = 1: written chunks go first.
+    ok(H5Pset_cache(fapl, 0, 101, 64 << 10, 1.0), "H5Pset_cache");
   }
   return fapl;
 }
