@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "soil_dem/core/memory_policy.h"
 #include "soil_dem/core/openmp_policy.h"
 #include "commands.h"
 
@@ -25,6 +26,7 @@ void usage(FILE* out) {
 
 int main(int argc, char** argv) {
   soil_dem::use_passive_openmp_wait(argv);
+  soil_dem::return_large_blocks_to_the_system();
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "-h" || args[0] == "--help" || args[0] == "help") {
     usage(args.empty() ? stderr : stdout);

@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "dig_adapter.h"
+#include "soil_dem/core/memory_policy.h"
 #include "soil_dem/core/openmp_policy.h"
 
 namespace {
@@ -23,6 +24,7 @@ void on_stop_signal(int) { soil_dem::ros_node::request_stop(); }
 int main(int argc, char** argv) {
   // Before anything else: a re-execution restarts the program from here (core/openmp_policy.h).
   soil_dem::use_passive_openmp_wait(argv);
+  soil_dem::return_large_blocks_to_the_system();
   struct sigaction sa {};
   sa.sa_handler = on_stop_signal;
   sigemptyset(&sa.sa_mask);

@@ -102,6 +102,7 @@ struct Runner {
     RunOptions o;
     o.threads = threads;
     o.track_dissipation = observe;
+    o.parallel_grain = 0;  // these scenes are small: every loop on both threads all the same
     sim = std::make_unique<Simulation>(sc, o);
     if (tool) {
       // A vertical plate swept through the box along x at 1.5 m/s, turning slowly about z.

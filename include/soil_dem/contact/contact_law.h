@@ -176,7 +176,10 @@ struct ContactLaw {
     // bodies. A contact that formed in this step has no spring to rescale.
     double kt_ratio = 1.0;
     if constexpr (kHasTangential) {
-      if (nr.kt_exponent != 0.0 && c.dt > 0) {
+      // An unloading contact (approach <= 0) has k_t,old / k_t,new >= 1, which rescale_spring
+      // caps at 1 for the spring: only the lost energy it books reads the ratio, so without
+      // observation its division and root are skipped, with the same bits.
+      if (nr.kt_exponent != 0.0 && c.dt > 0 && (kObserve || approach > 0)) {
         const double rel = 1.0 - approach * c.dt / c.overlap;  // delta_old / delta
         if (rel > 0) kt_ratio = nr.kt_exponent == 0.5 ? std::sqrt(rel) : std::pow(rel, nr.kt_exponent);
       }

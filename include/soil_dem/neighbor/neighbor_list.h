@@ -25,6 +25,7 @@ struct NeighborList {
 
   int history_stride = 0;
   int threads = 1;                   // OpenMP threads used to build
+  double parallel_grain = 1.0;       // RunOptions::parallel_grain (core/parallel.h, team_for)
   double skin = 0;                   // m
   // m, how far apart two surfaces still interact (capillary rupture distance; 0 for contact-only
   // laws). Pairs are listed within r_i + r_j + range + skin, so the skin keeps its meaning: how

@@ -68,6 +68,10 @@ struct ContactRecord {
 struct RunOptions {
   bool track_dissipation = true;  // per-contact energy terms each step (small cost)
   int threads = 0;                // 0 = scene value, then OpenMP default
+  // Scale of the work per thread below which a loop runs on fewer threads than `threads`
+  // (core/parallel.h, team_for): 1 is the engine's choice; 0 puts every parallel loop on all
+  // threads whatever its size (the tests of the parallel paths on small scenes).
+  double parallel_grain = 1.0;
   // m/s, a bound on the speed of any point of the tools that add_tool() will add with live
   // drivers (the node's bucket follows commands not known at construction): it enters the
   // critical step as a moving wall's speed does. 0: none known.

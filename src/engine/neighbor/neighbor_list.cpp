@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include "soil_dem/core/parallel.h"
 
 namespace soil_dem {
 
@@ -27,16 +30,21 @@ struct CellGrid {
   }
 };
 
-CellGrid make_grid(const ParticleState& p, double skin) {
+// The grid's bounds, the binning and the cell-ordered copies run in parallel; only the
+// counting sort's scatter is serial, and it keeps particles ascending within each cell.
+CellGrid make_grid(const ParticleState& p, double skin, int threads, double grain) {
   CellGrid g;
-  const std::size_t n = p.size();
-  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-  double r_max = 0;
-  std::size_t active = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!p.active(i)) continue;
-    lo = lo.cwiseMin(p.position[i]);
-    hi = hi.cwiseMax(p.position[i]);
+  const long n = static_cast<long>(p.size());
+  double lx = 1e300, ly = 1e300, lz = 1e300, hx = -1e300, hy = -1e300, hz = -1e300, r_max = 0;
+  long active = 0;
+  // min and max are exact in any order: the grid does not depend on the thread count.
+#pragma omp parallel for schedule(static) num_threads(team_for(n, kTeamLightLoop * grain, threads)) \
+    reduction(min : lx, ly, lz) reduction(max : hx, hy, hz, r_max) reduction(+ : active)
+  for (long i = 0; i < n; ++i) {
+    if (!p.active(static_cast<std::size_t>(i))) continue;
+    const Vec3& x = p.position[i];
+    lx = std::min(lx, x.x()), ly = std::min(ly, x.y()), lz = std::min(lz, x.z());
+    hx = std::max(hx, x.x()), hy = std::max(hy, x.y()), hz = std::max(hz, x.z());
     r_max = std::max(r_max, p.radius[i]);
     ++active;
   }
@@ -44,12 +52,13 @@ CellGrid make_grid(const ParticleState& p, double skin) {
     g.cell_start.assign(2, 0);
     return g;
   }
+  const Vec3 lo(lx, ly, lz), hi(hx, hy, hz);
   // A cell must hold the largest cutoff, r_i + r_j + skin <= 2 r_max + skin.
   g.cell = std::max(2.0 * r_max + skin, 1e-12);
   g.origin = lo;
   const Vec3 ext = hi - lo;
   // Keep the cell count proportional to the particle count for sparse or huge scenes.
-  const double max_cells = std::max<double>(64.0, 4.0 * active);
+  const double max_cells = std::max<double>(64.0, 4.0 * static_cast<double>(active));
   for (;;) {
     g.nx = std::max(1, static_cast<int>(std::floor(ext.x() / g.cell)) + 1);
     g.ny = std::max(1, static_cast<int>(std::floor(ext.y() / g.cell)) + 1);
@@ -58,41 +67,66 @@ CellGrid make_grid(const ParticleState& p, double skin) {
     g.cell *= 1.26;
   }
   const std::size_t cells = static_cast<std::size_t>(g.nx) * g.ny * g.nz;
-  std::vector<std::uint32_t> cell_of(n);
-  g.cell_start.assign(cells + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!p.active(i)) continue;
+  constexpr std::uint32_t kNoCell = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> cell_of(static_cast<std::size_t>(n));
+#pragma omp parallel for schedule(static) num_threads(team_for(n, kTeamLightLoop * grain, threads))
+  for (long i = 0; i < n; ++i) {
+    if (!p.active(static_cast<std::size_t>(i))) {
+      cell_of[i] = kNoCell;
+      continue;
+    }
     const Vec3& x = p.position[i];
-    const std::size_t c = g.index(g.coord(x.x(), lo.x(), g.nx), g.coord(x.y(), lo.y(), g.ny),
-                                  g.coord(x.z(), lo.z(), g.nz));
-    cell_of[i] = static_cast<std::uint32_t>(c);
-    ++g.cell_start[c + 1];
+    cell_of[i] = static_cast<std::uint32_t>(g.index(g.coord(x.x(), lo.x(), g.nx), g.coord(x.y(), lo.y(), g.ny),
+                                                    g.coord(x.z(), lo.z(), g.nz)));
   }
+  g.cell_start.assign(cells + 1, 0);
+  for (long i = 0; i < n; ++i)
+    if (cell_of[i] != kNoCell) ++g.cell_start[cell_of[i] + 1];
   for (std::size_t c = 0; c < cells; ++c) g.cell_start[c + 1] += g.cell_start[c];
-  g.sorted.resize(active);
-  std::vector<std::uint32_t> fill(g.cell_start.begin(), g.cell_start.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!p.active(i)) continue;
-    g.sorted[fill[cell_of[i]]++] = static_cast<ParticleIndex>(i);
+  g.sorted.resize(static_cast<std::size_t>(active));
+  {
+    std::vector<std::uint32_t> fill(g.cell_start.begin(), g.cell_start.end() - 1);
+    for (long i = 0; i < n; ++i)
+      if (cell_of[i] != kNoCell) g.sorted[fill[cell_of[i]]++] = static_cast<ParticleIndex>(i);
   }
-  g.sorted_position.resize(active);
-  g.sorted_radius.resize(active);
-  for (std::size_t s = 0; s < active; ++s) {
+  g.sorted_position.resize(static_cast<std::size_t>(active));
+  g.sorted_radius.resize(static_cast<std::size_t>(active));
+#pragma omp parallel for schedule(static) num_threads(team_for(active, kTeamLightLoop * grain, threads))
+  for (long s = 0; s < active; ++s) {
     g.sorted_position[s] = p.position[g.sorted[s]];
     g.sorted_radius[s] = p.radius[g.sorted[s]];
   }
   return g;
 }
 
+// Joins per-thread CSR pieces: thread t listed the entries of the contiguous particle range that
+// starts at first[t] and wrote each particle's count into start[i + 1]. After the prefix sum each
+// piece is copied to its place in parallel (with one thread the piece is the list).
+template <class Entry>
+void join_pieces(int threads, std::vector<std::uint32_t>& start, std::vector<std::vector<Entry>>& piece,
+                 const std::vector<long>& first, std::vector<Entry>& out) {
+  for (std::size_t i = 0; i + 1 < start.size(); ++i) start[i + 1] += start[i];
+  if (piece.size() == 1) {
+    out.swap(piece[0]);
+    return;
+  }
+  out.resize(start.back());
+#pragma omp parallel for schedule(static, 1) num_threads(threads)
+  for (int t = 0; t < static_cast<int>(piece.size()); ++t) {
+    if (!piece[t].empty()) std::copy(piece[t].begin(), piece[t].end(), out.begin() + start[first[t]]);
+    std::vector<Entry>().swap(piece[t]);
+  }
+}
+
 // Copies history of entries present in both old and new lists (both sorted by key).
 template <class Key>
-void carry_history(int threads, const std::vector<std::uint32_t>& old_start, const std::vector<Key>& old_key,
+void carry_history(int threads, double grain, const std::vector<std::uint32_t>& old_start, const std::vector<Key>& old_key,
                    const std::vector<double>& old_hist, const std::vector<std::uint32_t>& new_start,
                    const std::vector<Key>& new_key, std::vector<double>& new_hist, int stride) {
   new_hist.assign(new_key.size() * stride, 0.0);
   if (stride == 0 || old_key.empty() || old_start.size() != new_start.size()) return;
   const long n = static_cast<long>(new_start.size()) - 1;
-#pragma omp parallel for schedule(static) num_threads(threads)
+#pragma omp parallel for schedule(static) num_threads(team_for(n, kTeamParticleLoop * grain, threads))
   for (long i = 0; i < n; ++i) {
     std::uint32_t a = old_start[i], ae = old_start[i + 1];
     for (std::uint32_t b = new_start[i]; b < new_start[i + 1]; ++b) {
@@ -107,27 +141,37 @@ void carry_history(int threads, const std::vector<std::uint32_t>& old_start, con
 
 void NeighborList::build(const ParticleState& p, const std::vector<Wall>& walls) {
   const std::size_t n = p.size();
-  const CellGrid g = make_grid(p, skin + range);
+  const int threads = std::max(1, this->threads);
+  const double grain = parallel_grain;
+  const double reach = skin + range;
 
+  // Each thread lists a contiguous range of i (static schedule) and writes the counts of its own
+  // particles, so joining the pieces in thread order gives entries sorted by i whatever the
+  // thread count. The grid and the pieces are freed before the history is carried: the old and
+  // the new list are then the only large arrays alive, which sets the rebuild's peak memory.
   std::vector<std::uint32_t> new_start(n + 1, 0);
   std::vector<ParticleIndex> new_j;
-  const int threads = std::max(1, this->threads);
-  const double reach = skin + range;
-  std::vector<std::vector<ParticleIndex>> chunk(threads);
-  std::vector<std::vector<std::uint32_t>> chunk_counts(threads);
-
-  // Static schedule gives each thread a contiguous range of i, so concatenating the per-thread
-  // results in thread order yields entries sorted by i whatever the thread count.
-#pragma omp parallel num_threads(threads)
   {
-    const int t = omp_get_thread_num();
-    auto& out = chunk[t];
-    std::vector<ParticleIndex> local;
+    const CellGrid g = make_grid(p, reach, threads, parallel_grain);
+    const int team = team_for(static_cast<long>(n), kTeamCellSearch * grain, threads);
+    std::vector<std::vector<ParticleIndex>> piece(team);
+    std::vector<long> first(team, static_cast<long>(n));
+    // The list changes little between builds: room for the last one's share and a margin keeps
+    // the pieces from growing by doubling (which would leave up to 2x the entries' memory).
+    const std::size_t expected = j.size() + j.size() / 16 + 64;
+#pragma omp parallel num_threads(team)
+    {
+      const int t = omp_get_thread_num();
+      auto& out = piece[t];
+      out.reserve(expected / team);
+      std::vector<ParticleIndex> local;
+      bool seen = false;
 #pragma omp for schedule(static)
-    for (long il = 0; il < static_cast<long>(n); ++il) {
-      const std::size_t i = static_cast<std::size_t>(il);
-      local.clear();
-      if (p.active(i)) {
+      for (long il = 0; il < static_cast<long>(n); ++il) {
+        if (!seen) first[t] = il, seen = true;
+        const std::size_t i = static_cast<std::size_t>(il);
+        if (!p.active(i)) continue;
+        local.clear();
         const Vec3& xi = p.position[i];
         const double ri = p.radius[i];
         const bool fixed_i = (p.flags[i] & kFixed) != 0;
@@ -152,40 +196,46 @@ void NeighborList::build(const ParticleState& p, const std::vector<Wall>& walls)
             }
           }
         std::sort(local.begin(), local.end());
+        new_start[i + 1] = static_cast<std::uint32_t>(local.size());
+        out.insert(out.end(), local.begin(), local.end());
       }
-      chunk_counts[t].push_back(static_cast<std::uint32_t>(local.size()));
-      out.insert(out.end(), local.begin(), local.end());
     }
-  }
-  std::size_t total = 0;
-  for (auto& c : chunk) total += c.size();
-  new_j.reserve(total);
-  std::size_t i = 0;
-  for (int t = 0; t < threads; ++t) {
-    new_j.insert(new_j.end(), chunk[t].begin(), chunk[t].end());
-    for (auto c : chunk_counts[t]) {
-      new_start[i + 1] = new_start[i] + c;
-      ++i;
-    }
+    join_pieces(team, new_start, piece, first, new_j);
   }
 
   // Wall entries: walls within the skin of the sphere surface.
   std::vector<std::uint32_t> new_wall_start(n + 1, 0);
   std::vector<std::uint16_t> new_wall;
-  for (std::size_t k = 0; k < n; ++k) {
-    if (p.moving(k)) {
-      for (std::size_t w = 0; w < walls.size(); ++w) {
-        Vec3 nrm;
-        if (walls[w].gap(p.position[k], p.radius[k], nrm) < skin)
-          new_wall.push_back(static_cast<std::uint16_t>(w));
+  if (walls.empty()) {
+    // Nothing to list; the CSR offsets stay zero.
+  } else {
+    const int team = team_for(static_cast<long>(n * walls.size()), kTeamParticleLoop * grain, threads);
+    std::vector<std::vector<std::uint16_t>> piece(team);
+    std::vector<long> first(team, static_cast<long>(n));
+#pragma omp parallel num_threads(team)
+    {
+      const int t = omp_get_thread_num();
+      auto& out = piece[t];
+      bool seen = false;
+#pragma omp for schedule(static)
+      for (long kl = 0; kl < static_cast<long>(n); ++kl) {
+        if (!seen) first[t] = kl, seen = true;
+        const std::size_t k = static_cast<std::size_t>(kl);
+        if (!p.moving(k)) continue;
+        const std::size_t before = out.size();
+        for (std::size_t w = 0; w < walls.size(); ++w) {
+          Vec3 nrm;
+          if (walls[w].gap(p.position[k], p.radius[k], nrm) < skin) out.push_back(static_cast<std::uint16_t>(w));
+        }
+        new_wall_start[k + 1] = static_cast<std::uint32_t>(out.size() - before);
       }
     }
-    new_wall_start[k + 1] = static_cast<std::uint32_t>(new_wall.size());
+    join_pieces(team, new_wall_start, piece, first, new_wall);
   }
 
   std::vector<double> new_hist, new_wall_hist;
-  carry_history(threads, start, j, history, new_start, new_j, new_hist, history_stride);
-  carry_history(threads, wall_start, wall, wall_history, new_wall_start, new_wall, new_wall_hist,
+  carry_history(threads, parallel_grain, start, j, history, new_start, new_j, new_hist, history_stride);
+  carry_history(threads, parallel_grain, wall_start, wall, wall_history, new_wall_start, new_wall, new_wall_hist,
                 history_stride);
   start.swap(new_start);
   j.swap(new_j);
@@ -193,7 +243,9 @@ void NeighborList::build(const ParticleState& p, const std::vector<Wall>& walls)
   wall_start.swap(new_wall_start);
   wall.swap(new_wall);
   wall_history.swap(new_wall_hist);
-  position_at_build = p.position;
+  position_at_build.resize(n);
+#pragma omp parallel for schedule(static) num_threads(team_for(static_cast<long>(n), kTeamLightLoop * grain, threads))
+  for (long i = 0; i < static_cast<long>(n); ++i) position_at_build[i] = p.position[i];
   ++builds;
 }
 

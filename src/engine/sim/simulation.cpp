@@ -242,6 +242,7 @@ Simulation::Simulation(const scene::SceneConfig& scene, RunOptions options)
   for (const PairParams& p : m.pairs.all())
     if (p.uses<contact::LinearCapillary>()) nl.range = std::max(nl.range, p.get<contact::LinearCapillary>().rupture);
   nl.threads = m.threads;
+  nl.parallel_grain = options.parallel_grain;
   double r_min = std::numeric_limits<double>::infinity();
   for (double r : ps.radius) r_min = std::min(r_min, r);
   nl.skin = m.scene.simulation.skin > 0 ? m.scene.simulation.skin : m.scene.simulation.skin_fraction * r_min;

@@ -210,6 +210,7 @@ void compute_forces(const SceneModel& model, const Phase& phase, SimulationState
   c.history_dt = history_dt;
   c.kick = history_dt > 0;
   c.threads = model.threads;
+  c.parallel_grain = model.options.parallel_grain;
   c.overlap_limit = model.scene.simulation.overlap_limit;
   for (auto& a : ws.accumulators) a = {};
   for (auto& wf : ws.wall_forces) std::fill(wf.begin(), wf.end(), Vec3::Zero());
@@ -454,7 +455,7 @@ void step_once(const SceneModel& model, const Phase& phase, SimulationState& sta
   long left = 0;
   long entered_bad = n;
   // First half kick and drift (velocity Verlet); a fixed particle keeps its prescribed velocity.
-#pragma omp parallel for schedule(static) num_threads(model.threads) reduction(max : max_disp2) \
+#pragma omp parallel for schedule(static) num_threads(team_for(n, kTeamLightLoop * model.options.parallel_grain, model.threads)) reduction(max : max_disp2) \
     reduction(+ : left) reduction(min : entered_bad)
   for (long i = 0; i < n; ++i) {
     if (ps.flags[i] & (kRemoved | kAsleep)) {

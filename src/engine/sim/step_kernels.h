@@ -11,10 +11,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <vector>
 
 #include "soil_dem/contact/contact_law.h"
+#include "soil_dem/core/parallel.h"
 #include "soil_dem/geometry/wall.h"
 #include "soil_dem/neighbor/neighbor_list.h"
 #include "soil_dem/state/particle_state.h"
@@ -90,6 +92,7 @@ struct StepContext {
   double history_dt;  // s, history advance (0 for a force evaluation without time passing)
   bool kick;          // apply the second half kick
   int threads;        // OpenMP threads of this simulation (not the process-wide default)
+  double parallel_grain = 1.0;  // RunOptions::parallel_grain: how small a loop runs on fewer threads
   double overlap_limit = std::numeric_limits<double>::infinity();  // fraction of the smaller radius
   long tool_index = 0;  // the tool tool_pass is evaluating (for the overlap guard's message)
   // Clump scenes: the body of each particle (-1 for a free sphere), the bodies' centres of mass
@@ -165,8 +168,9 @@ void pair_pass(StepContext& c) {
   const ParticleIndex* __restrict jl = nl.j.data();
   double* __restrict hist = nl.history.data();
   const std::uint8_t* __restrict flags = s.flags.data();
+  const int team = team_for(static_cast<long>(nl.entries()), kTeamPairEntries * c.parallel_grain, c.threads);
 
-#pragma omp parallel num_threads(c.threads)
+#pragma omp parallel num_threads(team)
   {
     const int t = omp_get_thread_num();
     Vec3* __restrict f = t == 0 ? s.force.data() : (*c.force_buffers)[t].data();
@@ -204,7 +208,17 @@ void pair_pass(StepContext& c) {
         double* h = hist + static_cast<std::size_t>(k) * stride;
         if (dist2 >= rsum * rsum) {
           if constexpr (Law::kHistory > 0) {
-            for (int q = 0; q < stride; ++q) h[q] = 0.0;
+            // Most listed pairs apart were apart last step too: reading the history first keeps
+            // their cache lines clean instead of storing zeros over zeros every step.
+            // (Bits, not values: a -0.0 is rewritten as +0.0, exactly as before.)
+            std::uint64_t any = 0;
+            for (int q = 0; q < stride; ++q) {
+              std::uint64_t bits;
+              std::memcpy(&bits, h + q, sizeof bits);
+              any |= bits;
+            }
+            if (any)
+              for (int q = 0; q < stride; ++q) h[q] = 0.0;
           }
           if constexpr (Law::kLongRange) {
             // Apart but maybe within the cohesion's reach (capillary bridge): attraction only.
@@ -305,8 +319,9 @@ void particle_pass(StepContext& c) {
   const int stride = Law::kHistory;
   const int threads = static_cast<int>(c.force_buffers->size());
   const double half_dt = 0.5 * c.dt;
+  const int team = team_for(n, kTeamParticleLoop * c.parallel_grain, c.threads);
 
-#pragma omp parallel num_threads(c.threads)
+#pragma omp parallel num_threads(team)
   {
     const int t = omp_get_thread_num();
     ThreadAccumulator& acc = (*c.accumulators)[t];
@@ -314,7 +329,8 @@ void particle_pass(StepContext& c) {
     std::vector<double>& wall_work = (*c.wall_works)[t];
     std::vector<Vec3>& wall_torque = (*c.wall_torques)[t];
     std::vector<double>& wall_radial = (*c.wall_radial_loads)[t];
-#pragma omp for schedule(static)
+    // nowait: the region's end is the only barrier the pass needs.
+#pragma omp for schedule(static) nowait
     for (long i = 0; i < n; ++i) {
       if (!s.active(i)) continue;
       Vec3 f = s.force[i], tq = s.torque[i];
@@ -693,9 +709,9 @@ void tool_pass(StepContext& c, ToolBody& tool, std::vector<ToolShare>& shares, d
   load.elapsed += load_dt;
   const std::size_t n = tool.candidates.size();
   // The uncached query shares the tool's stamp array, and a region costs a wake-up of the other
-  // threads: below a few dozen candidates per thread one thread is faster.
+  // threads (core/parallel.h): below a few hundred candidates per thread fewer threads are faster.
   const bool cached = tool.candidate_triangle_start.size() == n + 1;
-  const int parts = cached && c.threads > 1 && n >= 64 * static_cast<std::size_t>(c.threads) ? c.threads : 1;
+  const int parts = cached ? team_for(static_cast<long>(n), kTeamToolCandidates * c.parallel_grain, c.threads) : 1;
   if (shares.size() < static_cast<std::size_t>(parts)) shares.resize(parts);
   if (parts == 1) {
     tool_range<Law, kObserve>(c, tool, old_contacts, old_history, 0, n, shares[0]);
