@@ -11,7 +11,8 @@ namespace soil_dem {
 
 // Fixes malloc's mmap threshold at 1 MiB (glibc only; elsewhere nothing), so that blocks of a
 // megabyte or more always return to the system when freed and the resident set follows what
-// the engine holds. Unless the user has tuned malloc (MALLOC_MMAP_THRESHOLD_ or
+// the engine holds; and keeps up to 4 MiB of freed heap (blocks under 1 MiB) for reuse instead
+// of returning and re-faulting it at every step. Unless the user has tuned malloc (MALLOC_MMAP_THRESHOLD_ or
 // MALLOC_TOP_PAD_ ... in the environment): then their setting stays. Call at the start of main().
 void return_large_blocks_to_the_system();
 
