@@ -4,6 +4,8 @@
 // result file; bad keys are named. Runs the built CLI.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include "test_folders.h"
 #include <stdlib.h>
 #include <sys/wait.h>
 
@@ -74,8 +76,7 @@ double csv_column(const std::string& path, const std::string& column) {
 }
 
 TEST(CalibrationCli, RecoversTheMicroFrictionOfARunFromItsFrictionAngle) {
-  const fs::path dir = fs::absolute("calibration_cli/recover");
-  fs::remove_all(dir);
+  const fs::path dir = test::fresh_test_folder("calibration_cli/recover");
   const double mu_true = 0.3;
   std::string made = "labtest biaxial '" + scene() + "' --threads 1 --out '" + (dir / "made").string() + "'";
   for (const auto& s : kSets) made += " --set '" + s + "'";
@@ -102,8 +103,7 @@ TEST(CalibrationCli, RecoversTheMicroFrictionOfARunFromItsFrictionAngle) {
 }
 
 TEST(CalibrationCli, UnreachableTargetIsRefusedWithTheClosestFigure) {
-  const fs::path dir = fs::absolute("calibration_cli/unreachable");
-  fs::remove_all(dir);
+  const fs::path dir = test::fresh_test_folder("calibration_cli/unreachable");
   // 60 deg is beyond any cohesionless sphere packing with mu <= 0.8 (42.8 deg here).
   const Cli r = cli("calibrate '" + targets_file(dir, "{property: phi_peak_deg, value: 60, tolerance: 0.5}") +
                     "' --jobs 2 --out '" + (dir / "cal").string() + "'");
@@ -116,8 +116,7 @@ TEST(CalibrationCli, UnreachableTargetIsRefusedWithTheClosestFigure) {
 }
 
 TEST(CalibrationCli, BadKeysAreNamedBeforeAnyRun) {
-  const fs::path dir = fs::absolute("calibration_cli/bad");
-  fs::remove_all(dir);
+  const fs::path dir = test::fresh_test_folder("calibration_cli/bad");
   const std::string good = "{property: phi_peak_deg, value: 30, tolerance: 0.5}";
   std::string path = targets_file(dir, good);
   {
@@ -184,8 +183,7 @@ double torsional_damping(const std::string& path) {
 // Targets of two kinds: the triaxial peak angle and the torsional damping ratio of runs with
 // mu = 0.5 give back mu within 10 % (the angle grows with mu, the damping ratio falls).
 TEST(CalibrationCli, RecoversTheMicroFrictionFromATriaxialAngleAndATorsionalDampingRatio) {
-  const fs::path dir = fs::absolute("calibration_cli/mixed");
-  fs::remove_all(dir);
+  const fs::path dir = test::fresh_test_folder("calibration_cli/mixed");
   fs::create_directories(dir);
   const double mu_true = 0.5;
   const std::string both = labtest_line("triaxial", shipped("triaxial_sand.yaml"), kTriaxialSets, dir / "tx", mu_true) +
@@ -231,8 +229,7 @@ TEST(CalibrationCli, RecoversTheMicroFrictionFromATriaxialAngleAndATorsionalDamp
 }
 
 TEST(CalibrationCli, MixedTargetOutsideTheScenesConditionsIsNamedBeforeAnyRun) {
-  const fs::path dir = fs::absolute("calibration_cli/mixed_bad");
-  fs::remove_all(dir);
+  const fs::path dir = test::fresh_test_folder("calibration_cli/mixed_bad");
   fs::create_directories(dir);
   std::string t = "tests:\n  - {name: tx, kind: triaxial, scene: " + shipped("triaxial_sand.yaml") +
                   "}\n  - {name: torsion, kind: torsional_shear, scene: " + shipped("triaxial_sand.yaml") + "}\n" +

@@ -5,6 +5,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "test_folders.h"
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -25,10 +27,7 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 std::string folder(const std::string& name) {
-  const fs::path d = fs::absolute("calibration_properties") / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
+  return test::fresh_test_folder("calibration_properties/" + name).string();
 }
 
 void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }

@@ -2,6 +2,8 @@
 // starts a Dask LocalCluster of two workers and checks that the Dask runner gives the local
 // runner's answers (exit codes, logs, and a whole calibration history, bit for bit).
 #include <gtest/gtest.h>
+
+#include "test_folders.h"
 #include <stdlib.h>
 #include <sys/wait.h>
 
@@ -17,8 +19,7 @@ namespace soil_dem {
 namespace {
 
 TEST(CalibrationRunner, DaskClusterOfTwoWorkersMatchesTheLocalRunner) {
-  const std::string work = std::filesystem::absolute("calibration_runner").string();
-  std::filesystem::remove_all(work);
+  const std::string work = test::fresh_test_folder("calibration_runner").string();
   const std::string cmd = std::string("/usr/bin/python3 '") + SOIL_DEM_SOURCE_DIR +
                           "/test/scripts/sweep_runner_check.py' '" + SOIL_DEM_CLI + "' '" + SOIL_DEM_SOURCE_DIR +
                           "' '" + work + "' 2>&1";
