@@ -90,4 +90,13 @@
     <origin xyz="1.5 0 0" rpy="0 0 0"/>
   </joint>
   <link name="bucket_tip"/>
+
+  <!-- The middle tooth's tip: `tip_link: teeth_tip` in a scene puts it, not the lip, on an arc
+       (the teeth then trace the path the plain bucket's lip traces; docs/bucket-study.md). -->
+  <joint name="teeth_tip_joint" type="fixed">
+    <parent link="bucket"/>
+    <child link="teeth_tip"/>
+    <origin xyz="1.616076 0 -0.110119" rpy="0 0 0"/>
+  </joint>
+  <link name="teeth_tip"/>
 </robot>

@@ -1398,6 +1398,19 @@ TEST(SceneTools, ArcParses) {
   EXPECT_DOUBLE_EQ(r.arc->centre_z, 2.7);
   EXPECT_DOUBLE_EQ(r.arc->sweep, -1.14);
   EXPECT_TRUE(r.arc->pitch_follows_arc);
+  EXPECT_EQ(r.tip_link, "");  // the URDF's bucket_tip
+}
+
+TEST(SceneTools, TipLinkParsesAndAnUnknownOneIsNamed) {
+  const std::string teeth = tools::kUrdf.substr(0, tools::kUrdf.rfind('/')) + "/excavator_teeth.urdf";
+  const auto scene_with = [&](const std::string& tip) {
+    return tools::with_tools("tools:\n  - name: b\n    material: steel\n    robot:\n      urdf: " + teeth +
+                             "\n      tip_link: " + tip +
+                             "\n      arc: {centre: [6.0, 2.7], start_angle: -1.0, sweep: -1.14}\n");
+  };
+  const SceneConfig s = parse_scene_text(scene_with("teeth_tip"), "scene.yaml");
+  EXPECT_EQ(std::get<RobotToolConfig>(s.tools[0].source).tip_link, "teeth_tip");
+  EXPECT_THAT(error_of(scene_with("tooth")), HasSubstr("has no link 'tooth' (tip link)"));
 }
 
 }  // namespace

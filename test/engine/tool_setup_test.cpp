@@ -102,6 +102,46 @@ TEST(ToolSetup, ArcToolStartsOnTheArc) {
   EXPECT_NEAR(v.norm(), 0.41, 0.01);
 }
 
+// tip_link picks the frame the arc drives: the toothed bucket's middle tooth tip instead of its lip.
+TEST(ToolSetup, ArcDrivesTheNamedTipLink) {
+  scene::ToolConfig t = robot_tool();
+  auto& r = std::get<scene::RobotToolConfig>(t.source);
+  r.urdf = kSource + "/urdf/excavator_teeth.urdf";
+  r.trajectory.reset();
+  scene::ArcConfig arc;
+  arc.centre_x = 6.0;
+  arc.centre_z = 2.7;
+  arc.start_angle = -1.0;
+  arc.sweep = -1.14;
+  arc.pitch_offset = -0.35;
+  r.arc = arc;
+  const Vec3 lip_in_bucket(1.5, 0, 0), tooth_in_bucket(1.616076, 0, -0.110119);
+  const auto distance_from_circle = [&](const Vec3& p) {
+    return std::hypot(p.x() - 6.0, p.z() - 2.7) - 3.2;
+  };
+  const tool::BuiltTool lip_driven = tool::build_tool(t, 1);
+  r.tip_link = "teeth_tip";
+  const tool::BuiltTool tooth_driven = tool::build_tool(t, 1);
+  const double T = 3.2 * 1.14 / 0.41;
+  for (const double at : {0.0, 0.5 * T, T}) {
+    const Eigen::Isometry3d A = lip_driven.driver(at).T_world_body, B = tooth_driven.driver(at).T_world_body;
+    EXPECT_NEAR(distance_from_circle(A * lip_in_bucket), 0.0, 1e-6) << "t " << at;
+    EXPECT_NEAR(distance_from_circle(B * tooth_in_bucket), 0.0, 1e-6) << "t " << at;
+    // The tooth reaches 0.16 m past the lip: driven by the lip it cuts outside the circle.
+    EXPECT_GT(distance_from_circle(A * tooth_in_bucket), 0.05) << "t " << at;
+  }
+  const Vec3 tooth0 = tooth_driven.driver(0.0).T_world_body * tooth_in_bucket;
+  EXPECT_NEAR(tooth0.x(), 6.0 + 3.2 * std::cos(-1.0), 1e-6);
+  EXPECT_NEAR(tooth0.z(), 2.7 + 3.2 * std::sin(-1.0), 1e-6);
+  r.tip_link = "no_such_link";
+  try {
+    tool::build_tool(t, 1);
+    ADD_FAILURE() << "an unknown tip link was accepted";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("no link 'no_such_link' (tip link)"));
+  }
+}
+
 TEST(ToolSetup, MeshToolMovesRigidly) {
   scene::ToolConfig t;
   t.name = "plate";

@@ -1097,6 +1097,7 @@ void check_robot(const RobotToolConfig& r, const Value& urdf_value,
                  const std::optional<Value>& traj_value) {
   tool::RobotModelOptions opt;
   opt.bucket_link = r.bucket_link;
+  opt.tip_link = r.tip_link;
   opt.load_collision_mesh = false;
   std::optional<tool::RobotModel> model;
   try {
@@ -1136,6 +1137,7 @@ RobotToolConfig read_robot_tool(const Value& v, const ParseState& state) {
   const Value urdf = m.get("urdf");
   r.urdf = read_existing_file(urdf, state);
   if (const auto b = m.find("bucket_link")) r.bucket_link = b->name();
+  if (const auto t = m.find("tip_link")) r.tip_link = t->name();
   const std::string kind = m.one_of({"trajectory", "arc"});
   std::optional<Value> traj;
   if (kind == "trajectory") {

@@ -30,6 +30,7 @@ std::unique_ptr<tool::RobotModel> load_robot(const scene::ToolConfig& tool_cfg, 
   const auto& r = std::get<scene::RobotToolConfig>(tool_cfg.source);
   tool::RobotModelOptions mo;
   mo.bucket_link = o.bucket_link.empty() ? r.bucket_link : o.bucket_link;
+  mo.tip_link = r.tip_link;
   mo.package_root = o.package_root;
   if (o.urdf_xml.empty()) return std::make_unique<tool::RobotModel>(tool::RobotModel::from_file(r.urdf, mo));
   return std::make_unique<tool::RobotModel>(

@@ -47,6 +47,7 @@ JointTrajectory to_joint_trajectory(const scene::JointTrajectoryConfig& c) {
 BuiltTool build_scene_robot_tool(const scene::ToolConfig& cfg, const scene::RobotToolConfig& r, MaterialId material) {
   RobotModelOptions opt;
   opt.bucket_link = r.bucket_link;
+  opt.tip_link = r.tip_link;
   RobotModel model = RobotModel::from_file(r.urdf, opt);
   if (model.bucket_collision_mesh().empty())
     throw Error(r.urdf + ": link '" + r.bucket_link + "' has no collision mesh");
