@@ -223,8 +223,8 @@ struct ArcConfig {
 struct RobotToolConfig {
   std::string urdf;                   // resolved path
   std::string bucket_link = "bucket";
-  // The frame an arc puts on its circle (and the tip the node reports); empty: `bucket_tip` when
-  // the URDF has it below the bucket link, else the bucket link.
+  // The frame an arc puts on its circle (robot.tip_link); empty: `bucket_tip` when the URDF has
+  // it below the bucket link, else the bucket link.
   std::string tip_link;
   std::optional<JointTrajectoryConfig> trajectory;  // exactly one of trajectory / arc
   std::optional<ArcConfig> arc;
