@@ -171,33 +171,41 @@ void NeighborList::build(const ParticleState& p, const std::vector<Wall>& walls)
         if (!seen) first[t] = il, seen = true;
         const std::size_t i = static_cast<std::size_t>(il);
         if (!p.active(i)) continue;
-        local.clear();
         const Vec3& xi = p.position[i];
         const double ri = p.radius[i];
-        const bool fixed_i = (p.flags[i] & kFixed) != 0;
         const int cx = g.coord(xi.x(), g.origin.x(), g.nx);
         const int cy = g.coord(xi.y(), g.origin.y(), g.ny);
         const int cz = g.coord(xi.z(), g.origin.z(), g.nz);
         // Cells x-1..x+1 of one (y, z) row are consecutive, so their particles form one
         // contiguous run of the cell-sorted copies: nine runs instead of 27 cell visits.
+        // Every candidate is written and kept by advancing the count: half the candidates have
+        // j < i and a few in ten of the rest are in reach, which no branch predictor guesses,
+        // and a missed branch costs more than the distance of a candidate that is not kept.
         const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, g.nx - 1);
+        std::size_t count = 0;
         for (int z = std::max(cz - 1, 0); z <= std::min(cz + 1, g.nz - 1); ++z)
           for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, g.ny - 1); ++y) {
             const std::uint32_t sb = g.cell_start[g.index(x0, y, z)];
             const std::uint32_t se = g.cell_start[g.index(x1, y, z) + 1];
+            if (local.size() < count + (se - sb)) local.resize(2 * (count + (se - sb)));
+            ParticleIndex* __restrict kept = local.data();
             for (std::uint32_t s = sb; s < se; ++s) {
               const ParticleIndex jj = g.sorted[s];
-              if (jj <= i) continue;
               const double cut = ri + g.sorted_radius[s] + reach;
-              if ((g.sorted_position[s] - xi).squaredNorm() < cut * cut) {
-                if (fixed_i && (p.flags[jj] & kFixed)) continue;
-                local.push_back(jj);
-              }
+              const bool near = (g.sorted_position[s] - xi).squaredNorm() < cut * cut;
+              kept[count] = jj;
+              count += static_cast<std::size_t>((jj > i) & near);
             }
           }
-        std::sort(local.begin(), local.end());
-        new_start[i + 1] = static_cast<std::uint32_t>(local.size());
-        out.insert(out.end(), local.begin(), local.end());
+        if (p.flags[i] & kFixed) {  // two fixed spheres never interact
+          std::size_t moving = 0;
+          for (std::size_t k = 0; k < count; ++k)
+            if (!(p.flags[local[k]] & kFixed)) local[moving++] = local[k];
+          count = moving;
+        }
+        std::sort(local.begin(), local.begin() + static_cast<std::ptrdiff_t>(count));
+        new_start[i + 1] = static_cast<std::uint32_t>(count);
+        out.insert(out.end(), local.begin(), local.begin() + static_cast<std::ptrdiff_t>(count));
       }
     }
     join_pieces(team, new_start, piece, first, new_j);
